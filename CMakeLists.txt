@@ -1,0 +1,142 @@
+cmake_minimum_required(VERSION 3.22)
+
+# The version has one source: pyproject.toml's project.version.
+file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _cplace_version_line
+     REGEX "^version = \"[0-9]+\\.[0-9]+\\.[0-9]+\"$" LIMIT_COUNT 1)
+string(REGEX MATCH "[0-9]+\\.[0-9]+\\.[0-9]+" CPLACE_VERSION "${_cplace_version_line}")
+if(NOT CPLACE_VERSION)
+  message(FATAL_ERROR "could not read project.version from pyproject.toml")
+endif()
+
+project(cplace VERSION ${CPLACE_VERSION} LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CPLACE_CCACHE ccache)
+if(CPLACE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CPLACE_CCACHE}")
+endif()
+
+option(CPLACE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(CPLACE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies (Debian 12 packages; see third_party_notes.md) ----
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration filters)
+find_package(octomap REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+find_package(ompl REQUIRED)
+find_package(Bullet REQUIRED)
+find_package(urdfdom REQUIRED)
+# urdfdom's CMake package has no version file; its pkg-config file does.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CPLACE_URDFDOM_PC QUIET urdfdom)
+find_package(assimp REQUIRED)
+find_package(orocos_kdl REQUIRED)
+
+# ---- the core library ----
+# Inside a Python wheel the core is linked statically into the extension module; a plain CMake
+# build makes a shared library that other robot software links through find_package(cplace).
+if(SKBUILD)
+  set(_cplace_library_type STATIC)
+else()
+  set(_cplace_library_type SHARED)
+endif()
+
+add_library(cplace_core ${_cplace_library_type}
+  cpp/src/build_info.cpp
+  cpp/src/camera.cpp
+  cpp/src/pose.cpp
+)
+add_library(cplace::core ALIAS cplace_core)
+set_target_properties(cplace_core PROPERTIES
+  EXPORT_NAME core
+  OUTPUT_NAME cplace_core
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+target_include_directories(cplace_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(cplace_core SYSTEM PRIVATE
+  ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(cplace_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE pcl_common pcl_kdtree pcl_search pcl_registration pcl_filters
+          octomap octomath fcl ${OMPL_LIBRARIES} ${BULLET_LIBRARIES}
+          urdfdom::urdfdom_model assimp::assimp ${orocos_kdl_LIBRARIES})
+target_compile_definitions(cplace_core PRIVATE
+  CPLACE_VERSION="${PROJECT_VERSION}"
+  CPLACE_OCTOMAP_VERSION="${octomap_VERSION}"
+  CPLACE_URDFDOM_VERSION="${CPLACE_URDFDOM_PC_VERSION}")
+target_compile_options(cplace_core PRIVATE -Wall -Wextra -Wpedantic)
+
+# ---- the Python extension module (only when scikit-build-core drives the build) ----
+if(SKBUILD)
+  find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE
+    bindings/module.cpp
+    bindings/conversions.cpp
+    bindings/camera.cpp
+    bindings/info.cpp
+  )
+  target_link_libraries(_core PRIVATE cplace_core)
+  target_compile_options(_core PRIVATE -Wall -Wextra)
+  install(TARGETS _core LIBRARY DESTINATION cplace COMPONENT python)
+  return()
+endif()
+
+# ---- install and export for find_package(cplace) ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS cplace_core EXPORT cplaceTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/cplace DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT cplaceTargets NAMESPACE cplace:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cplace)
+configure_package_config_file(cmake/cplaceConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cplace)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/cplaceConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfigVersion.cmake"
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cplace)
+
+# ---- tests ----
+include(CTest)
+if(BUILD_TESTING)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(cplace_tests
+    tests/cpp/camera_test.cpp
+    tests/cpp/pose_test.cpp
+    tests/cpp/build_info_test.cpp
+  )
+  target_link_libraries(cplace_tests PRIVATE cplace_core GTest::gtest_main)
+  target_compile_options(cplace_tests PRIVATE -Wall -Wextra)
+  gtest_discover_tests(cplace_tests DISCOVERY_TIMEOUT 60)
+
+  if(NOT CPLACE_SANITIZE)
+    # Installs this build into a scratch prefix, then configures, builds and runs
+    # examples/cpp_consumer against it, as another project would.
+    add_test(NAME cpp_consumer_find_package
+      COMMAND ${CMAKE_COMMAND}
+        -DCPLACE_BUILD_DIR=${CMAKE_BINARY_DIR}
+        -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp_consumer
+        -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test
+        -DGENERATOR=${CMAKE_GENERATOR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/cmake/consumer_test.cmake)
+  endif()
+endif()

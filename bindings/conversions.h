@@ -1,0 +1,35 @@
+#pragma once
+// Conversions between numpy arrays and the core's types, with the checks of the binding boundary:
+// every failure raises ValueError naming the argument and saying what was expected.
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+
+#include "cplace/types.h"
+
+namespace cplace::bindings {
+
+/// H×W float32 depth image in metres (any real dtype is converted).
+DepthImage depth_from_array(const pybind11::handle& array, const std::string& name);
+
+/// H×W mask of bool or integer dtype; non-zero entries are in the mask.
+MaskImage mask_from_array(const pybind11::handle& array, const std::string& name);
+
+/// 4×4 rigid transform with finite entries.
+Eigen::Isometry3d pose_from_array(const pybind11::handle& array, const std::string& name);
+
+/// As pose_from_array, or nullopt for None.
+std::optional<Eigen::Isometry3d> optional_pose_from_array(const pybind11::handle& array,
+                                                          const std::string& name);
+
+/// N×3 array of finite points (N may be 0).
+Points points_from_array(const pybind11::handle& array, const std::string& name);
+
+/// A 4×4 numpy array holding `pose`.
+pybind11::array_t<double> pose_to_array(const Eigen::Isometry3d& pose);
+
+}  // namespace cplace::bindings

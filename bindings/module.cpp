@@ -1,0 +1,9 @@
+#include <pybind11/pybind11.h>
+
+#include "bindings.h"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "cplace's C++ core: geometry, perception and planning (private; import cplace).";
+  cplace::bindings::bind_info(m);
+  cplace::bindings::bind_camera(m);
+}

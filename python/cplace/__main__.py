@@ -1,0 +1,3 @@
+from cplace.cli import main
+
+raise SystemExit(main())
