@@ -55,6 +55,7 @@ add_library(cplace_core ${_cplace_library_type}
   cpp/src/build_info.cpp
   cpp/src/camera.cpp
   cpp/src/pose.cpp
+  cpp/src/rasterizer.cpp
 )
 add_library(cplace::core ALIAS cplace_core)
 set_target_properties(cplace_core PROPERTIES
@@ -88,6 +89,7 @@ if(SKBUILD)
     bindings/conversions.cpp
     bindings/camera.cpp
     bindings/info.cpp
+    bindings/rasterizer.cpp
   )
   target_link_libraries(_core PRIVATE cplace_core)
   target_compile_options(_core PRIVATE -Wall -Wextra)
@@ -122,6 +124,7 @@ if(BUILD_TESTING)
   add_executable(cplace_tests
     tests/cpp/camera_test.cpp
     tests/cpp/pose_test.cpp
+    tests/cpp/rasterizer_test.cpp
     tests/cpp/build_info_test.cpp
   )
   target_link_libraries(cplace_tests PRIVATE cplace_core GTest::gtest_main)

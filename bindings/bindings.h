@@ -7,5 +7,6 @@ namespace cplace::bindings {
 
 void bind_info(pybind11::module_& m);
 void bind_camera(pybind11::module_& m);
+void bind_rasterizer(pybind11::module_& m);
 
 }  // namespace cplace::bindings

@@ -2,6 +2,8 @@
 
 #include <pybind11/eigen.h>
 
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 
 #include "cplace/pose.h"
@@ -101,6 +103,52 @@ Points points_from_array(const py::handle& object, const std::string& name) {
   Points points = Eigen::Map<const Points>(typed.data(), typed.shape(0), 3);
   if (!points.allFinite()) throw py::value_error(name + ": expected finite coordinates");
   return points;
+}
+
+Triangles triangles_from_array(const py::handle& object, const std::string& name) {
+  const char* expected = "an Mx3 array of integer vertex indices";
+  const py::array array = as_array(object, name, expected);
+  const char kind = array.dtype().kind();
+  if (kind != 'i' && kind != 'u') {
+    throw py::value_error(name + ": expected " + expected + ", got dtype " +
+                          std::string(py::str(array.dtype())));
+  }
+  if (array.ndim() != 2 || array.shape(1) != 3) {
+    throw py::value_error(name + ": expected " + expected + ", got shape " + shape_of(array));
+  }
+  const auto typed =
+      py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(array);
+  Triangles triangles(typed.shape(0), 3);
+  const std::int64_t* data = typed.data();
+  for (Eigen::Index i = 0; i < triangles.size(); ++i) {
+    if (data[i] < 0 || data[i] > std::numeric_limits<std::int32_t>::max()) {
+      throw py::value_error(name + ": expected non-negative vertex indices below 2^31, got " +
+                            std::to_string(data[i]));
+    }
+    triangles.data()[i] = static_cast<std::int32_t>(data[i]);
+  }
+  return triangles;
+}
+
+std::vector<Eigen::Isometry3d> poses_from_array(const py::handle& object, const std::string& name) {
+  const char* expected = "a Kx4x4 array of rigid transforms";
+  const py::array array = as_array(object, name, expected);
+  if (array.ndim() != 3 || array.shape(1) != 4 || array.shape(2) != 4) {
+    throw py::value_error(name + ": expected " + expected + ", got shape " + shape_of(array));
+  }
+  const auto typed = as_typed<double>(array, name, expected);
+  std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(static_cast<std::size_t>(typed.shape(0)));
+  for (py::ssize_t i = 0; i < typed.shape(0); ++i) {
+    const Eigen::Matrix4d matrix =
+        Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(typed.data() + 16 * i);
+    try {
+      poses.push_back(rigid_transform_from_matrix(matrix, name + "[" + std::to_string(i) + "]"));
+    } catch (const std::invalid_argument& error) {
+      throw py::value_error(error.what());
+    }
+  }
+  return poses;
 }
 
 py::array_t<double> pose_to_array(const Eigen::Isometry3d& pose) {

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "cplace/types.h"
 
@@ -28,6 +29,13 @@ std::optional<Eigen::Isometry3d> optional_pose_from_array(const pybind11::handle
 
 /// N×3 array of finite points (N may be 0).
 Points points_from_array(const pybind11::handle& array, const std::string& name);
+
+/// M×3 array of integer vertex indices (N may be 0).
+Triangles triangles_from_array(const pybind11::handle& array, const std::string& name);
+
+/// K×4×4 array of rigid transforms (K may be 0).
+std::vector<Eigen::Isometry3d> poses_from_array(const pybind11::handle& array,
+                                                const std::string& name);
 
 /// A 4×4 numpy array holding `pose`.
 pybind11::array_t<double> pose_to_array(const Eigen::Isometry3d& pose);

@@ -6,4 +6,5 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "cplace's C++ core: geometry, perception and planning (private; import cplace).";
   cplace::bindings::bind_info(m);
   cplace::bindings::bind_camera(m);
+  cplace::bindings::bind_rasterizer(m);
 }

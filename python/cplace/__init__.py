@@ -7,7 +7,13 @@ and adds configuration, the simulated world and the perception-planning loop.
 from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 
-from ._core import CameraIntrinsics, back_project, build_info, project_points
+from ._core import (
+    CameraIntrinsics,
+    MeshRasterizer,
+    back_project,
+    build_info,
+    project_points,
+)
 
 try:
     __version__ = _distribution_version("cplace")
@@ -16,6 +22,7 @@ except PackageNotFoundError:  # running from a source tree without an installed 
 
 __all__ = [
     "CameraIntrinsics",
+    "MeshRasterizer",
     "__version__",
     "back_project",
     "build_info",

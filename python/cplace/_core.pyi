@@ -53,3 +53,22 @@ def project_points(
     points: npt.ArrayLike,
     T_world_camera: npt.ArrayLike | None = None,
 ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+
+class MeshRasterizer:
+    """Depth and instance-id rendering of triangle meshes (CPU z-buffer)."""
+
+    def __init__(self, near_clip: float = 0.01) -> None: ...
+    def add_mesh(self, vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> int: ...
+    @property
+    def num_meshes(self) -> int: ...
+    @property
+    def near_clip(self) -> float: ...
+    def render(
+        self,
+        intrinsics: CameraIntrinsics,
+        T_world_camera: npt.ArrayLike,
+        meshes: npt.ArrayLike,
+        poses: npt.ArrayLike,
+        ids: npt.ArrayLike | None = None,
+    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int32]]:
+        """Renders instance i = (meshes[i], poses[i], ids[i]); returns (depth, ids)."""
