@@ -54,6 +54,8 @@ endif()
 add_library(cplace_core ${_cplace_library_type}
   cpp/src/build_info.cpp
   cpp/src/camera.cpp
+  cpp/src/grasp.cpp
+  cpp/src/placement.cpp
   cpp/src/pose.cpp
   cpp/src/rasterizer.cpp
 )
