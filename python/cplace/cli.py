@@ -22,23 +22,98 @@ def _cmd_info(_args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_demo(_args: argparse.Namespace) -> int:
-    # Until the simulated world lands, the demo reports what the installed core can do and
-    # exercises its camera model on a synthetic plane.
-    _print_info()
+def _world_config(args: argparse.Namespace):
+    from cplace.config import from_dict, load_yaml, to_dict
+    from cplace.sim import WorldConfig
+
+    base = load_yaml(WorldConfig, args.config) if args.config else WorldConfig()
+    data = to_dict(base)
+    data["seed"] = args.seed
+    data["scene"]["opening"] = args.opening
+    data["object"].update(
+        {
+            "name": args.object,
+            "mesh": args.object_mesh,
+            "size": args.object_size,
+            "mass": args.object_mass,
+        }
+    )
+    data["camera"].update({"width": args.width, "height": args.height})
+    return from_dict(WorldConfig, data)
+
+
+def _render_scene(args: argparse.Namespace) -> int:
     import numpy as np
 
-    intrinsics = cplace.CameraIntrinsics.from_vertical_fov(640, 480, 75.0)
-    depth = np.full(intrinsics.shape, 1.0, dtype=np.float32)
-    points = cplace.back_project(intrinsics, depth)
-    pixels, _ = cplace.project_points(intrinsics, points)
-    print(f"camera model: {intrinsics!r}")
-    print(
-        f"  a 1 m plane back-projects to {len(points)} points spanning "
-        f"{np.ptp(points[:, 0]):.3f} x {np.ptp(points[:, 1]):.3f} m; re-projection error "
-        f"{np.abs(pixels - np.indices(intrinsics.shape)[::-1].reshape(2, -1).T).max():.2e} px"
-    )
+    from cplace.sim import World, admitted_approach_directions
+    from cplace.sim.picture import save_scene_picture
+
+    config = _world_config(args)
+    with World(config) as world:
+        frame = world.capture(rgb=True)
+        path = save_scene_picture(frame, world.opening, args.out)
+        # Facts about the scene. The object's shape is printed from the judge's side: the
+        # pipeline would see only the frame, the table height and the opening.
+        shape = world.judge.object_shape
+        a, b, c = shape.canonical_dimensions
+        opening = world.opening
+        directions = admitted_approach_directions((a, b, c), opening.width, opening.length)
+        valid = frame.depth > 0
+        print(
+            f"scene: {shape.name} ({a * 1000:.0f} x {b * 1000:.0f} x {c * 1000:.0f} mm, "
+            f"{shape.mass * 1000:.0f} g), seed {config.seed}"
+        )
+        print(
+            f"  resting face normal {np.round(world.initial_stable_pose.support_normal, 3)} "
+            f"(probability {world.initial_stable_pose.probability:.2f}), centre at "
+            f"{np.round(world.judge.object_pose()[:3, 3], 3)} m"
+        )
+        print(
+            f"  opening ({config.scene.opening}): {opening.width * 1000:.0f} x "
+            f"{opening.length * 1000:.0f} mm, {opening.depth * 1000:.0f} mm deep, centre "
+            f"{np.round(opening.T_world_opening[:3, 3], 3)}; admits {len(directions)} of 6 "
+            "approach directions"
+        )
+        print(
+            f"  camera {frame.intrinsics.width}x{frame.intrinsics.height}: "
+            f"{valid.mean() * 100:.1f} % of pixels return depth "
+            f"({frame.depth[valid].min():.3f}-{frame.depth[valid].max():.3f} m), target mask "
+            f"{int(frame.target_mask.sum())} px, robot {int(frame.robot_mask.sum())} px"
+        )
+        print(f"  table height {world.table_height:.3f} m; picture: {path}")
     return 0
+
+
+def _cmd_scene(args: argparse.Namespace) -> int:
+    return _render_scene(args)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    # Until the pipeline lands, the demo renders the default scene and reports on it.
+    _print_info()
+    return _render_scene(args)
+
+
+def _add_scene_arguments(parser: argparse.ArgumentParser, out: str) -> None:
+    from cplace.objects import BUILTIN_OBJECTS
+
+    parser.add_argument(
+        "--object",
+        default="cracker_box",
+        choices=sorted(BUILTIN_OBJECTS),
+        help="built-in object (default: cracker_box)",
+    )
+    parser.add_argument("--object-mesh", default=None, help="a user mesh (OBJ, STL, PLY)")
+    parser.add_argument(
+        "--object-size", type=float, default=None, help="largest extent of --object-mesh, metres"
+    )
+    parser.add_argument("--object-mass", type=float, default=None, help="object mass, kg")
+    parser.add_argument("--opening", default="wide", choices=["wide", "narrow"])
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+    parser.add_argument("--config", default=None, help="a WorldConfig YAML file")
+    parser.add_argument("--out", default=out, help=f"picture to write (default: {out})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -50,11 +125,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cplace {cplace.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.add_parser("info", help="print the version and the libraries the core was built with")
-    sub.add_parser("demo", help="run the main demonstration")
+    _add_scene_arguments(
+        sub.add_parser("demo", help="run the main demonstration"), "runs/demo/scene.png"
+    )
+    _add_scene_arguments(
+        sub.add_parser(
+            "scene", help="render a scene: RGB and depth side by side, the opening outlined"
+        ),
+        "scene.png",
+    )
     return parser
 
 
-_COMMANDS = {"info": _cmd_info, "demo": _cmd_demo}
+_COMMANDS = {"info": _cmd_info, "demo": _cmd_demo, "scene": _cmd_scene}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,103 @@
+"""Typed configuration of the simulated world (YAML via `cplace.config.from_dict`/`load_yaml`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+
+@dataclass(frozen=True)
+class DepthNoiseConfig:
+    """Depth noise of the simulated (Azure Kinect-like) sensor; `enabled: false`: exact depth."""
+
+    enabled: bool = True
+    sigma_base: float = 0.0005  # standard deviation at zero range, metres
+    sigma_per_square_metre: float = 0.0015  # growth of the standard deviation with depth², m/m²
+    quantisation: float = 0.001  # depth step, metres (0 = none)
+    edge_threshold: float = 0.02  # a jump to a 4-neighbour above this is a discontinuity, metres
+    edge_dropout_probability: float = 0.5  # chance that a discontinuity pixel returns nothing
+    min_range: float = 0.25  # nearer than this: no return, metres
+    max_range: float = 2.88  # farther than this: no return, metres
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """The one fixed RGB-D sensor overlooking the pick and place regions."""
+
+    width: int = 640  # pixels; 1280 x 720 is the other supported mode
+    height: int = 480
+    horizontal_fov_deg: float = 90.0  # the Azure Kinect colour camera's (depth registered to it)
+    position: tuple[float, float, float] = (1.10, 0.17, 1.45)  # world, metres
+    target: tuple[float, float, float] = (0.48, 0.17, 0.75)  # the point it looks at
+    frame_rate_hz: float = 20.0  # stream rate during arm motions, in simulated time
+    stream_rgb: bool = False  # also render RGB for streamed frames (slower)
+    depth_renderer: Literal["rasterizer", "pybullet"] = "rasterizer"
+    noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+
+
+@dataclass(frozen=True)
+class VacuumConfig:
+    """The suction cup on the left arm's tool."""
+
+    holding_force: float = 30.0  # pull-off force the seal holds, newtons
+    shear_coefficient: float = 0.8  # shear capacity = this x holding_force
+    moment_capacity: float = 1.0  # bending/twisting moment the seal holds, N m
+    attach_distance: float = 0.004  # the cup's face must be this close to a surface, metres
+    max_axis_angle_deg: float = 15.0  # tool axis vs. surface normal, degrees
+    overload_time: float = 0.03  # overload sustained this long (seconds) breaks the seal
+    seal_time: float = 0.1  # after attaching, loads are not judged for this long (seconds)
+
+
+@dataclass(frozen=True)
+class FingerConfig:
+    """The Panda hand on the right arm."""
+
+    force: float = 20.0  # per finger, newtons (the Panda hand's continuous force in its URDF)
+    friction: float = 1.0  # lateral friction of the pads
+    speed: float = 0.1  # finger speed while opening/closing, m/s
+
+
+@dataclass(frozen=True)
+class ObjectConfig:
+    """The object to place: a built-in by name, or a user mesh scaled to a largest extent."""
+
+    name: str = "cracker_box"
+    mesh: Path | None = None  # OBJ/STL/PLY; then `size` is required
+    size: float | None = None  # largest extent of the user mesh, metres
+    mass: float | None = None  # kilograms (built-ins: the YCB mass unless given)
+    friction: float = 0.6
+
+
+@dataclass(frozen=True)
+class SceneConfig:
+    """Table, opening and pick region (world frame: z up, floor at z = 0, robot facing +x)."""
+
+    opening: Literal["wide", "narrow"] = "wide"
+    opening_tolerance: float = 0.02  # added to the object's dimensions, metres
+    opening_center: tuple[float, float] = (0.52, 0.0)  # on the table, metres
+    opening_yaw_deg: float = 0.0  # the opening's length along world x when 0
+    receptacle_margin: float = 0.05  # receptacle depth = largest dimension + this, metres
+    pick_region_center: tuple[float, float] = (0.47, 0.33)  # in front of the LEFT arm
+    pick_region_half_size: tuple[float, float] = (0.05, 0.04)
+    table_x: tuple[float, float] = (0.20, 1.00)
+    table_y: tuple[float, float] = (-0.60, 0.60)
+    max_redraws: int = 20  # attempts at an initial configuration that stays put
+    # Fixing parts of the initial configuration (scripted scenes, per-pose benchmarks); each
+    # left at None is drawn from the seed.
+    resting_face_normal: tuple[float, float, float] | None = None  # object frame; nearest face
+    initial_yaw_deg: float | None = None
+    initial_xy: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    seed: int = 0  # every random choice of the world (initial configuration, noise) comes from it
+    time_step: float = 1.0 / 240.0  # physics step, seconds
+    speed_scale: float = 0.5  # fraction of the joint velocity limits used by trajectories
+    acceleration_time: float = 0.25  # seconds to reach (and leave) a trajectory's full speed
+    object: ObjectConfig = field(default_factory=ObjectConfig)
+    scene: SceneConfig = field(default_factory=SceneConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    vacuum: VacuumConfig = field(default_factory=VacuumConfig)
+    fingers: FingerConfig = field(default_factory=FingerConfig)

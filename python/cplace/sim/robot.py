@@ -1,0 +1,318 @@
+"""The robot description: a fixed torso with two 7-DOF Franka Panda arms.
+
+The URDF is package data (``cplace/data/dual_panda.urdf.in``) whose mesh paths name the Franka
+meshes that pybullet_data ships; `resolved_urdf_path` writes the standalone URDF with absolute
+mesh paths, which PyBullet and the C++ planner (urdfdom) both read. `RobotModel` is the URDF's
+kinematics in numpy (forward kinematics and a damped-least-squares inverse kinematics) for
+scripting the simulator; it does not need a physics client.
+
+LEFT arm: a narrow cylindrical vacuum tool (2 cm diameter, 14 cm from flange to the cup's face),
+tool frame ``left_tool_tip`` at the cup's face with z along the tool axis, pointing out.
+RIGHT arm: the Panda hand (8 cm maximum opening), tool frame ``right_tcp`` between the finger
+pads with z along the approach direction and the fingers closing along y.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+ARMS = ("left", "right")
+TABLE_HEIGHT = 0.75  # the torso's top, where the arms are mounted, is flush with the table
+
+
+@dataclass(frozen=True)
+class ArmSpec:
+    """Names in the URDF of one arm's joints and tool frame."""
+
+    side: str
+    joints: tuple[str, ...]
+    tool_link: str
+    gripper: str  # "vacuum" or "fingers"
+    gripper_links: tuple[str, ...]  # links of the gripper (contacts with the object allowed)
+    contact_links: tuple[str, ...]  # the gripper's contact surfaces (cup face, finger pads)
+    home: tuple[float, ...]  # joint positions that keep the arm out of the camera's view
+
+
+ARM_SPECS = {
+    "left": ArmSpec(
+        side="left",
+        joints=tuple(f"left_panda_joint{i}" for i in range(1, 8)),
+        tool_link="left_tool_tip",
+        gripper="vacuum",
+        gripper_links=("left_vacuum_tool", "left_suction_cup", "left_tool_tip"),
+        contact_links=("left_suction_cup",),
+        home=(1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785),
+    ),
+    "right": ArmSpec(
+        side="right",
+        joints=tuple(f"right_panda_joint{i}" for i in range(1, 8)),
+        tool_link="right_tcp",
+        gripper="fingers",
+        gripper_links=("right_panda_hand", "right_panda_leftfinger", "right_panda_rightfinger"),
+        contact_links=("right_panda_leftfinger", "right_panda_rightfinger"),
+        home=(-1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785),
+    ),
+}
+FINGER_JOINTS = ("right_panda_finger_joint1", "right_panda_finger_joint2")
+FINGER_MAX_OPENING = 0.08  # metres between the pads, fully open
+
+
+def arm_spec(arm: str) -> ArmSpec:
+    if arm not in ARM_SPECS:
+        raise ValueError(f"arm: expected 'left' or 'right', got {arm!r}")
+    return ARM_SPECS[arm]
+
+
+def panda_mesh_dir() -> Path:
+    """The folder of the Franka Panda meshes shipped by pybullet_data."""
+    import pybullet_data
+
+    path = Path(pybullet_data.getDataPath()) / "franka_panda" / "meshes"
+    if not path.is_dir():
+        raise RuntimeError(f"pybullet_data has no Franka Panda meshes at {path}")
+    return path
+
+
+def urdf_template() -> str:
+    return resources.files("cplace").joinpath("data/dual_panda.urdf.in").read_text("utf-8")
+
+
+def resolved_urdf_text() -> str:
+    return urdf_template().replace("@PANDA_MESHES@", str(panda_mesh_dir()))
+
+
+def resolved_urdf_path(out_dir: str | Path | None = None) -> Path:
+    """Writes the standalone URDF (absolute mesh paths) and returns its path.
+
+    The default folder is a per-user cache in the temporary directory; the file name carries a
+    hash of the content, so differently installed copies never overwrite each other's file.
+    """
+    text = resolved_urdf_text()
+    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
+    folder = Path(out_dir) if out_dir is not None else Path(tempfile.gettempdir()) / "cplace-urdf"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"cplace_dual_panda-{digest}.urdf"
+    if not path.exists() or path.read_text("utf-8") != text:
+        scratch = folder / f".{path.name}.{os.getpid()}"
+        scratch.write_text(text, "utf-8")
+        os.replace(scratch, path)
+    return path
+
+
+def _origin(element: ET.Element | None) -> np.ndarray:
+    T = np.eye(4)
+    if element is None:
+        return T
+    xyz = [float(v) for v in element.get("xyz", "0 0 0").split()]
+    r, p, y = (float(v) for v in element.get("rpy", "0 0 0").split())
+    T[:3, :3] = rpy_matrix(r, p, y)
+    T[:3, 3] = xyz
+    return T
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = (
+        np.cos(roll),
+        np.sin(roll),
+        np.cos(pitch),
+        np.sin(pitch),
+        np.cos(yaw),
+        np.sin(yaw),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
+
+
+@dataclass(frozen=True)
+class Joint:
+    name: str
+    kind: str
+    parent: str
+    child: str
+    origin: np.ndarray  # 4x4, parent link frame to joint frame
+    axis: np.ndarray
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+
+
+@dataclass(frozen=True)
+class Visual:
+    """One visual element of a link: a mesh file, box or cylinder at `origin` in the link frame."""
+
+    link: str
+    origin: np.ndarray
+    kind: str  # "mesh", "box", "cylinder"
+    filename: str | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    size: tuple[float, ...] = ()  # box: (x, y, z); cylinder: (radius, length)
+
+
+class RobotModel:
+    """Kinematics of the dual-arm robot, read from the URDF (no physics client needed)."""
+
+    def __init__(self, urdf_text: str | None = None) -> None:
+        root = ET.fromstring(urdf_text if urdf_text is not None else resolved_urdf_text())
+        self.joints: dict[str, Joint] = {}
+        for j in root.findall("joint"):
+            limit = j.find("limit")
+            axis = j.find("axis")
+            self.joints[j.get("name")] = Joint(
+                name=j.get("name"),
+                kind=j.get("type"),
+                parent=j.find("parent").get("link"),
+                child=j.find("child").get("link"),
+                origin=_origin(j.find("origin")),
+                axis=np.array([float(v) for v in axis.get("xyz").split()])
+                if axis is not None
+                else np.array([0.0, 0.0, 1.0]),
+                lower=float(limit.get("lower", 0)) if limit is not None else 0.0,
+                upper=float(limit.get("upper", 0)) if limit is not None else 0.0,
+                velocity=float(limit.get("velocity", 0)) if limit is not None else 0.0,
+                effort=float(limit.get("effort", 0)) if limit is not None else 0.0,
+            )
+        self.links = [link.get("name") for link in root.findall("link")]
+        self.visuals: list[Visual] = []
+        for link in root.findall("link"):
+            for v in link.findall("visual"):
+                geometry = v.find("geometry")[0]
+                origin = _origin(v.find("origin"))
+                if geometry.tag == "mesh":
+                    scale = tuple(float(s) for s in geometry.get("scale", "1 1 1").split())
+                    self.visuals.append(
+                        Visual(link.get("name"), origin, "mesh", geometry.get("filename"), scale)
+                    )
+                elif geometry.tag == "box":
+                    size = tuple(float(s) for s in geometry.get("size").split())
+                    self.visuals.append(Visual(link.get("name"), origin, "box", size=size))
+                elif geometry.tag == "cylinder":
+                    size = (float(geometry.get("radius")), float(geometry.get("length")))
+                    self.visuals.append(Visual(link.get("name"), origin, "cylinder", size=size))
+        self._parent_joint = {j.child: j for j in self.joints.values()}
+
+    def chain(self, link: str) -> list[Joint]:
+        """Joints from the root to `link`, root first."""
+        if link not in self.links:
+            raise ValueError(f"link: no link named {link!r} in the robot")
+        joints = []
+        while link in self._parent_joint:
+            joint = self._parent_joint[link]
+            joints.append(joint)
+            link = joint.parent
+        return joints[::-1]
+
+    def limits(self, arm: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(lower, upper, velocity) limits of the arm's seven joints."""
+        spec = arm_spec(arm)
+        js = [self.joints[n] for n in spec.joints]
+        return (
+            np.array([j.lower for j in js]),
+            np.array([j.upper for j in js]),
+            np.array([j.velocity for j in js]),
+        )
+
+    def forward_kinematics(self, arm: str, q: np.ndarray, link: str | None = None) -> np.ndarray:
+        """T_world_link (the arm's tool frame by default) for joint positions q (7,)."""
+        spec = arm_spec(arm)
+        q = _check_q(q)
+        T, _, _ = self._fk(spec, q, link or spec.tool_link)
+        return T
+
+    def _fk(self, spec: ArmSpec, q: np.ndarray, link: str):
+        values = dict(zip(spec.joints, q, strict=True))
+        T = np.eye(4)
+        axes, origins = [], []
+        for joint in self.chain(link):
+            T = T @ joint.origin
+            if joint.kind in ("revolute", "continuous"):
+                angle = values.get(joint.name, 0.0)
+                if joint.name in values:
+                    axes.append(T[:3, :3] @ joint.axis)
+                    origins.append(T[:3, 3].copy())
+                R = np.eye(4)
+                R[:3, :3] = _axis_angle(joint.axis / np.linalg.norm(joint.axis), angle)
+                T = T @ R
+        return T, np.array(axes), np.array(origins)
+
+    def jacobian(self, arm: str, q: np.ndarray) -> np.ndarray:
+        """6x7 geometric Jacobian (linear; angular) of the tool frame, world coordinates."""
+        spec = arm_spec(arm)
+        T, axes, origins = self._fk(spec, _check_q(q), spec.tool_link)
+        J = np.zeros((6, 7))
+        J[:3] = np.cross(axes, T[:3, 3] - origins).T
+        J[3:] = axes.T
+        return J
+
+    def inverse_kinematics(
+        self,
+        arm: str,
+        T_world_tool: np.ndarray,
+        q_seed: np.ndarray,
+        position_tolerance: float = 1e-4,
+        rotation_tolerance: float = 1e-3,
+        max_iterations: int = 300,
+    ) -> np.ndarray | None:
+        """Joint positions within the limits that put the tool frame at `T_world_tool`, found by
+        damped least squares from `q_seed`; None when it does not converge."""
+        spec = arm_spec(arm)
+        T_goal = np.asarray(T_world_tool, dtype=np.float64)
+        if T_goal.shape != (4, 4) or not np.all(np.isfinite(T_goal)):
+            raise ValueError("T_world_tool: expected a finite 4x4 pose")
+        lower, upper, _ = self.limits(arm)
+        q = np.clip(_check_q(q_seed), lower, upper)
+        damping = 0.05
+        for _ in range(max_iterations):
+            T, axes, origins = self._fk(spec, q, spec.tool_link)
+            dp = T_goal[:3, 3] - T[:3, 3]
+            R_err = T_goal[:3, :3] @ T[:3, :3].T
+            dr = rotation_log(R_err)
+            if np.linalg.norm(dp) < position_tolerance and np.linalg.norm(dr) < rotation_tolerance:
+                return q
+            J = np.zeros((6, 7))
+            J[:3] = np.cross(axes, T[:3, 3] - origins).T
+            J[3:] = axes.T
+            err = np.concatenate((dp, dr))
+            step = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), err)
+            norm = np.linalg.norm(step)
+            if norm > 0.2:
+                step *= 0.2 / norm
+            q = np.clip(q + step, lower, upper)
+        return None
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (axis * angle) of a rotation matrix."""
+    return Rotation.from_matrix(R).as_rotvec()
+
+
+def _check_q(q) -> np.ndarray:
+    q = np.asarray(q, dtype=np.float64)
+    if q.shape != (7,) or not np.all(np.isfinite(q)):
+        raise ValueError(f"q: expected 7 finite joint positions, got shape {q.shape}")
+    return q
+
+
+@cache
+def robot_model() -> RobotModel:
+    return RobotModel()

@@ -1,0 +1,121 @@
+"""Grippers in physics, scripted: the vacuum lifts the cracker box from its top face and holds it
+through a motion, the fingers lift the sugar box, a too-heavy object drops from the vacuum."""
+
+import numpy as np
+import pytest
+
+from cplace.config import from_dict
+from cplace.sim import World, WorldConfig
+
+DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
+
+
+def upright(name, xy, mass=None, **extra):
+    return from_dict(
+        WorldConfig,
+        {
+            "object": {"name": name, "mass": mass},
+            "scene": {"resting_face_normal": [0, 0, -1], "initial_yaw_deg": 0.0, "initial_xy": xy},
+            "camera": {"width": 80, "height": 60, "noise": {"enabled": False}},
+            **extra,
+        },
+    )
+
+
+def pose(R, p):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def vacuum_pick(world, height):
+    T0 = world.judge.object_pose()
+    top = T0[:3, 3] + np.array([0.0, 0.0, 0.5 * height])
+    world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.10]))))
+    world.execute("left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.002]))))
+    attached = world.suction(True)
+    world.execute("left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.15]))))
+    return T0, top, attached
+
+
+def test_vacuum_lifts_the_cracker_box_from_its_top_face_and_holds_it_through_a_motion():
+    with World(upright("cracker_box", [0.47, 0.33])) as world:
+        T0, top, attached = vacuum_pick(world, 0.21)
+        assert attached
+        T_tool_object = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0.05, -0.12, 0.15])))
+        )
+        T1 = world.judge.object_pose()
+        assert world.vacuum_holding and world.vacuum_drops == 0
+        assert T1[2, 3] - T0[2, 3] > 0.14  # lifted
+        assert np.linalg.norm(T1[:2, 3] - T0[:2, 3]) > 0.12  # and carried
+        moved = np.linalg.inv(world.tool_pose("left")) @ T1
+        assert np.linalg.norm(moved[:3, 3] - T_tool_object[:3, 3]) < 0.003  # rigidly
+        assert world.judge.violations == ()
+        assert world.move_time > 0 and world.move_time <= world.time
+        # Off, the box falls back to the table.
+        world.suction(False)
+        world.step(240)
+        assert world.judge.object_pose()[2, 3] < T1[2, 3] - 0.1
+
+
+def test_a_too_heavy_object_drops_from_the_vacuum():
+    # 5 kg pulls 49 N on a seal that holds 30 N.
+    with World(upright("cracker_box", [0.47, 0.33], mass=5.0)) as world:
+        T0, _, attached = vacuum_pick(world, 0.21)
+        assert attached  # the seal formed, but could not hold
+        assert not world.vacuum_holding and world.vacuum_drops >= 1
+        assert world.judge.object_pose()[2, 3] == pytest.approx(T0[2, 3], abs=0.01)
+
+
+def test_vacuum_does_not_attach_at_a_steep_angle_or_without_contact():
+    with World(upright("cracker_box", [0.47, 0.33])) as world:
+        T0 = world.judge.object_pose()
+        top = T0[:3, 3] + np.array([0.0, 0.0, 0.105])
+        world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.05]))))
+        assert not world.suction(True)  # 5 cm above the box: nothing to seal on
+        world.suction(False)
+        c, s = np.cos(np.radians(40)), np.sin(np.radians(40))
+        tilted = DOWN @ np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+        world.move_to("left", world.solve_ik("left", pose(tilted, top + np.array([0, 0, 0.03]))))
+        world.execute(
+            "left", world.cartesian_path("left", pose(tilted, top + np.array([0, 0, 0.004])))
+        )
+        assert not world.suction(True)
+    with pytest.raises(TypeError, match="on"):
+        World.suction(world, 1)
+
+
+def test_fingers_lift_the_sugar_box():
+    with World(upright("sugar_box", [0.45, -0.2])) as world:
+        T0 = world.judge.object_pose()
+        # Close across the 38 mm side: the hand's y (closing) axis along world x.
+        R = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+        grasp = pose(R, T0[:3, 3] + np.array([0, 0, 0.0875 - 0.03]))
+        assert world.open_fingers() == pytest.approx(0.08, abs=1e-3)
+        world.move_to("right", world.solve_ik("right", grasp @ pose(np.eye(3), [0, 0, -0.12])))
+        world.execute("right", world.cartesian_path("right", grasp))
+        width = world.close_fingers()
+        assert 0.036 < width < 0.045  # stopped by the box, not closed
+        lift = grasp.copy()
+        lift[2, 3] += 0.10
+        world.execute("right", world.cartesian_path("right", lift))
+        T1 = world.judge.object_pose()
+        assert T1[2, 3] - T0[2, 3] == pytest.approx(0.10, abs=0.01)
+        assert world.judge.violations == ()
+        world.open_fingers()
+        world.step(240)
+        assert world.judge.object_pose()[2, 3] < T1[2, 3] - 0.05  # held by contact only
+
+
+def test_trajectory_input_is_checked():
+    with World(upright("sugar_box", [0.45, -0.2])) as world:
+        with pytest.raises(ValueError, match="path: expected an Nx7"):
+            world.execute("left", np.zeros((3, 6)))
+        with pytest.raises(ValueError, match=r"path\[0\]\[3\]"):
+            world.execute("left", np.zeros(7))  # joint 4 must be below -0.0698
+        with pytest.raises(ValueError, match="arm"):
+            world.execute("middle", np.zeros(7))
+        with pytest.raises(ValueError, match="width"):
+            world.open_fingers(0.2)
