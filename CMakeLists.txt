@@ -30,7 +30,7 @@ endif()
 
 # ---- dependencies (Debian 12 packages; see third_party_notes.md) ----
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration filters)
+find_package(PCL 1.12 REQUIRED COMPONENTS common kdtree search registration filters features)
 find_package(octomap REQUIRED)
 find_package(fcl 0.7 REQUIRED)
 find_package(ompl REQUIRED)
@@ -54,10 +54,16 @@ endif()
 add_library(cplace_core ${_cplace_library_type}
   cpp/src/build_info.cpp
   cpp/src/camera.cpp
+  cpp/src/enclosing_box.cpp
   cpp/src/grasp.cpp
+  cpp/src/grasp_sampler.cpp
+  cpp/src/next_best_view.cpp
+  cpp/src/object_model.cpp
   cpp/src/placement.cpp
+  cpp/src/placement_generator.cpp
   cpp/src/pose.cpp
   cpp/src/rasterizer.cpp
+  cpp/src/tracker.cpp
 )
 add_library(cplace::core ALIAS cplace_core)
 set_target_properties(cplace_core PROPERTIES
@@ -73,7 +79,7 @@ target_include_directories(cplace_core SYSTEM PRIVATE
   ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(cplace_core
   PUBLIC Eigen3::Eigen
-  PRIVATE pcl_common pcl_kdtree pcl_search pcl_registration pcl_filters
+  PRIVATE pcl_common pcl_kdtree pcl_search pcl_registration pcl_filters pcl_features
           octomap octomath fcl ${OMPL_LIBRARIES} ${BULLET_LIBRARIES}
           urdfdom::urdfdom_model assimp::assimp ${orocos_kdl_LIBRARIES})
 target_compile_definitions(cplace_core PRIVATE
@@ -90,8 +96,14 @@ if(SKBUILD)
     bindings/module.cpp
     bindings/conversions.cpp
     bindings/camera.cpp
+    bindings/grasp.cpp
+    bindings/grasp_sampler.cpp
     bindings/info.cpp
+    bindings/object_model.cpp
+    bindings/placement.cpp
+    bindings/placement_generator.cpp
     bindings/rasterizer.cpp
+    bindings/tracker.cpp
   )
   target_link_libraries(_core PRIVATE cplace_core)
   target_compile_options(_core PRIVATE -Wall -Wextra)
@@ -118,6 +130,15 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfig.cmake"
               "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfigVersion.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cplace)
 
+# ---- benchmarks (run by `make bench`; they measure, tests assert behaviour) ----
+option(CPLACE_BUILD_BENCHMARKS "Build the C++ benchmarks of benchmarks/" ON)
+if(CPLACE_BUILD_BENCHMARKS)
+  add_executable(object_model_benchmark benchmarks/object_model_benchmark.cpp)
+  target_include_directories(object_model_benchmark PRIVATE tests/cpp)  # the test ray-caster
+  target_link_libraries(object_model_benchmark PRIVATE cplace_core octomap octomath fcl)
+  target_compile_options(object_model_benchmark PRIVATE -Wall -Wextra)
+endif()
+
 # ---- tests ----
 include(CTest)
 if(BUILD_TESTING)
@@ -125,11 +146,14 @@ if(BUILD_TESTING)
   include(GoogleTest)
   add_executable(cplace_tests
     tests/cpp/camera_test.cpp
+    tests/cpp/object_model_test.cpp
     tests/cpp/pose_test.cpp
     tests/cpp/rasterizer_test.cpp
+    tests/cpp/tracker_test.cpp
     tests/cpp/build_info_test.cpp
   )
-  target_link_libraries(cplace_tests PRIVATE cplace_core GTest::gtest_main)
+  # fcl: the object-model test checks its collision geometry with fcl::collide.
+  target_link_libraries(cplace_tests PRIVATE cplace_core fcl GTest::gtest_main)
   target_compile_options(cplace_tests PRIVATE -Wall -Wextra)
   gtest_discover_tests(cplace_tests DISCOVERY_TIMEOUT 60)
 

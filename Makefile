@@ -16,7 +16,7 @@ ASAN_DIR := build/asan
 STAMPS := .make
 
 CORE_SOURCES := CMakeLists.txt pyproject.toml $(shell find cpp bindings cmake -type f 2>/dev/null)
-CPP_FORMATTED := $(shell find cpp bindings tests/cpp examples -name '*.h' -o -name '*.cpp' 2>/dev/null)
+CPP_FORMATTED := $(shell find cpp bindings tests/cpp benchmarks examples -name '*.h' -o -name '*.cpp' 2>/dev/null)
 
 .PHONY: all demo test system-deps venv install cpp-build cpp-test asan-test pytest lint \
         format-check format bench clean

@@ -7,6 +7,12 @@ namespace cplace::bindings {
 
 void bind_info(pybind11::module_& m);
 void bind_camera(pybind11::module_& m);
+void bind_object_model(pybind11::module_& m);
 void bind_rasterizer(pybind11::module_& m);
+void bind_tracker(pybind11::module_& m);
+void bind_grasp(pybind11::module_& m);
+void bind_placement(pybind11::module_& m);
+void bind_grasp_sampler(pybind11::module_& m);
+void bind_placement_generator(pybind11::module_& m);
 
 }  // namespace cplace::bindings

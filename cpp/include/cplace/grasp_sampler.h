@@ -1,0 +1,129 @@
+#pragma once
+/// Grasp sets over the voxel model (Sec. V, "Grasp computation"): large and diverse, every grasp
+/// making stable contact with the observed surface S and collision-free with both S and U.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "cplace/grasp.h"
+#include "cplace/object_model.h"
+#include "cplace/types.h"
+
+namespace cplace {
+
+/// Settings of the vacuum (left arm) grasp sampler. Tool dimensions default to the suction tool of
+/// the robot description (python/cplace/data/dual_panda.urdf.in); lengths in metres.
+struct VacuumGraspParams {
+  /// Contact points drawn (uniformly, without replacement) from the voxels of S.
+  int num_samples = 400;
+  /// Radius of the cup's disc that must lie on a flat patch of S.
+  double cup_radius = 0.01;
+  /// Largest distance of the patch's voxel centres from the contact plane.
+  double planarity_tolerance = 0.0025;
+  /// Radius of the neighbourhood of S used to estimate the surface normal (PCA).
+  double normal_radius = 0.012;
+  /// The tool as three coaxial cylinders behind the contact (tool frame: +z into the surface):
+  /// the cup, the shaft and the flange, each a radius and the z range it spans (z <= 0).
+  double cup_collision_radius = 0.011;
+  double cup_length = 0.01;
+  double shaft_radius = 0.01;
+  double shaft_length = 0.12;
+  double flange_radius = 0.03;
+  double flange_length = 0.01;
+  /// At most this many grasps per face of the enclosing box of S ∪ U (0: no cap), so that the set
+  /// spreads over the object.
+  int max_per_face = 80;
+
+  /// Throws std::invalid_argument naming the first parameter out of range.
+  void validate() const;
+};
+
+/// Settings of the finger (right arm) grasp sampler, in the manner of GPD (Gualtieri et al. 2017).
+/// Hand dimensions default to the Panda hand; tool frame: origin at the fingertips' centre (TCP),
+/// +z the approach direction, fingers closing along ±y. Lengths in metres.
+struct FingerGraspParams {
+  /// Points drawn from the voxels of S around which hands are generated.
+  int num_samples = 40;
+  /// Approach directions per sample: rotations of -normal about the hand axis, spread over
+  /// ±max_approach_angle.
+  int num_rotations = 5;
+  double max_approach_angle = 1.0471975511965976;  // 60°
+  /// Finger placements per rotation: offsets of the hand centre along the closing direction.
+  int num_offsets = 3;
+  /// Radius of the neighbourhood used for the local frame (normal and principal curvature axis).
+  double frame_radius = 0.02;
+  /// Largest opening of the hand (the Panda hand: 8 cm).
+  double max_opening = 0.08;
+  /// A finger: `finger_width` along x, `finger_thickness` along y outward of the opening,
+  /// `finger_length` along z behind the fingertips.
+  double finger_width = 0.02;
+  double finger_thickness = 0.012;
+  double finger_length = 0.045;
+  /// The palm behind the fingers: extents along x and y, and its depth along z.
+  double palm_width_x = 0.06;
+  double palm_width_y = 0.21;
+  double palm_depth = 0.06;
+  /// Clearance kept between the pushed hand and the first voxel it would touch.
+  double push_margin = 0.002;
+  /// The grasp's width must leave this much of the opening unused.
+  double width_margin = 0.005;
+
+  /// Throws std::invalid_argument naming the first parameter out of range.
+  void validate() const;
+};
+
+/// What a sampling run evaluated, for benchmarks and logs.
+struct GraspSamplingStats {
+  std::size_t samples = 0;     ///< contact points or sample points drawn
+  std::size_t candidates = 0;  ///< grasp candidates evaluated
+  std::size_t accepted = 0;    ///< candidates that passed every check (before per-face caps)
+};
+
+/// Vacuum grasps: contacts sampled uniformly over S, normals from S's neighbourhood, oriented
+/// away from the interior of S ∪ U; a grasp is kept when the cup's disc lies on a flat patch of S
+/// and the tool's volume is free of every voxel of S ∪ U (or of S when not conservative). Ranked
+/// by the distance from the contact to the centroid of S ∪ U, closer first (score = −distance).
+class VacuumGraspSampler {
+ public:
+  explicit VacuumGraspSampler(const VacuumGraspParams& params = {});
+  const VacuumGraspParams& params() const { return params_; }
+
+  /// Grasps in descending score. `conservative`: the tool must be free of S ∪ U (true) or of S
+  /// only (false, the optimistic estimate). Same model, seed and settings give the same set.
+  std::vector<Grasp> sample(const ObjectModel& model, bool conservative = true,
+                            std::uint64_t seed = 0, GraspSamplingStats* stats = nullptr) const;
+
+  /// Points sampled on the tool's volume in the object frame for `grasp`, spaced by `spacing`: the
+  /// obstacle a vacuum tool that holds the object is for the other hand (handoff grasps).
+  Points tool_points(const Grasp& grasp, double spacing) const;
+
+ private:
+  VacuumGraspParams params_;
+};
+
+/// Finger grasps: at sample points on S, a local frame from the normal and the principal curvature
+/// axis; hand candidates over rotations about that axis and finger placements; each pushed along
+/// its approach until a finger or the palm would touch S ∪ U (or S), keeping the last free pose.
+/// A candidate is kept when the closing region holds S on both sides and, closing from either
+/// side, the fingers meet S within a voxel of the first occupied voxel (they never close across
+/// unobserved space), the width fits the opening, and the fingers and palm are free of S ∪ U and
+/// of the obstacle points. Ranked by antipodal quality, the alignment between each finger and its
+/// contact region on S: the share of the pad whose observed surface is flush with the contact,
+/// the smaller of the two fingers (1: both pads lie flat on faces square to the closing).
+class FingerGraspSampler {
+ public:
+  explicit FingerGraspSampler(const FingerGraspParams& params = {});
+  const FingerGraspParams& params() const { return params_; }
+
+  /// Grasps in descending score. `obstacles`: extra geometry (points in the object frame, e.g.
+  /// VacuumGraspSampler::tool_points of the tool that holds the object) the hand must avoid.
+  std::vector<Grasp> sample(const ObjectModel& model, bool conservative = true,
+                            std::uint64_t seed = 0, const Points* obstacles = nullptr,
+                            GraspSamplingStats* stats = nullptr) const;
+
+ private:
+  FingerGraspParams params_;
+};
+
+}  // namespace cplace

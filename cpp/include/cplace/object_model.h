@@ -1,0 +1,186 @@
+#pragma once
+/// The object representation of Sec. IV of the paper: two disjoint sets of voxels in the object's
+/// own frame, observed S (occupied, on the observed surface) and unobserved U (not yet seen,
+/// possibly object). S ∪ U is the conservative estimate of the object, S the optimistic one;
+/// everything else within max_dim of the origin is known to be empty.
+
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cplace/camera.h"
+#include "cplace/types.h"
+#include "cplace/voxel_set.h"
+
+namespace fcl {
+template <typename S>
+class CollisionGeometry;
+}  // namespace fcl
+
+namespace cplace {
+
+/// Parameters of the voxel model. Lengths are in metres.
+struct ObjectModelParams {
+  /// Edge length of a voxel.
+  double resolution = 0.005;
+  /// D_max: voxels whose centre is at least this far from the origin are never part of the model.
+  double max_dim = 0.30;
+  /// δc: a point of a new view within this distance of an S voxel centre is already known; else
+  /// the nearest U voxel centre within it moves to S. 0 selects one voxel (`resolution`).
+  double correspondence_threshold = 0.0;
+  /// A voxel belongs to U only if its centre is at least this far above the table plane (so the
+  /// table's own surface does not become part of the object). Keep it below resolution / 2.
+  double table_margin = 0.002;
+  /// A voxel is carved (known empty) only if its centre lies at least this far (along the optical
+  /// axis) in front of the depth measured at its pixel; absorbs sensor noise.
+  double depth_margin = 0.002;
+  /// A voxel is carved only if it lies in front of the depth of every target (mask) pixel within
+  /// this many pixels (a square) of the pixel its centre projects to, and none of those pixels is
+  /// invalid or an occluder. 0 uses that pixel alone; 1 (the default) dilates the target's
+  /// silhouette by a pixel, so that voxels inside thin parts whose pixel rays graze past them onto
+  /// the background are not carved (depth is sampled only at pixel centres).
+  int carve_footprint = 1;
+
+  /// Throws std::invalid_argument naming the first parameter out of range.
+  void validate() const;
+  /// δc in metres (correspondence_threshold, or resolution when that is 0).
+  double effective_correspondence_threshold() const {
+    return correspondence_threshold > 0.0 ? correspondence_threshold : resolution;
+  }
+};
+
+/// Which frame points and boxes are expressed in.
+enum class Frame { kObject, kWorld };
+
+/// Parses "object" or "world"; throws std::invalid_argument naming `argument` otherwise.
+Frame frame_from_string(const std::string& name, const std::string& argument = "frame");
+
+/// An oriented box: `pose` maps box coordinates to the frame it is expressed in; the box spans
+/// ±extents/2 along its own axes.
+struct OrientedBox {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d extents = Eigen::Vector3d::Zero();  ///< full side lengths, sorted descending
+
+  double volume() const { return extents.prod(); }
+  /// True when `point` (in the box's frame of expression) lies inside the box grown by `tolerance`.
+  bool contains(const Eigen::Vector3d& point, double tolerance = 0.0) const;
+};
+
+/// What an update did with the points of the new view and with U.
+struct ViewUpdateStats {
+  std::size_t points = 0;            ///< masked points with a valid depth
+  std::size_t already_observed = 0;  ///< points within δc of an S voxel
+  std::size_t newly_observed = 0;    ///< U voxels moved to S
+  std::size_t unmatched = 0;         ///< points near neither S nor U (in known-empty space)
+  std::size_t carved = 0;            ///< U voxels the depth image showed to be empty
+};
+
+/// The voxel model of one unknown object (Sec. IV). Voxel (i, j, k) spans [i, i + 1) · resolution
+/// along x of the object frame (likewise y, z), so its centre is (i + ½, j + ½, k + ½) ·
+/// resolution.
+class ObjectModel {
+ public:
+  /// Builds the model from a first view. `mask` marks the target's pixels; `occluder_mask`
+  /// (optional) marks pixels that must never carve (a robot or gripper in front of the object).
+  /// `table_height` is the world z of the support plane (world z is up). The origin is the centroid
+  /// of the masked points and the frame's rotation is the camera's. S holds the voxels of the
+  /// masked points; U every other voxel within max_dim of the origin and above the table whose
+  /// centre projects outside the image, onto an invalid or occluder pixel, or not in front of the
+  /// measured depth. Throws std::invalid_argument naming the bad argument: an empty mask, shapes
+  /// that differ, no valid depth, a pose that is not rigid, a table above every masked point.
+  static ObjectModel from_view(const CameraIntrinsics& intrinsics,
+                               const Eigen::Ref<const DepthImage>& depth, const MaskImage& mask,
+                               const Eigen::Isometry3d& T_world_camera, double table_height,
+                               const ObjectModelParams& params = {},
+                               const MaskImage* occluder_mask = nullptr);
+
+  /// Updates S and U with a new view in which the object is at `T_world_object` (from tracking or
+  /// from the gripper), which becomes the model's pose. Each masked point within δc of S is known;
+  /// otherwise the nearest U voxel within δc moves to S. Then every U voxel that the new depth
+  /// image shows to be empty is removed; occluder pixels never carve. S ∪ U never grows.
+  ViewUpdateStats update(const CameraIntrinsics& intrinsics,
+                         const Eigen::Ref<const DepthImage>& depth, const MaskImage& mask,
+                         const Eigen::Isometry3d& T_world_camera,
+                         const Eigen::Isometry3d& T_world_object,
+                         const MaskImage* occluder_mask = nullptr);
+
+  const ObjectModelParams& params() const { return params_; }
+  double resolution() const { return params_.resolution; }
+  /// Object frame to world frame.
+  const Eigen::Isometry3d& T_world_object() const { return T_world_object_; }
+  /// Moves the model (e.g. to a tracked pose) without changing S or U.
+  void set_T_world_object(const Eigen::Isometry3d& T_world_object);
+
+  /// S: observed, occupied voxels (the optimistic estimate).
+  const VoxelSet& observed() const { return observed_; }
+  /// U: unobserved voxels that may belong to the object.
+  const VoxelSet& unobserved() const { return unobserved_; }
+  std::size_t num_observed() const { return observed_.size(); }
+  std::size_t num_unobserved() const { return unobserved_.size(); }
+  /// |S ∪ U| (S and U are disjoint).
+  std::size_t num_conservative() const { return observed_.size() + unobserved_.size(); }
+
+  /// The key of the voxel holding `point_object` (object frame).
+  VoxelKey key_of(const Eigen::Vector3d& point_object) const;
+  /// The centre of voxel `key` in the object frame.
+  Eigen::Vector3d centre_of(const VoxelKey& key) const {
+    return (key.cast<double>().array() + 0.5).matrix() * params_.resolution;
+  }
+  bool is_observed(const VoxelKey& key) const { return observed_.contains(pack_voxel_key(key)); }
+  bool is_unobserved(const VoxelKey& key) const {
+    return unobserved_.contains(pack_voxel_key(key));
+  }
+
+  /// Voxel centres of S, of U, and of S ∪ U (S first), N×3, in the object or world frame.
+  Points observed_points(Frame frame = Frame::kObject) const;
+  Points unobserved_points(Frame frame = Frame::kObject) const;
+  Points conservative_points(Frame frame = Frame::kObject) const;
+  /// The cloud to register new segments against (tracking, Sec. V): centres of the voxels of S ∪ U
+  /// that have an empty face neighbour, i.e. the boundary of the conservative estimate.
+  Points surface_points(Frame frame = Frame::kObject) const;
+
+  /// Minimum-volume box enclosing the voxel cubes of S ∪ U (conservative) or of S, in the object
+  /// or world frame. Throws std::invalid_argument when the chosen set is empty.
+  OrientedBox enclosing_box(bool conservative = true, Frame frame = Frame::kObject) const;
+
+  /// Collision geometry of the voxel cubes of S ∪ U (conservative) or of S, in the object frame:
+  /// an fcl::OcTree built with OctoMap at the model's resolution, every voxel occupied (see
+  /// object_model.cpp for why an octree rather than a BVH of boxes). Built anew on each call.
+  std::shared_ptr<fcl::CollisionGeometry<double>> collision_geometry(
+      bool conservative = true) const;
+
+ private:
+  ObjectModel(const ObjectModelParams& params, const Eigen::Isometry3d& T_world_object);
+  Points centres(const std::vector<const VoxelSet*>& sets, Frame frame) const;
+
+  ObjectModelParams params_;
+  Eigen::Isometry3d T_world_object_ = Eigen::Isometry3d::Identity();
+  VoxelSet observed_;
+  VoxelSet unobserved_;
+};
+
+/// Next-best-view scores (Sec. IV): for each candidate object pose in the camera frame, renders
+/// the voxel cubes of S into a z-buffer and counts the U voxels whose centre projects inside the
+/// image and in front of the rendered S depth (at every pixel within the model's carve_footprint,
+/// as the update carves). The best view has the largest score. Throws std::invalid_argument when a
+/// candidate is not a rigid transform.
+std::vector<double> next_best_view_scores(
+    const ObjectModel& model, const std::vector<Eigen::Isometry3d>& candidate_T_camera_object,
+    const CameraIntrinsics& intrinsics);
+
+/// The index of the best candidate (the first of equal scores). Throws std::invalid_argument on
+/// an empty candidate list.
+std::size_t next_best_view(const ObjectModel& model,
+                           const std::vector<Eigen::Isometry3d>& candidate_T_camera_object,
+                           const CameraIntrinsics& intrinsics);
+
+/// Minimum-volume oriented box enclosing axis-aligned cubes of half-edge `half_edge` centred at
+/// `centres` (N×3, N >= 1). Searches box orientations (principal axes, a spherical set of
+/// directions and local refinement, each with the minimum-area rectangle of the projection), then
+/// fits the box to every cube, so containment is exact and the volume near-minimal.
+OrientedBox minimum_volume_box(const Eigen::Ref<const Points>& centres, double half_edge);
+
+}  // namespace cplace

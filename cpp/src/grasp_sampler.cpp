@@ -1,0 +1,583 @@
+#include "cplace/grasp_sampler.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+
+namespace cplace {
+namespace {
+
+void require(bool ok, const char* name, const char* expected) {
+  if (!ok) throw std::invalid_argument(std::string(name) + ": expected " + expected);
+}
+bool positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+/// Read access to the voxel sets that a sampler plans against: S ∪ U when conservative, else S.
+struct Occupancy {
+  const ObjectModel& model;
+  bool conservative;
+
+  bool occupied(const VoxelKey& key) const {
+    const std::uint64_t packed = pack_voxel_key(key);
+    return model.observed().contains(packed) ||
+           (conservative && model.unobserved().contains(packed));
+  }
+  bool observed(const VoxelKey& key) const {
+    return model.observed().contains(pack_voxel_key(key));
+  }
+};
+
+/// Centres of the occupied voxels that have an empty face neighbour (the boundary: a tool that
+/// comes from outside touches it before anything inside), as structure-of-arrays for fast scans.
+struct Boundary {
+  std::vector<double> x, y, z;
+  std::vector<char> observed;
+
+  Boundary(const Occupancy& occupancy, const Points* obstacles) {
+    static const std::array<VoxelKey, 6> kFaces = {VoxelKey(1, 0, 0), VoxelKey(-1, 0, 0),
+                                                   VoxelKey(0, 1, 0), VoxelKey(0, -1, 0),
+                                                   VoxelKey(0, 0, 1), VoxelKey(0, 0, -1)};
+    auto add_set = [&](const VoxelSet& set, bool is_observed) {
+      for (const std::uint64_t packed : set) {
+        const VoxelKey key = unpack_voxel_key(packed);
+        bool inner = true;
+        for (const VoxelKey& face : kFaces) inner = inner && occupancy.occupied(key + face);
+        if (inner) continue;
+        add(occupancy.model.centre_of(key), is_observed);
+      }
+    };
+    add_set(occupancy.model.observed(), true);
+    if (occupancy.conservative) add_set(occupancy.model.unobserved(), false);
+    if (obstacles != nullptr) {
+      for (Eigen::Index i = 0; i < obstacles->rows(); ++i) {
+        add(obstacles->row(i).transpose(), false);  // obstacles block like unobserved space
+      }
+    }
+  }
+  void add(const Eigen::Vector3d& p, bool is_observed) {
+    x.push_back(p.x());
+    y.push_back(p.y());
+    z.push_back(p.z());
+    observed.push_back(is_observed ? 1 : 0);
+  }
+  std::size_t size() const { return x.size(); }
+};
+
+/// Every occupied voxel centre (and obstacle point), bucketed in coarse cubic cells, for gathering
+/// the solid around a point: what a closing finger sweeps need not be on the boundary.
+struct Solid {
+  double cell;
+  std::vector<Eigen::Vector3d> points;
+  std::vector<char> observed;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+
+  Solid(const Occupancy& occupancy, const Points* obstacles, double cell_size) : cell(cell_size) {
+    auto add = [&](const Eigen::Vector3d& p, bool is_observed) {
+      cells[pack_voxel_key(cell_of(p))].push_back(static_cast<std::uint32_t>(points.size()));
+      points.push_back(p);
+      observed.push_back(is_observed ? 1 : 0);
+    };
+    for (const std::uint64_t k : occupancy.model.observed()) {
+      add(occupancy.model.centre_of(unpack_voxel_key(k)), true);
+    }
+    if (occupancy.conservative) {
+      for (const std::uint64_t k : occupancy.model.unobserved()) {
+        add(occupancy.model.centre_of(unpack_voxel_key(k)), false);
+      }
+    }
+    if (obstacles != nullptr) {
+      for (Eigen::Index i = 0; i < obstacles->rows(); ++i)
+        add(obstacles->row(i).transpose(), false);
+    }
+  }
+  VoxelKey cell_of(const Eigen::Vector3d& p) const {
+    return (p / cell).array().floor().cast<int>().matrix();
+  }
+  /// Indices of the points within `radius` of `centre`.
+  void near(const Eigen::Vector3d& centre, double radius, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    const VoxelKey low = cell_of(centre.array() - radius), high = cell_of(centre.array() + radius);
+    for (int i = low.x(); i <= high.x(); ++i) {
+      for (int j = low.y(); j <= high.y(); ++j) {
+        for (int k = low.z(); k <= high.z(); ++k) {
+          const auto it = cells.find(pack_voxel_key(i, j, k));
+          if (it == cells.end()) continue;
+          for (const std::uint32_t index : it->second) {
+            if ((points[index] - centre).squaredNorm() <= radius * radius) out.push_back(index);
+          }
+        }
+      }
+    }
+  }
+};
+
+/// Seeded draw of up to `count` keys of `set` without replacement (Fisher–Yates on the set's
+/// deterministic iteration order, with a portable index draw).
+std::vector<VoxelKey> draw_keys(const VoxelSet& set, int count, std::uint64_t seed) {
+  std::vector<std::uint64_t> keys = set.keys();
+  std::mt19937_64 rng(seed);
+  const std::size_t n = std::min<std::size_t>(keys.size(), static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t j = i + static_cast<std::size_t>(rng() % (keys.size() - i));
+    std::swap(keys[i], keys[j]);
+  }
+  std::vector<VoxelKey> out;
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) out.push_back(unpack_voxel_key(keys[i]));
+  return out;
+}
+
+/// Principal axes of the observed voxel centres within `radius` of voxel `key`: columns in order
+/// of decreasing spread (the last is the surface normal, unoriented). False with fewer than 3.
+template <typename Member>
+bool local_axes_of(const ObjectModel& model, const VoxelKey& key, double radius, Member member,
+                   Eigen::Matrix3d& axes) {
+  const double res = model.resolution();
+  const int k = static_cast<int>(std::ceil(radius / res));
+  const Eigen::Vector3d centre = model.centre_of(key);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (int i = -k; i <= k; ++i) {
+    for (int j = -k; j <= k; ++j) {
+      for (int l = -k; l <= k; ++l) {
+        if ((i * i + j * j + l * l) * res * res > radius * radius) continue;
+        const VoxelKey neighbour = key + VoxelKey(i, j, l);
+        if (!member(neighbour)) continue;
+        const Eigen::Vector3d d = model.centre_of(neighbour) - centre;
+        sum += d;
+        outer += d * d.transpose();
+        ++count;
+      }
+    }
+  }
+  if (count < 3) return false;
+  const Eigen::Vector3d mean = sum / count;
+  const Eigen::Matrix3d covariance = outer / count - mean * mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(covariance);
+  // Eigen sorts eigenvalues ascending: reverse into decreasing spread.
+  axes << solver.eigenvectors().col(2), solver.eigenvectors().col(1), solver.eigenvectors().col(0);
+  return true;
+}
+
+bool local_axes(const ObjectModel& model, const VoxelKey& key, double radius,
+                Eigen::Matrix3d& axes) {
+  return local_axes_of(
+      model, key, radius, [&](const VoxelKey& k) { return model.is_observed(k); }, axes);
+}
+
+/// Turns `normal` to point away from the occupied voxels around `key` (outward): the side along
+/// which more of the next three voxel steps are empty.
+Eigen::Vector3d outward(const Occupancy& occupancy, const VoxelKey& key,
+                        const Eigen::Vector3d& normal) {
+  const double res = occupancy.model.resolution();
+  const Eigen::Vector3d centre = occupancy.model.centre_of(key);
+  int balance = 0;
+  for (int step = 1; step <= 3; ++step) {
+    const Eigen::Vector3d offset = normal * (step * res);
+    balance += occupancy.occupied(occupancy.model.key_of(centre + offset)) ? -1 : 1;
+    balance -= occupancy.occupied(occupancy.model.key_of(centre - offset)) ? -1 : 1;
+  }
+  return balance >= 0 ? normal : Eigen::Vector3d(-normal);
+}
+
+/// A rotation whose z column is `z` (unit); x is chosen deterministically.
+Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& z) {
+  const Eigen::Vector3d helper =
+      std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d x = helper.cross(z).normalized();
+  Eigen::Matrix3d r;
+  r << x, z.cross(x), z;
+  return r;
+}
+
+/// Index 0..5 of the box face whose outward normal is closest to `normal` (2·axis + (sign < 0)).
+int face_of(const Eigen::Matrix3d& box_axes, const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d along = box_axes.transpose() * normal;
+  Eigen::Index axis = 0;
+  along.cwiseAbs().maxCoeff(&axis);
+  return 2 * static_cast<int>(axis) + (along[axis] < 0.0 ? 1 : 0);
+}
+
+}  // namespace
+
+void VacuumGraspParams::validate() const {
+  require(num_samples > 0, "num_samples", "> 0");
+  require(positive(cup_radius), "cup_radius", "> 0");
+  require(positive(planarity_tolerance), "planarity_tolerance", "> 0");
+  require(positive(normal_radius), "normal_radius", "> 0");
+  require(positive(cup_collision_radius), "cup_collision_radius", "> 0");
+  require(positive(cup_length), "cup_length", "> 0");
+  require(positive(shaft_radius), "shaft_radius", "> 0");
+  require(positive(shaft_length), "shaft_length", "> 0");
+  require(positive(flange_radius), "flange_radius", "> 0");
+  require(positive(flange_length), "flange_length", "> 0");
+  require(max_per_face >= 0, "max_per_face", ">= 0");
+}
+
+void FingerGraspParams::validate() const {
+  require(num_samples > 0, "num_samples", "> 0");
+  require(num_rotations > 0, "num_rotations", "> 0");
+  require(
+      std::isfinite(max_approach_angle) && max_approach_angle >= 0 && max_approach_angle < M_PI / 2,
+      "max_approach_angle", "an angle in [0, pi/2) radians");
+  require(num_offsets > 0, "num_offsets", "> 0");
+  require(positive(frame_radius), "frame_radius", "> 0");
+  require(positive(max_opening), "max_opening", "> 0");
+  require(positive(finger_width), "finger_width", "> 0");
+  require(positive(finger_thickness), "finger_thickness", "> 0");
+  require(positive(finger_length), "finger_length", "> 0");
+  require(positive(palm_width_x), "palm_width_x", "> 0");
+  require(positive(palm_width_y) && palm_width_y >= max_opening + 2 * finger_thickness,
+          "palm_width_y", "> 0 and at least max_opening + 2 finger_thickness");
+  require(positive(palm_depth), "palm_depth", "> 0");
+  require(std::isfinite(push_margin) && push_margin >= 0, "push_margin", ">= 0");
+  require(std::isfinite(width_margin) && width_margin >= 0 && width_margin < max_opening,
+          "width_margin", "in [0, max_opening)");
+}
+
+VacuumGraspSampler::VacuumGraspSampler(const VacuumGraspParams& params) : params_(params) {
+  params_.validate();
+}
+
+Points VacuumGraspSampler::tool_points(const Grasp& grasp, double spacing) const {
+  require(positive(spacing), "spacing", "> 0");
+  const VacuumGraspParams& p = params_;
+  struct Segment {
+    double radius, z_low, z_high;
+  };
+  const std::array<Segment, 3> segments = {
+      Segment{p.cup_collision_radius, -p.cup_length, 0.0},
+      Segment{p.shaft_radius, -p.cup_length - p.shaft_length, -p.cup_length},
+      Segment{p.flange_radius, -p.cup_length - p.shaft_length - p.flange_length,
+              -p.cup_length - p.shaft_length}};
+  std::vector<Eigen::Vector3d> local;
+  for (const Segment& s : segments) {
+    for (double z = s.z_low; z <= s.z_high + 1e-12; z += spacing) {
+      for (double x = -s.radius; x <= s.radius + 1e-12; x += spacing) {
+        for (double y = -s.radius; y <= s.radius + 1e-12; y += spacing) {
+          if (x * x + y * y <= s.radius * s.radius) local.emplace_back(x, y, z);
+        }
+      }
+    }
+  }
+  Points out(static_cast<Eigen::Index>(local.size()), 3);
+  for (std::size_t i = 0; i < local.size(); ++i) {
+    out.row(static_cast<Eigen::Index>(i)) = (grasp.T_object_tool * local[i]).transpose();
+  }
+  return out;
+}
+
+std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool conservative,
+                                              std::uint64_t seed, GraspSamplingStats* stats) const {
+  const VacuumGraspParams& p = params_;
+  const double res = model.resolution();
+  if (model.num_observed() == 0) return {};
+  const Occupancy occupancy{model, conservative};
+  const Occupancy orientation{model, true};  // normals point away from S ∪ U in either mode
+  const Boundary boundary(occupancy, nullptr);
+  // Ranking and faces always refer to S ∪ U, so that the optimistic set is a superset.
+  const Eigen::Vector3d centroid = model.conservative_points().colwise().mean().transpose();
+  const Eigen::Matrix3d box_axes = model.enclosing_box(true).pose.linear();
+
+  // The tool in its frame: coaxial cylinders behind the contact plane (z <= 0). A voxel blocks it
+  // when its centre lies within the cylinder grown by half a voxel and more than
+  // planarity_tolerance behind the contact plane (the patch under the cup lies within it).
+  const double h = 0.5 * res;
+  const double cup_end = -p.cup_length, shaft_end = cup_end - p.shaft_length;
+  const double tool_end = shaft_end - p.flange_length;
+  const double reach = -tool_end + p.flange_radius + res;
+  auto blocked = [&](double qx, double qy, double qz) {
+    if (qz > -p.planarity_tolerance || qz < tool_end - h) return false;
+    const double r2 = qx * qx + qy * qy;
+    const double radius = qz >= cup_end     ? p.cup_collision_radius
+                          : qz >= shaft_end ? p.shaft_radius
+                                            : p.flange_radius;
+    return r2 <= (radius + h) * (radius + h);
+  };
+
+  GraspSamplingStats local_stats;
+  std::vector<std::pair<int, Grasp>> accepted;
+  const std::vector<VoxelKey> samples = draw_keys(model.observed(), p.num_samples, seed);
+  local_stats.samples = samples.size();
+  for (const VoxelKey& key : samples) {
+    ++local_stats.candidates;
+    Eigen::Matrix3d axes;
+    if (!local_axes(model, key, p.normal_radius, axes)) continue;
+    const Eigen::Vector3d normal = outward(orientation, key, axes.col(2));
+    const Eigen::Vector3d contact = model.centre_of(key);
+    const Eigen::Matrix3d R = frame_with_z(-normal);  // tool z into the surface
+
+    // The cup's disc on a flat patch of S: observed voxels under the rim, near the plane.
+    bool flat = true;
+    for (int i = 0; i < 8 && flat; ++i) {
+      const double a = i * M_PI / 4;
+      const Eigen::Vector3d rim = contact + R * Eigen::Vector3d(p.cup_radius * std::cos(a),
+                                                                p.cup_radius * std::sin(a), 0.0);
+      bool supported = false;
+      for (int s = -1; s <= 1 && !supported; ++s) {
+        const VoxelKey rim_key = model.key_of(rim + normal * (s * res * 0.5));
+        if (occupancy.observed(rim_key) &&
+            std::abs((model.centre_of(rim_key) - contact).dot(normal)) <=
+                p.planarity_tolerance + 1e-9) {
+          supported = true;
+        }
+      }
+      flat = supported;
+    }
+    if (!flat) continue;
+
+    // The tool's volume free of S ∪ U (or S): scan the boundary voxels within reach.
+    const Eigen::Vector3d origin = contact + normal * h;
+    bool free = true;
+    for (std::size_t i = 0; i < boundary.size() && free; ++i) {
+      const double dx = boundary.x[i] - origin.x(), dy = boundary.y[i] - origin.y(),
+                   dz = boundary.z[i] - origin.z();
+      if (dx * dx + dy * dy + dz * dz > reach * reach) continue;
+      const Eigen::Vector3d q = R.transpose() * Eigen::Vector3d(dx, dy, dz);
+      free = !blocked(q.x(), q.y(), q.z());
+    }
+    if (!free) continue;
+
+    Grasp grasp;
+    grasp.gripper = GripperKind::kVacuum;
+    grasp.T_object_tool.linear() = R;
+    grasp.T_object_tool.translation() = origin;
+    grasp.contact = contact;
+    grasp.score = -(contact - centroid).norm();
+    accepted.emplace_back(face_of(box_axes, normal), grasp);
+  }
+  local_stats.accepted = accepted.size();
+  if (stats != nullptr) *stats = local_stats;
+
+  std::stable_sort(accepted.begin(), accepted.end(),
+                   [](const auto& a, const auto& b) { return a.second.score > b.second.score; });
+  std::array<int, 6> per_face{};
+  std::vector<Grasp> out;
+  for (const auto& [face, grasp] : accepted) {
+    if (p.max_per_face > 0 && per_face[static_cast<std::size_t>(face)]++ >= p.max_per_face) {
+      continue;
+    }
+    out.push_back(grasp);
+  }
+  return out;
+}
+
+FingerGraspSampler::FingerGraspSampler(const FingerGraspParams& params) : params_(params) {
+  params_.validate();
+}
+
+std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool conservative,
+                                              std::uint64_t seed, const Points* obstacles,
+                                              GraspSamplingStats* stats) const {
+  const FingerGraspParams& p = params_;
+  if (obstacles != nullptr && !obstacles->allFinite()) {
+    throw std::invalid_argument("obstacles: expected finite points");
+  }
+  if (model.num_observed() == 0) return {};
+  const double res = model.resolution();
+  const double h = 0.5 * res;
+  const Occupancy occupancy{model, conservative};
+  const Occupancy orientation{model, true};  // normals point away from S ∪ U in either mode
+  const Boundary boundary(occupancy, obstacles);
+  const Solid solid(occupancy, obstacles, 0.04);
+  const double half_open = 0.5 * p.max_opening;
+  // The closing region can lie at most this far from the sample (the push advances at most half
+  // a finger length beyond it; re-centring moves the hand by at most half the opening).
+  const double close_reach =
+      std::sqrt(std::pow(p.max_opening, 2) + std::pow(0.5 * p.finger_width + res, 2) +
+                std::pow(1.5 * p.finger_length + res, 2));
+  const double half_finger_x = 0.5 * p.finger_width + h;
+  const double half_palm_x = 0.5 * p.palm_width_x + h;
+  const double half_palm_y = 0.5 * p.palm_width_y + h;
+
+  GraspSamplingStats local_stats;
+  std::vector<Grasp> out;
+  // Boundary points in the slab the hand sweeps (|x| within the palm), relative to the sample.
+  std::vector<Eigen::Vector3d> slab;
+  std::vector<double> slab_x;
+  std::vector<char> slab_observed;
+  std::vector<std::size_t> slab_index;
+  std::vector<double> slab_y, slab_z;  // hand coordinates of the slab for one approach
+  std::vector<std::uint32_t> nearby;   // solid voxels near the sample
+  std::vector<Eigen::Vector3d> fill;   // those within the fingers' x-range, relative to the sample
+  std::vector<double> fill_x;
+  std::vector<char> fill_observed;
+  std::vector<double> fill_y, fill_z;
+  std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
+  const std::vector<VoxelKey> samples =
+      draw_keys(model.observed(), p.num_samples, seed ^ 0x9e37ull);
+  local_stats.samples = samples.size();
+  for (const VoxelKey& key : samples) {
+    Eigen::Matrix3d axes;
+    if (!local_axes(model, key, p.frame_radius, axes)) continue;
+    const Eigen::Vector3d normal = outward(orientation, key, axes.col(2));
+    const Eigen::Vector3d sample = model.centre_of(key);
+    solid.near(sample, close_reach, nearby);
+    // The hand axis is the direction of least curvature (largest spread) or, for diversity on
+    // flat patches, the one across it; fingers close across the hand axis.
+    for (int axis_choice = 0; axis_choice < 2; ++axis_choice) {
+      const Eigen::Vector3d hand_axis = axes.col(axis_choice);
+      fill.clear();
+      fill_x.clear();
+      fill_observed.clear();
+      for (const std::uint32_t index : nearby) {
+        const Eigen::Vector3d d = solid.points[index] - sample;
+        const double x = hand_axis.dot(d);
+        if (std::abs(x) > half_finger_x) continue;
+        fill.push_back(d);
+        fill_x.push_back(x);
+        fill_observed.push_back(solid.observed[index]);
+      }
+      slab.clear();
+      slab_x.clear();
+      slab_observed.clear();
+      slab_index.clear();
+      for (std::size_t i = 0; i < boundary.size(); ++i) {
+        const Eigen::Vector3d d(boundary.x[i] - sample.x(), boundary.y[i] - sample.y(),
+                                boundary.z[i] - sample.z());
+        const double x = hand_axis.dot(d);
+        if (std::abs(x) > half_palm_x) continue;
+        slab.push_back(d);
+        slab_x.push_back(x);
+        slab_observed.push_back(boundary.observed[i]);
+        slab_index.push_back(i);
+      }
+      for (int r = 0; r < p.num_rotations; ++r) {
+        const double angle =
+            p.num_rotations == 1
+                ? 0.0
+                : -p.max_approach_angle + 2.0 * p.max_approach_angle * r / (p.num_rotations - 1);
+        const Eigen::Vector3d approach =
+            Eigen::AngleAxisd(angle, hand_axis) * Eigen::Vector3d(-normal);
+        const Eigen::Vector3d closing = approach.cross(hand_axis).normalized();
+        slab_y.resize(slab.size());
+        slab_z.resize(slab.size());
+        for (std::size_t j = 0; j < slab.size(); ++j) {
+          slab_y[j] = closing.dot(slab[j]);
+          slab_z[j] = approach.dot(slab[j]);
+        }
+        fill_y.resize(fill.size());
+        fill_z.resize(fill.size());
+        for (std::size_t j = 0; j < fill.size(); ++j) {
+          fill_y[j] = closing.dot(fill[j]);
+          fill_z[j] = approach.dot(fill[j]);
+        }
+        for (int o = 0; o < p.num_offsets; ++o) {
+          double offset = p.num_offsets == 1 ? 0.0
+                                             : -0.25 * p.max_opening +
+                                                   0.5 * p.max_opening * o / (p.num_offsets - 1);
+          ++local_stats.candidates;
+          // Two passes: push, find the contacts, re-centre the hand between them, push again.
+          std::optional<Grasp> grasp;
+          for (int pass = 0; pass < 2; ++pass) {
+            // Analytic push from far behind: s is the advance of the TCP along the approach
+            // beyond sample + offset · closing. A boundary point at hand coordinates q first meets
+            // a finger at s = q.z − h and the palm at s = q.z + finger_length − h.
+            double s = 0.5 * p.finger_length;  // at most: the sample halfway along the fingers
+            for (std::size_t j = 0; j < slab.size(); ++j) {
+              const double ay = std::abs(slab_y[j] - offset);
+              if (ay > half_palm_y) continue;
+              const double qz = slab_z[j];
+              const bool in_finger = std::abs(slab_x[j]) <= half_finger_x && ay >= half_open - h &&
+                                     ay <= half_open + p.finger_thickness + h;
+              if (in_finger) s = std::min(s, qz - h - p.push_margin);
+              s = std::min(s, qz + p.finger_length - h - p.push_margin);  // the palm
+            }
+            // The closing region at the pushed pose: between the fingers. Closing from either
+            // side, the fingers must meet S within a voxel of the first occupied voxel: they never
+            // close across unobserved space.
+            const double inf = std::numeric_limits<double>::infinity();
+            // Occupied voxels count where their cube reaches into the region (grown by half a
+            // voxel); observed ones count as contacts only inside the fingers' own extent.
+            double y_max = -inf, y_min = inf, s_max = -inf, s_min = inf;
+            for (std::size_t j = 0; j < fill.size(); ++j) {
+              const double qy = fill_y[j] - offset;
+              if (std::abs(qy) >= half_open) continue;
+              const double z = fill_z[j] - s;
+              if (z > h || z < -p.finger_length - h) continue;
+              y_max = std::max(y_max, qy);
+              y_min = std::min(y_min, qy);
+              const bool strict =
+                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= 0.0 && z >= -p.finger_length;
+              if (fill_observed[j] == 0 || !strict) continue;
+              s_max = std::max(s_max, qy);
+              s_min = std::min(s_min, qy);
+            }
+            if (!std::isfinite(s_max) || s_max < y_max - res - 1e-9 || s_min > y_min + res + 1e-9 ||
+                s_max - s_min < res) {
+              break;
+            }
+            const double width = y_max - y_min + res;
+            if (width > p.max_opening - p.width_margin) break;
+            if (pass == 0) {
+              offset += 0.5 * (y_max + y_min);
+              continue;
+            }
+            // Antipodal quality: how well each finger's pad lies on the contact region of S.
+            // Over the pad (a grid of voxel cells in x and z), the share of cells whose outermost
+            // observed voxel is within a voxel of the contact: 1 for a face square to the
+            // closing direction, less for slanted or curved ones; the smaller of the two fingers.
+            const int nx = std::max(1, static_cast<int>(std::ceil(p.finger_width / res)));
+            const int nz = std::max(1, static_cast<int>(std::ceil(p.finger_length / res)));
+            pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
+            pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
+            for (std::size_t j = 0; j < fill.size(); ++j) {
+              if (fill_observed[j] == 0) continue;
+              const double qy = fill_y[j] - offset;
+              const double z = fill_z[j] - s;
+              if (std::abs(qy) >= half_open || std::abs(fill_x[j]) > 0.5 * p.finger_width ||
+                  z > 0.0 || z < -p.finger_length) {
+                continue;
+              }
+              const int ix =
+                  std::min(nx - 1, static_cast<int>((fill_x[j] + 0.5 * p.finger_width) / res));
+              const int iz = std::min(nz - 1, static_cast<int>(-z / res));
+              const auto cell = static_cast<std::size_t>(iz * nx + ix);
+              pad_max[cell] = std::max(pad_max[cell], qy);
+              pad_min[cell] = std::min(pad_min[cell], qy);
+            }
+            int touched_max = 0, flush_max = 0, touched_min = 0, flush_min = 0;
+            for (std::size_t c = 0; c < pad_max.size(); ++c) {
+              if (std::isfinite(pad_max[c])) {
+                ++touched_max;
+                flush_max += pad_max[c] >= s_max - res - 1e-9 ? 1 : 0;
+              }
+              if (std::isfinite(pad_min[c])) {
+                ++touched_min;
+                flush_min += pad_min[c] <= s_min + res + 1e-9 ? 1 : 0;
+              }
+            }
+            const double quality =
+                std::min(static_cast<double>(flush_max) / std::max(1, touched_max),
+                         static_cast<double>(flush_min) / std::max(1, touched_min));
+            const Eigen::Vector3d tcp = sample + closing * offset + approach * s;
+            Grasp g;
+            g.gripper = GripperKind::kFingers;
+            g.T_object_tool.linear() << hand_axis, closing, approach;
+            g.T_object_tool.translation() = tcp;
+            g.width = width;
+            g.score = quality;
+            g.contact = tcp + closing * (0.5 * (y_max + y_min));
+            grasp = g;
+          }
+          if (grasp) out.push_back(*grasp);
+        }
+      }
+    }
+  }
+  local_stats.accepted = out.size();
+  if (stats != nullptr) *stats = local_stats;
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Grasp& a, const Grasp& b) { return a.score > b.score; });
+  return out;
+}
+
+}  // namespace cplace

@@ -1,0 +1,164 @@
+// Next-best view (Sec. IV): render S at each candidate pose, count the U voxels left visible.
+//
+// "Visible" follows the carving rule of ObjectModel::update with S taken as the object: a U voxel
+// counts when its centre is in front of the rendered S depth at every pixel within
+// carve_footprint of its own, so the score predicts how much of U the view would carve.
+//
+// S is drawn by splatting each voxel cube as a screen-aligned square that covers the cube's whole
+// projection (the projection of its circumscribed sphere), at the depth of the cube's nearest
+// point. This covers every pixel the cube covers, so S has no cracks between neighbouring voxels,
+// and it is cheaper than rasterizing the 12 triangles of each cube (see the benchmark).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "cplace/object_model.h"
+#include "cplace/pose.h"
+
+namespace cplace {
+namespace {
+
+class VoxelSplatter {
+ public:
+  VoxelSplatter(const CameraIntrinsics& intrinsics, double resolution)
+      : k_(intrinsics),
+        radius_(0.5 * std::sqrt(3.0) * resolution),
+        zbuffer_(static_cast<std::size_t>(intrinsics.width) * intrinsics.height, kFar),
+        scratch_(zbuffer_.size(), kFar) {}
+
+  // Resets the pixels drawn since the last clear (the bounding rectangle of the splats).
+  void clear() {
+    for (int r = row0_; r <= row1_; ++r) {
+      std::fill_n(zbuffer_.data() + static_cast<std::size_t>(r) * k_.width + col0_,
+                  col1_ - col0_ + 1, kFar);
+    }
+    row0_ = k_.height;
+    col0_ = k_.width;
+    row1_ = col1_ = -1;
+  }
+
+  // Replaces each drawn depth by the minimum over the (2·footprint + 1)² square around it.
+  void erode(int footprint) {
+    if (footprint <= 0 || row1_ < 0) return;
+    row0_ = std::max(0, row0_ - footprint);
+    col0_ = std::max(0, col0_ - footprint);
+    row1_ = std::min(k_.height - 1, row1_ + footprint);
+    col1_ = std::min(k_.width - 1, col1_ + footprint);
+    auto at = [&](std::vector<float>& image, int r, int c) -> float& {
+      return image[static_cast<std::size_t>(r) * k_.width + c];
+    };
+    for (int r = row0_; r <= row1_; ++r) {
+      for (int c = col0_; c <= col1_; ++c) {
+        float m = kFar;
+        for (int d = std::max(col0_, c - footprint); d <= std::min(col1_, c + footprint); ++d) {
+          m = std::min(m, at(zbuffer_, r, d));
+        }
+        at(scratch_, r, c) = m;
+      }
+    }
+    for (int r = row0_; r <= row1_; ++r) {
+      for (int c = col0_; c <= col1_; ++c) {
+        float m = kFar;
+        for (int d = std::max(row0_, r - footprint); d <= std::min(row1_, r + footprint); ++d) {
+          m = std::min(m, at(scratch_, d, c));
+        }
+        at(zbuffer_, r, c) = m;
+      }
+    }
+  }
+
+  // Draws the cube whose centre is `p` (camera frame).
+  void splat(const Eigen::Vector3d& p) {
+    const double near = p.z() - radius_;
+    if (near <= 1e-6) return;  // touches or crosses the camera plane: not drawn
+    const double u = k_.fx * p.x() / p.z() + k_.cx;
+    const double v = k_.fy * p.y() / p.z() + k_.cy;
+    // The sphere of radius r at depth z projects within r / (z - r) of its centre's projection
+    // (times the focal length), including the perspective spread off the optical axis.
+    const double spread = radius_ / near;
+    const double off_axis_u = std::abs(p.x() / p.z());
+    const double off_axis_v = std::abs(p.y() / p.z());
+    const double ru = k_.fx * spread * (1.0 + off_axis_u);
+    const double rv = k_.fy * spread * (1.0 + off_axis_v);
+    const int c0 = std::max(0, static_cast<int>(std::ceil(u - ru)));
+    const int c1 = std::min(k_.width - 1, static_cast<int>(std::floor(u + ru)));
+    const int r0 = std::max(0, static_cast<int>(std::ceil(v - rv)));
+    const int r1 = std::min(k_.height - 1, static_cast<int>(std::floor(v + rv)));
+    if (r0 > r1 || c0 > c1) return;
+    row0_ = std::min(row0_, r0);
+    row1_ = std::max(row1_, r1);
+    col0_ = std::min(col0_, c0);
+    col1_ = std::max(col1_, c1);
+    const float depth = static_cast<float>(near);
+    for (int r = r0; r <= r1; ++r) {
+      float* row = zbuffer_.data() + static_cast<std::size_t>(r) * k_.width;
+      for (int c = c0; c <= c1; ++c) row[c] = std::min(row[c], depth);
+    }
+  }
+
+  // Whether the point `p` (camera frame) is inside the image and in front of everything drawn.
+  bool visible(const Eigen::Vector3d& p) const {
+    if (p.z() <= 0.0) return false;
+    const double u = k_.fx * p.x() / p.z() + k_.cx;
+    const double v = k_.fy * p.y() / p.z() + k_.cy;
+    if (!k_.contains(u, v)) return false;
+    const auto c = static_cast<std::size_t>(std::floor(u + 0.5));
+    const auto r = static_cast<std::size_t>(std::floor(v + 0.5));
+    return p.z() < zbuffer_[r * k_.width + c];
+  }
+
+ private:
+  static constexpr float kFar = std::numeric_limits<float>::infinity();
+  const CameraIntrinsics& k_;
+  double radius_;
+  std::vector<float> zbuffer_;
+  std::vector<float> scratch_;
+  int row0_ = 0, row1_ = -1, col0_ = 0, col1_ = -1;  // drawn rectangle (empty when row1_ < 0)
+};
+
+}  // namespace
+
+std::vector<double> next_best_view_scores(
+    const ObjectModel& model, const std::vector<Eigen::Isometry3d>& candidate_T_camera_object,
+    const CameraIntrinsics& intrinsics) {
+  for (std::size_t n = 0; n < candidate_T_camera_object.size(); ++n) {
+    check_rigid_transform(candidate_T_camera_object[n],
+                          "candidate_T_camera_object[" + std::to_string(n) + "]");
+  }
+  const Points observed = model.observed_points();
+  const Points unobserved = model.unobserved_points();
+  VoxelSplatter splatter(intrinsics, model.resolution());
+  std::vector<double> scores;
+  scores.reserve(candidate_T_camera_object.size());
+  for (const Eigen::Isometry3d& T : candidate_T_camera_object) {
+    splatter.clear();
+    const Eigen::Matrix3d R = T.linear();
+    const Eigen::Vector3d t = T.translation();
+    for (Eigen::Index n = 0; n < observed.rows(); ++n) {
+      splatter.splat(R * observed.row(n).transpose() + t);
+    }
+    splatter.erode(model.params().carve_footprint);
+    std::size_t visible = 0;
+    for (Eigen::Index n = 0; n < unobserved.rows(); ++n) {
+      visible += splatter.visible(R * unobserved.row(n).transpose() + t) ? 1 : 0;
+    }
+    scores.push_back(static_cast<double>(visible));
+  }
+  return scores;
+}
+
+std::size_t next_best_view(const ObjectModel& model,
+                           const std::vector<Eigen::Isometry3d>& candidate_T_camera_object,
+                           const CameraIntrinsics& intrinsics) {
+  if (candidate_T_camera_object.empty()) {
+    throw std::invalid_argument("candidate_T_camera_object: expected at least one candidate");
+  }
+  const std::vector<double> scores =
+      next_best_view_scores(model, candidate_T_camera_object, intrinsics);
+  return static_cast<std::size_t>(std::max_element(scores.begin(), scores.end()) - scores.begin());
+}
+
+}  // namespace cplace

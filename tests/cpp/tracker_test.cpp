@@ -1,0 +1,168 @@
+#include "cplace/tracker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "cplace/pose.h"
+
+namespace cplace {
+namespace {
+
+const Eigen::Vector3d kHalf(0.03, 0.079, 0.105);  // the cracker box
+const Eigen::Vector3d kCamera(0.0, -0.6, 1.2);
+
+/// Points on the faces of the box (object frame) on a grid of `step`, with their outward normals.
+void box_surface(double step, Points& points, Points& normals) {
+  std::vector<Eigen::Vector3d> p, n;
+  for (int axis = 0; axis < 3; ++axis) {
+    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+    for (double sign : {-1.0, 1.0}) {
+      for (double a = -kHalf[u]; a <= kHalf[u] + 1e-9; a += step) {
+        for (double b = -kHalf[v]; b <= kHalf[v] + 1e-9; b += step) {
+          Eigen::Vector3d q;
+          q[axis] = sign * kHalf[axis];
+          q[u] = a;
+          q[v] = b;
+          p.push_back(q);
+          n.push_back(sign * Eigen::Vector3d::Unit(axis));
+        }
+      }
+    }
+  }
+  points.resize(static_cast<Eigen::Index>(p.size()), 3);
+  normals.resize(points.rows(), 3);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    points.row(static_cast<Eigen::Index>(i)) = p[i].transpose();
+    normals.row(static_cast<Eigen::Index>(i)) = n[i].transpose();
+  }
+}
+
+/// What a camera at kCamera sees of the box at `T_world_object`: the faces turned towards it,
+/// sampled on a finer grid than the model, with a little noise.
+Points observe(const Eigen::Isometry3d& T_world_object, std::mt19937& rng) {
+  Points p, n;
+  box_surface(0.003, p, n);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  std::vector<Eigen::Vector3d> seen;
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    const Eigen::Vector3d w = T_world_object * Eigen::Vector3d(p.row(i).transpose());
+    const Eigen::Vector3d normal = T_world_object.linear() * n.row(i).transpose();
+    if (normal.dot(kCamera - w) > 0.0) {
+      seen.push_back(w + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    }
+  }
+  Points out(static_cast<Eigen::Index>(seen.size()), 3);
+  for (std::size_t i = 0; i < seen.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = seen[i];
+  return out;
+}
+
+Eigen::Isometry3d tool_pose(double t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(0.8 * t, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(M_PI + 0.3 * t, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() << 0.3 * t, 0.1 * std::sin(2 * t), 0.35 + 0.1 * t;
+  return T;
+}
+
+double angle_between(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle();
+}
+
+class TrackerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    Points normals;
+    box_surface(0.005, model_, normals);
+    // The object hangs below the tool: the tool's +z points into the box's top face.
+    T_tool_object_.translation() << 0.0, 0.0, kHalf.z();
+  }
+  Points model_;
+  Eigen::Isometry3d T_tool_object_ = Eigen::Isometry3d::Identity();
+};
+
+TEST_F(TrackerTest, FollowsARigidGraspThroughAMotion) {
+  std::mt19937 rng(3);
+  Tracker tracker(TrackerParams{}, model_, tool_pose(0) * T_tool_object_, tool_pose(0));
+  for (int frame = 1; frame <= 60; ++frame) {
+    const Eigen::Isometry3d tool = tool_pose(frame / 60.0);
+    const Eigen::Isometry3d truth = tool * T_tool_object_;
+    const TrackingResult r = tracker.track(observe(truth, rng), tool);
+    ASSERT_FALSE(r.lost) << "frame " << frame << " fitness " << r.fitness;
+    EXPECT_LT((r.T_world_object.translation() - truth.translation()).norm(), 0.003) << frame;
+    EXPECT_LT(angle_between(r.T_world_object, truth), 2.0 * M_PI / 180.0) << frame;
+  }
+}
+
+TEST_F(TrackerTest, RecoversInHandSlipThatTheToolPoseMisses) {
+  std::mt19937 rng(5);
+  Tracker tracker(TrackerParams{}, model_, tool_pose(0) * T_tool_object_, tool_pose(0));
+  Eigen::Isometry3d slip = Eigen::Isometry3d::Identity();
+  double fk_error = 0.0;
+  for (int frame = 1; frame <= 60; ++frame) {
+    // From frame 20 on the object slides along the tool's y and turns about the contact normal,
+    // 0.5 mm and 0.2° per frame: 20 mm and 8° in all.
+    if (frame >= 20) {
+      slip = slip * Eigen::Translation3d(0.0, 0.0005, 0.0) *
+             Eigen::AngleAxisd(0.2 * M_PI / 180.0, Eigen::Vector3d::UnitZ());
+    }
+    const Eigen::Isometry3d tool = tool_pose(frame / 60.0);
+    const Eigen::Isometry3d truth = tool * slip * T_tool_object_;
+    const TrackingResult r = tracker.track(observe(truth, rng), tool);
+    ASSERT_FALSE(r.lost) << frame;
+    fk_error = ((tool * T_tool_object_).translation() - truth.translation()).norm();
+    if (frame == 60) {
+      EXPECT_LT((r.T_world_object.translation() - truth.translation()).norm(), 0.005);
+      EXPECT_LT(angle_between(r.T_world_object, truth), 3.0 * M_PI / 180.0);
+    }
+  }
+  EXPECT_GT(fk_error, 0.015);  // the rigid-grasp assumption alone is off by the slip
+}
+
+TEST_F(TrackerTest, AnOccludedFrameKeepsThePoseAndReportsLost) {
+  std::mt19937 rng(9);
+  const Eigen::Isometry3d tool = tool_pose(0.2);
+  Tracker tracker(TrackerParams{}, model_, tool * T_tool_object_, tool);
+  tracker.track(observe(tool * T_tool_object_, rng), tool);
+  const Eigen::Isometry3d before = tracker.T_world_object();
+  const TrackingResult r = tracker.track(Points(0, 3), tool);
+  EXPECT_TRUE(r.lost);
+  EXPECT_EQ(r.fitness, 0.0);
+  EXPECT_TRUE(r.T_world_object.isApprox(before, 1e-12));
+}
+
+TEST_F(TrackerTest, SegmentKeepsTheRegionOfInterestAndDropsRobotPoints) {
+  const Eigen::Isometry3d tool = tool_pose(0.0);
+  Tracker tracker(TrackerParams{}, model_, tool * T_tool_object_, tool);
+  Points scene(3, 3);
+  scene.row(0) = (tool * Eigen::Vector3d(0.0, 0.0, 0.1)).transpose();   // inside the ROI
+  scene.row(1) = (tool * Eigen::Vector3d(0.0, 0.0, 1.0)).transpose();   // far beyond it
+  scene.row(2) = (tool * Eigen::Vector3d(0.0, 0.0, 0.02)).transpose();  // on the tool
+  Points robot(1, 3);
+  robot.row(0) = (tool * Eigen::Vector3d(0.0, 0.0, 0.021)).transpose();
+  const Points segment = tracker.segment(scene, tool, &robot);
+  ASSERT_EQ(segment.rows(), 1);
+  EXPECT_TRUE(segment.row(0).isApprox(scene.row(0)));
+}
+
+TEST(TrackerParams, RejectsBadValues) {
+  TrackerParams p;
+  p.roi_min.x() = 1.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = TrackerParams{};
+  p.min_fitness = 1.5;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = TrackerParams{};
+  p.refine_icp_max_distance = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  EXPECT_THROW(Tracker(TrackerParams{}, Points(2, 3), Eigen::Isometry3d::Identity(),
+                       Eigen::Isometry3d::Identity()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cplace

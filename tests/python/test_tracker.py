@@ -1,0 +1,125 @@
+"""Tracker bindings: a rendered box followed through a motion, and rejected input."""
+
+import numpy as np
+import pytest
+
+import cplace
+
+HALF = np.array([0.03, 0.079, 0.105])
+
+
+def box_mesh(half):
+    v = np.array([[x, y, z] for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)], float) * half
+    f = np.array(
+        [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
+         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    )  # fmt: skip
+    return v, f
+
+
+def box_surface(half, step):
+    grids = []
+    for axis in range(3):
+        u, v = (axis + 1) % 3, (axis + 2) % 3
+        a, b = np.meshgrid(
+            np.arange(-half[u], half[u] + 1e-9, step), np.arange(-half[v], half[v] + 1e-9, step)
+        )
+        for sign in (-1, 1):
+            p = np.zeros((a.size, 3))
+            p[:, axis], p[:, u], p[:, v] = sign * half[axis], a.ravel(), b.ravel()
+            grids.append(p)
+    return np.vstack(grids)
+
+
+def pose(yaw, t):
+    T = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    T[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+    T[:3, 3] = t
+    return T
+
+
+def look_at(eye, target):
+    """T_world_camera of an OpenCV camera at eye looking at target, world z up."""
+    z = np.subtract(target, eye) / np.linalg.norm(np.subtract(target, eye))
+    x = np.cross(z, [0.0, 0.0, 1.0])
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
+    T[:3, 3] = eye
+    return T
+
+
+CAMERA = cplace.CameraIntrinsics.from_vertical_fov(320, 240, 60.0)
+# Above and in front of the object, as the scene camera is: it sees three faces.
+T_WORLD_CAMERA = look_at([0.45, -0.6, 0.9], [0.0, 0.0, 0.3])
+
+
+def observe(raster, mesh, T_world_object):
+    depth, ids = raster.render(CAMERA, T_WORLD_CAMERA, [mesh], T_world_object[None])
+    return cplace.back_project(CAMERA, depth, ids == 0, T_WORLD_CAMERA)
+
+
+def test_tracks_a_rendered_box_with_in_hand_rotation():
+    raster = cplace.MeshRasterizer()
+    mesh = raster.add_mesh(*box_mesh(HALF))
+    T_tool_object = pose(0.0, [0, 0, -HALF[2]])
+    tool = pose(0.0, [0, 0, 0.4])
+    tracker = cplace.Tracker(
+        cplace.TrackerParams(), box_surface(HALF, 0.005), tool @ T_tool_object, tool
+    )
+    slip = np.eye(4)
+    for i in range(1, 25):
+        tool = pose(0.02 * i, [0.004 * i, 0.0, 0.4 + 0.002 * i])
+        slip = slip @ pose(np.radians(0.3), [0.0005, 0, 0])  # 12 mm and 7° in all
+        truth = tool @ slip @ T_tool_object
+        result = tracker.track(observe(raster, mesh, truth), tool)
+        assert not result.lost, (i, result)
+    assert np.linalg.norm(result.T_world_object[:3, 3] - truth[:3, 3]) < 0.005
+    rigid = tool @ T_tool_object
+    assert np.linalg.norm(rigid[:3, 3] - truth[:3, 3]) > 0.01  # the tool pose alone is off
+    np.testing.assert_allclose(tracker.T_world_object, result.T_world_object)
+    assert 0.6 <= result.fitness <= 1.0 and result.inlier_rmse < 0.004
+
+
+def test_occluded_frame_is_lost_and_keeps_the_pose():
+    tool = pose(0.0, [0, 0, 0.4])
+    start = tool @ pose(0.0, [0, 0, -HALF[2]])
+    tracker = cplace.Tracker(cplace.TrackerParams(), box_surface(HALF, 0.005), start, tool)
+    result = tracker.track(np.zeros((0, 3)), tool)
+    assert result.lost and result.fitness == 0.0 and result.segment_points == 0
+    np.testing.assert_allclose(result.T_world_object, start)
+
+
+def test_params_defaults_and_repr():
+    p = cplace.TrackerParams(refine_icp_max_distance=0.004)
+    assert p.refine_icp_max_distance == 0.004 and p.point_to_plane
+    assert "refine_icp_max_distance=0.004" in repr(p)
+    np.testing.assert_allclose(p.roi_min, [-0.25, -0.25, -0.10])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(roi_min=[1, 1, 1]), "roi_min"),
+        (dict(min_fitness=2.0), "min_fitness"),
+        (dict(icp_max_iterations=0), "icp_max_iterations"),
+        (dict(roi_max=[1, 2]), "roi_max"),
+    ],
+)
+def test_params_reject_bad_values(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        cplace.TrackerParams(**kwargs)
+
+
+def test_tracker_rejects_bad_input():
+    model = box_surface(HALF, 0.01)
+    with pytest.raises(ValueError, match="model_points"):
+        cplace.Tracker(cplace.TrackerParams(), model[:2], np.eye(4), np.eye(4))
+    with pytest.raises(ValueError, match="T_world_tool"):
+        cplace.Tracker(cplace.TrackerParams(), model, np.eye(4), np.zeros((4, 4)))
+    tracker = cplace.Tracker(cplace.TrackerParams(), model, np.eye(4), np.eye(4))
+    with pytest.raises(ValueError, match="scene_points"):
+        tracker.track(np.zeros((5, 2)), np.eye(4))
+    with pytest.raises(ValueError, match="robot_points"):
+        tracker.track(np.zeros((5, 3)), np.eye(4), robot_points=np.full((1, 3), np.nan))
