@@ -54,8 +54,10 @@ endif()
 add_library(cplace_core ${_cplace_library_type}
   cpp/src/build_info.cpp
   cpp/src/camera.cpp
+  cpp/src/collision_world.cpp
   cpp/src/enclosing_box.cpp
   cpp/src/grasp.cpp
+  cpp/src/manipulation_planner.cpp
   cpp/src/grasp_sampler.cpp
   cpp/src/next_best_view.cpp
   cpp/src/object_model.cpp
@@ -63,6 +65,8 @@ add_library(cplace_core ${_cplace_library_type}
   cpp/src/placement_generator.cpp
   cpp/src/pose.cpp
   cpp/src/rasterizer.cpp
+  cpp/src/roadmap.cpp
+  cpp/src/robot_model.cpp
   cpp/src/tracker.cpp
 )
 add_library(cplace::core ALIAS cplace_core)
@@ -96,13 +100,16 @@ if(SKBUILD)
     bindings/module.cpp
     bindings/conversions.cpp
     bindings/camera.cpp
+    bindings/collision.cpp
     bindings/grasp.cpp
     bindings/grasp_sampler.cpp
     bindings/info.cpp
     bindings/object_model.cpp
     bindings/placement.cpp
+    bindings/planning.cpp
     bindings/placement_generator.cpp
     bindings/rasterizer.cpp
+    bindings/robot.cpp
     bindings/tracker.cpp
   )
   target_link_libraries(_core PRIVATE cplace_core)
@@ -151,10 +158,20 @@ if(BUILD_TESTING)
     tests/cpp/rasterizer_test.cpp
     tests/cpp/tracker_test.cpp
     tests/cpp/build_info_test.cpp
+    tests/cpp/collision_world_test.cpp
+    tests/cpp/robot_model_test.cpp
   )
   # fcl: the object-model test checks its collision geometry with fcl::collide.
   target_link_libraries(cplace_tests PRIVATE cplace_core fcl GTest::gtest_main)
   target_compile_options(cplace_tests PRIVATE -Wall -Wextra)
+  # The planning tests load the dual-arm URDF with pybullet_data's Panda meshes (from .venv).
+  file(GLOB _cplace_panda_meshes LIST_DIRECTORIES true
+       "${CMAKE_CURRENT_SOURCE_DIR}/.venv/lib/python3*/site-packages/pybullet_data/franka_panda/meshes")
+  list(APPEND _cplace_panda_meshes "")
+  list(GET _cplace_panda_meshes 0 _cplace_panda_meshes)
+  target_compile_definitions(cplace_tests PRIVATE
+    CPLACE_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    CPLACE_TEST_PANDA_MESHES="${_cplace_panda_meshes}")
   gtest_discover_tests(cplace_tests DISCOVERY_TIMEOUT 60)
 
   if(NOT CPLACE_SANITIZE)

@@ -14,5 +14,8 @@ void bind_grasp(pybind11::module_& m);
 void bind_placement(pybind11::module_& m);
 void bind_grasp_sampler(pybind11::module_& m);
 void bind_placement_generator(pybind11::module_& m);
+void bind_robot(pybind11::module_& m);
+void bind_collision(pybind11::module_& m);
+void bind_planning(pybind11::module_& m);
 
 }  // namespace cplace::bindings

@@ -13,4 +13,7 @@ PYBIND11_MODULE(_core, m) {
   cplace::bindings::bind_placement(m);
   cplace::bindings::bind_grasp_sampler(m);
   cplace::bindings::bind_placement_generator(m);
+  cplace::bindings::bind_robot(m);
+  cplace::bindings::bind_collision(m);
+  cplace::bindings::bind_planning(m);
 }

@@ -8,11 +8,17 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 
 from ._core import (
+    ArmSpec,
     CameraIntrinsics,
+    CollisionWorld,
+    CollisionWorldParams,
+    Environment,
+    EnvironmentBox,
     FingerGraspParams,
     FingerGraspSampler,
     Grasp,
     GraspSamplingStats,
+    IkParams,
     MeshRasterizer,
     ObjectModel,
     ObjectModelParams,
@@ -21,6 +27,8 @@ from ._core import (
     Placement,
     PlacementGenerator,
     PlacementParams,
+    PlanningObject,
+    RobotModel,
     Tracker,
     TrackerParams,
     TrackingResult,
@@ -40,11 +48,17 @@ except PackageNotFoundError:  # running from a source tree without an installed 
     from ._core import __version__
 
 __all__ = [
+    "ArmSpec",
     "CameraIntrinsics",
+    "CollisionWorld",
+    "CollisionWorldParams",
+    "Environment",
+    "EnvironmentBox",
     "FingerGraspParams",
     "FingerGraspSampler",
     "Grasp",
     "GraspSamplingStats",
+    "IkParams",
     "MeshRasterizer",
     "ObjectModel",
     "ObjectModelParams",
@@ -53,6 +67,8 @@ __all__ = [
     "Placement",
     "PlacementGenerator",
     "PlacementParams",
+    "PlanningObject",
+    "RobotModel",
     "Tracker",
     "TrackerParams",
     "TrackingResult",

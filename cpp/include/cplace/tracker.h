@@ -23,7 +23,7 @@ struct TrackerParams {
   /// Scene points closer than this to a point of the robot's own geometry are not the object.
   double robot_clearance = 0.008;
   /// Leaf size of the voxel-grid filter applied to segments before registration (0: none).
-  double downsample_leaf = 0.007;
+  double downsample_leaf = 0.005;
   /// Step 2: maximum correspondence distance of the frame-to-frame ICP.
   double frame_icp_max_distance = 0.02;
   /// Step 3: the strict maximum correspondence distance of the model-to-segment refinement.

@@ -765,6 +765,48 @@ class World:
         self._vacuum_attached_at = self.time
         self._vacuum_overload = 0.0
 
+    def disturb_held_object(self, T_cup_delta: np.ndarray) -> None:
+        """Makes the object held by the vacuum slip in the cup: moves it by `T_cup_delta` (a rigid
+        motion in the suction cup's frame, e.g. a slide along the face and a turn about the cup's
+        axis) and re-seals it there. A disturbance of the simulated world, for experiments on
+        in-hand motion; the pipeline never calls it."""
+        T = np.asarray(T_cup_delta, dtype=np.float64)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise ValueError("T_cup_delta: expected a finite 4x4 rigid transform")
+        if self._vacuum_constraint is None:
+            raise RuntimeError("disturb_held_object: the vacuum holds no object")
+        T_world_cup = self.link_pose("left_suction_cup")
+        moved = T_world_cup @ T @ np.linalg.inv(T_world_cup) @ self._object_pose()
+        self._pb(pb.removeConstraint, self._vacuum_constraint)
+        self._set_object_pose(moved)
+        # Re-seal with the cup where it is now relative to the object (the seal itself is kept:
+        # this is a slip, not a release).
+        T_inertial_cup = (
+            np.linalg.inv(
+                pose_matrix(*self._pb(pb.getBasePositionAndOrientation, self._truth.body))
+            )
+            @ T_world_cup
+        )
+        position, quaternion = matrix_to_pose(T_inertial_cup)
+        self._vacuum_constraint = self._pb(
+            pb.createConstraint,
+            self._robot,
+            self._links["left_suction_cup"],
+            self._truth.body,
+            -1,
+            pb.JOINT_FIXED,
+            [0, 0, 0],
+            [0, 0, 0],
+            list(position),
+            [0, 0, 0, 1],
+            list(quaternion),
+        )
+        self._pb(
+            pb.changeConstraint,
+            self._vacuum_constraint,
+            maxForce=5.0 * self.config.vacuum.holding_force,
+        )
+
     def _update_vacuum(self) -> None:
         if not self.vacuum_on:
             return

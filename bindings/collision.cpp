@@ -1,0 +1,128 @@
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bindings.h"
+#include "conversions.h"
+#include "cplace/collision_world.h"
+#include "robot_conversions.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace cplace::bindings {
+
+void bind_collision(py::module_& m) {
+  py::class_<EnvironmentBox>(m, "EnvironmentBox", "A solid box of the static environment.")
+      .def_readonly("name", &EnvironmentBox::name)
+      .def_property_readonly(
+          "pose", [](const EnvironmentBox& b) { return pose_to_array(b.pose); },
+          "4x4 pose of the box centre in the world")
+      .def_readonly("size", &EnvironmentBox::size, "full side lengths, metres")
+      .def("__repr__", [](const EnvironmentBox& b) {
+        std::ostringstream t;
+        t << "EnvironmentBox('" << b.name << "', size=(" << b.size.x() << ", " << b.size.y() << ", "
+          << b.size.z() << "))";
+        return t.str();
+      });
+
+  py::class_<Environment>(m, "Environment", "Static obstacles: boxes in the world.")
+      .def(py::init<>())
+      .def(
+          "add_box",
+          [](Environment& env, const std::string& name, const py::object& pose,
+             const Eigen::Vector3d& size) {
+            env.add_box(name, pose_from_array(pose, "pose"), size);
+          },
+          "name"_a, "pose"_a, "size"_a, "Adds a box (pose: 4x4 of its centre; size: full sides).")
+      .def_static(
+          "table_with_opening",
+          [](const py::object& T_world_table_top, const Eigen::Vector2d& table_size,
+             double thickness, const Opening& opening, double wall_thickness) {
+            return Environment::table_with_opening(
+                pose_from_array(T_world_table_top, "T_world_table_top"), table_size, thickness,
+                opening, wall_thickness);
+          },
+          "T_world_table_top"_a, "table_size"_a, "thickness"_a, "opening"_a,
+          "wall_thickness"_a = 0.01,
+          "A table top (centre of its top surface at T_world_table_top) with the opening cut out\n"
+          "as four slabs, and a receptacle (walls and floor) under the opening.")
+      .def_readonly("boxes", &Environment::boxes)
+      .def("__len__", [](const Environment& e) { return e.boxes.size(); })
+      .def("__repr__", [](const Environment& e) {
+        return "Environment(" + std::to_string(e.boxes.size()) + " boxes)";
+      });
+
+  const CollisionWorldParams defaults;
+  py::class_<CollisionWorldParams>(m, "CollisionWorldParams", "Settings of the collision world.")
+      .def(py::init([](int acm_samples, std::uint64_t seed, bool sample_pairs_between_arms,
+                       double mesh_padding) {
+             CollisionWorldParams p;
+             p.mesh_padding = mesh_padding;
+             p.acm_samples = acm_samples;
+             p.seed = seed;
+             p.sample_pairs_between_arms = sample_pairs_between_arms;
+             p.validate();
+             return p;
+           }),
+           "acm_samples"_a = defaults.acm_samples, "seed"_a = defaults.seed,
+           "sample_pairs_between_arms"_a = defaults.sample_pairs_between_arms,
+           "mesh_padding"_a = defaults.mesh_padding)
+      .def_readwrite("mesh_padding", &CollisionWorldParams::mesh_padding)
+      .def_readwrite("acm_samples", &CollisionWorldParams::acm_samples)
+      .def_readwrite("seed", &CollisionWorldParams::seed)
+      .def_readwrite("sample_pairs_between_arms", &CollisionWorldParams::sample_pairs_between_arms)
+      .def("__repr__", [](const CollisionWorldParams& p) {
+        std::ostringstream t;
+        t << "CollisionWorldParams(acm_samples=" << p.acm_samples << ", seed=" << p.seed
+          << ", sample_pairs_between_arms=" << (p.sample_pairs_between_arms ? "True" : "False")
+          << ", mesh_padding=" << p.mesh_padding << ")";
+        return t.str();
+      });
+
+  py::class_<CollisionWorld>(m, "CollisionWorld",
+                             "FCL collision checking of both arms, the environment and the "
+                             "object; link meshes as their convex hulls (as PyBullet).")
+      .def(py::init([](const RobotModel& robot, const Environment& environment,
+                       const CollisionWorldParams& params) {
+             params.validate();
+             py::gil_scoped_release release;
+             return new CollisionWorld(robot, environment, params);
+           }),
+           "robot"_a, "environment"_a = Environment(), "params"_a = CollisionWorldParams())
+      .def(
+          "in_collision",
+          [](const CollisionWorld& w, const py::object& q) {
+            const auto configuration = configurations(w.robot(), q, "q", false);
+            return w.in_collision(configuration);
+          },
+          "q"_a, "True when a checked pair collides; q: one joint array per arm.")
+      .def(
+          "colliding_pairs",
+          [](const CollisionWorld& w, const py::object& q) {
+            return w.colliding_pairs(configurations(w.robot(), q, "q", false));
+          },
+          "q"_a, "The checked pairs in collision ('link:<name>', 'env:<name>').")
+      .def(
+          "min_distance",
+          [](const CollisionWorld& w, const py::object& q) {
+            return w.min_distance(configurations(w.robot(), q, "q", false));
+          },
+          "q"_a, "Smallest distance over the checked pairs, metres (0 in collision).")
+      .def("checked_link_pairs", &CollisionWorld::checked_link_pairs)
+      .def("allowed_link_pairs", &CollisionWorld::allowed_link_pairs)
+      .def("collision_links", &CollisionWorld::collision_links)
+      .def_property_readonly("collision_checks", &CollisionWorld::collision_checks)
+      .def("__repr__", [](const CollisionWorld& w) {
+        return "CollisionWorld(" + std::to_string(w.collision_links().size()) + " links, " +
+               std::to_string(w.checked_link_pairs().size()) + " checked pairs, " +
+               std::to_string(w.environment().boxes.size()) + " environment boxes)";
+      });
+}
+
+}  // namespace cplace::bindings

@@ -1,0 +1,216 @@
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bindings.h"
+#include "conversions.h"
+#include "cplace/manipulation_planner.h"
+#include "cplace/object_model.h"
+#include "robot_conversions.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace cplace::bindings {
+
+namespace {
+
+std::string params_repr(const PlannerParams& p) {
+  std::ostringstream t;
+  t << "PlannerParams(roadmap_nodes=" << p.roadmap_nodes << ", cache_dir='" << p.cache_dir
+    << "', seed=" << p.seed << ", time_limit=" << p.time_limit
+    << ", approach_distance=" << p.approach_distance << ", lift_height=" << p.lift_height
+    << ", max_grasps=" << p.max_grasps << ", max_finger_grasps=" << p.max_finger_grasps
+    << ", handoff_samples=" << p.handoff_samples << ", acm_samples=" << p.world.acm_samples << ")";
+  return t.str();
+}
+
+PlanningObject planning_object(const py::object& model) {
+  if (py::isinstance<PlanningObject>(model)) return model.cast<PlanningObject>();
+  if (py::isinstance<ObjectModel>(model)) {
+    return PlanningObject::from_model(model.cast<const ObjectModel&>());
+  }
+  throw py::value_error("model: expected an ObjectModel or a PlanningObject");
+}
+
+}  // namespace
+
+void bind_planning(py::module_& m) {
+  const PlannerParams d;
+  py::class_<PlannerParams>(m, "PlannerParams", "Settings of the manipulation planner.")
+      .def(py::init([](int roadmap_nodes, std::string cache_dir, std::uint64_t seed,
+                       double time_limit, double approach_distance, double lift_height,
+                       int max_grasps, int max_finger_grasps, int handoff_samples, int acm_samples,
+                       const IkParams& ik) {
+             PlannerParams p;
+             p.roadmap_nodes = roadmap_nodes;
+             p.cache_dir = std::move(cache_dir);
+             p.seed = seed;
+             p.time_limit = time_limit;
+             p.approach_distance = approach_distance;
+             p.lift_height = lift_height;
+             p.max_grasps = max_grasps;
+             p.max_finger_grasps = max_finger_grasps;
+             p.handoff_samples = handoff_samples;
+             p.world.acm_samples = acm_samples;
+             p.world.seed = seed;
+             p.ik = ik;
+             p.validate();
+             return p;
+           }),
+           "roadmap_nodes"_a = d.roadmap_nodes, "cache_dir"_a = d.cache_dir, "seed"_a = d.seed,
+           "time_limit"_a = d.time_limit, "approach_distance"_a = d.approach_distance,
+           "lift_height"_a = d.lift_height, "max_grasps"_a = d.max_grasps,
+           "max_finger_grasps"_a = d.max_finger_grasps, "handoff_samples"_a = d.handoff_samples,
+           "acm_samples"_a = d.world.acm_samples, "ik"_a = d.ik)
+      .def_readonly("roadmap_nodes", &PlannerParams::roadmap_nodes)
+      .def_readonly("cache_dir", &PlannerParams::cache_dir)
+      .def_readonly("seed", &PlannerParams::seed)
+      .def_readonly("time_limit", &PlannerParams::time_limit)
+      .def("__repr__", &params_repr);
+
+  py::class_<PlanningObject>(m, "PlanningObject",
+                             "The object for the planner: geometry of S ∪ U and of S, and pose.")
+      .def_static(
+          "box",
+          [](const Eigen::Vector3d& size, const py::object& T_world_object) {
+            return PlanningObject::box(size, pose_from_array(T_world_object, "T_world_object"));
+          },
+          "size"_a, "T_world_object"_a, "A box of full sides `size`, completely known.")
+      .def_static("from_model", &PlanningObject::from_model, "model"_a)
+      .def_property_readonly("T_world_object", [](const PlanningObject& o) {
+        return pose_to_array(o.T_world_object);
+      });
+
+  py::class_<Action>(m, "Action", "One step of a plan.")
+      .def_property_readonly("type", [](const Action& a) { return to_string(a.type); })
+      .def_property_readonly("arm", [](const Action& a) { return a.arm == 0 ? "left" : "right"; })
+      .def_readonly("label", &Action::label)
+      .def_property_readonly("path",
+                             [](const Action& a) {
+                               Eigen::MatrixXd out(a.path.size(),
+                                                   a.path.empty() ? 0 : a.path[0].size());
+                               for (std::size_t i = 0; i < a.path.size(); ++i)
+                                 out.row(i) = a.path[i];
+                               return out;
+                             })
+      .def_readonly("grasp", &Action::grasp)
+      .def_readonly("carrying", &Action::carrying)
+      .def("__repr__", [](const Action& a) {
+        return "Action(" + to_string(a.type) + ", arm=" + (a.arm == 0 ? "left" : "right") + ", '" +
+               a.label + "', " + std::to_string(a.path.size()) + " waypoints)";
+      });
+
+  py::class_<Plan>(m, "Plan", "A pick-place or pick-handoff-place plan.")
+      .def_readonly("mode", &Plan::mode)
+      .def_readonly("actions", &Plan::actions)
+      .def_readonly("placement", &Plan::placement)
+      .def_readonly("vacuum_grasp", &Plan::vacuum_grasp)
+      .def_readonly("finger_grasp", &Plan::finger_grasp)
+      .def("__repr__", [](const Plan& p) {
+        return "Plan(mode='" + p.mode + "', " + std::to_string(p.actions.size()) + " actions)";
+      });
+
+  py::class_<PlanStats>(m, "PlanStats", "Statistics of a plan call.")
+      .def_readonly("planning_time", &PlanStats::planning_time)
+      .def_readonly("ik_calls", &PlanStats::ik_calls)
+      .def_readonly("collision_checks", &PlanStats::collision_checks)
+      .def_readonly("edges_invalidated", &PlanStats::edges_invalidated)
+      .def_readonly("roadmap_queries", &PlanStats::roadmap_queries)
+      .def_readonly("grasps_tried", &PlanStats::grasps_tried)
+      .def_readonly("handoffs_tried", &PlanStats::handoffs_tried)
+      .def("__repr__", [](const PlanStats& s) {
+        std::ostringstream t;
+        t << "PlanStats(planning_time=" << s.planning_time << ", ik_calls=" << s.ik_calls
+          << ", collision_checks=" << s.collision_checks
+          << ", edges_invalidated=" << s.edges_invalidated << ")";
+        return t.str();
+      });
+
+  py::class_<PlanResult>(m, "PlanResult", "status: 'solved', 'no_solution' or 'not_solvable'.")
+      .def_readonly("status", &PlanResult::status)
+      .def_readonly("plan", &PlanResult::plan)
+      .def_readonly("stats", &PlanResult::stats)
+      .def("__repr__", [](const PlanResult& r) {
+        return "PlanResult(status='" + r.status + "', mode='" + r.plan.mode + "')";
+      });
+
+  py::class_<ManipulationPlanner>(m, "ManipulationPlanner",
+                                  "Pick-place and pick-handoff-place search on PRM* roadmaps.")
+      .def(py::init([](const RobotModel& robot, const Environment& environment,
+                       const PlannerParams& params) {
+             params.validate();
+             py::gil_scoped_release release;
+             return new ManipulationPlanner(robot, environment, params);
+           }),
+           "robot"_a, "environment"_a, "params"_a = PlannerParams())
+      .def(
+          "plan",
+          [](const ManipulationPlanner& p, const py::object& model,
+             const std::vector<Grasp>& vacuum_grasps, const std::vector<Grasp>& finger_grasps,
+             const std::vector<Placement>& placements, const py::object& q_left,
+             const py::object& q_right, bool conservative) {
+            const PlanningObject object = planning_object(model);
+            const RobotModel& robot = p.world().robot();
+            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
+            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            py::gil_scoped_release release;
+            return p.plan(object, vacuum_grasps, finger_grasps, placements, ql, qr, conservative);
+          },
+          "model"_a, "vacuum_grasps"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
+          "conservative"_a = true)
+      .def(
+          "verify",
+          [](const ManipulationPlanner& p, const Plan& plan, const py::object& model,
+             const py::object& q_left, const py::object& q_right, bool conservative,
+             double max_joint_step, double max_cartesian_step) {
+            const PlanningObject object = planning_object(model);
+            const RobotModel& robot = p.world().robot();
+            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
+            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            MotionCheckParams check;
+            check.max_joint_step = max_joint_step;
+            check.max_cartesian_step = max_cartesian_step;
+            py::gil_scoped_release release;
+            return p.verify(plan, object, ql, qr, conservative, check);
+          },
+          "plan"_a, "model"_a, "q_left"_a, "q_right"_a, "conservative"_a = true,
+          "max_joint_step"_a = MotionCheckParams().max_joint_step,
+          "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step,
+          "Re-checks every path densely with the object attached; '' when collision-free.")
+      .def(
+          "roadmap_nodes",
+          [](const ManipulationPlanner& p, const py::object& arm) {
+            const Roadmap& r = p.roadmap(arm_from(p.world().robot(), arm, "arm"));
+            Eigen::MatrixXd out(r.num_nodes(), r.nodes().empty() ? 0 : r.nodes()[0].size());
+            for (std::size_t i = 0; i < r.num_nodes(); ++i) out.row(i) = r.nodes()[i];
+            return out;
+          },
+          "arm"_a)
+      .def(
+          "roadmap_edges",
+          [](const ManipulationPlanner& p, const py::object& arm) {
+            return p.roadmap(arm_from(p.world().robot(), arm, "arm")).edges();
+          },
+          "arm"_a)
+      .def(
+          "roadmap_loaded",
+          [](const ManipulationPlanner& p, const py::object& arm) {
+            return p.roadmap(arm_from(p.world().robot(), arm, "arm")).loaded_from_cache();
+          },
+          "arm"_a)
+      .def(
+          "roadmap_seconds",
+          [](const ManipulationPlanner& p, const py::object& arm) {
+            return p.roadmap(arm_from(p.world().robot(), arm, "arm")).seconds();
+          },
+          "arm"_a)
+      .def_property_readonly("params", &ManipulationPlanner::params);
+}
+
+}  // namespace cplace::bindings

@@ -1,0 +1,260 @@
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bindings.h"
+#include "conversions.h"
+#include "cplace/collision_world.h"
+#include "cplace/robot_model.h"
+#include "robot_conversions.h"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+
+namespace cplace::bindings {
+
+Eigen::VectorXd joint_vector(const py::handle& value, const std::string& name) {
+  if (value.is_none()) throw py::value_error(name + ": expected a 1-D array of joint values");
+  py::array array = py::array::ensure(value);
+  if (!array) throw py::value_error(name + ": expected a 1-D array of joint values");
+  const char kind = array.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u') {
+    throw py::value_error(name + ": expected joint values of a real dtype");
+  }
+  if (array.ndim() != 1) throw py::value_error(name + ": expected a 1-D array of joint values");
+  auto typed = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array);
+  Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(typed.data(), typed.shape(0));
+  if (!q.allFinite()) throw py::value_error(name + ": joint values must be finite");
+  return q;
+}
+
+Eigen::VectorXd arm_configuration(const RobotModel& robot, int arm, const py::handle& value,
+                                  const std::string& name, bool check_limits) {
+  Eigen::VectorXd q = joint_vector(value, name);
+  robot.check_configuration(arm, q, name, check_limits);
+  return q;
+}
+
+std::vector<Eigen::VectorXd> configurations(const RobotModel& robot, const py::handle& value,
+                                            const std::string& name, bool check_limits) {
+  if (!py::isinstance<py::sequence>(value) || py::isinstance<py::str>(value)) {
+    throw py::value_error(name + ": expected one joint array per arm");
+  }
+  const auto sequence = py::reinterpret_borrow<py::sequence>(value);
+  if (static_cast<int>(sequence.size()) != robot.num_arms()) {
+    throw py::value_error(name + ": expected " + std::to_string(robot.num_arms()) +
+                          " joint arrays (one per arm), got " + std::to_string(sequence.size()));
+  }
+  std::vector<Eigen::VectorXd> q;
+  for (int a = 0; a < robot.num_arms(); ++a) {
+    q.push_back(arm_configuration(robot, a, sequence[a], name + "[" + robot.arm(a).spec.name + "]",
+                                  check_limits));
+  }
+  return q;
+}
+
+int arm_from(const RobotModel& robot, const py::handle& arm, const std::string& name) {
+  if (py::isinstance<py::str>(arm)) return robot.arm_index(arm.cast<std::string>(), name);
+  if (py::isinstance<py::int_>(arm)) {
+    const int index = arm.cast<int>();
+    if (index < 0 || index >= robot.num_arms()) {
+      throw py::value_error(name + ": arm index " + std::to_string(index) + " out of range");
+    }
+    return index;
+  }
+  throw py::value_error(name + ": expected an arm name or index");
+}
+
+namespace {
+
+std::string ik_repr(const IkParams& p) {
+  std::ostringstream t;
+  t << "IkParams(max_attempts=" << p.max_attempts << ", max_solutions=" << p.max_solutions
+    << ", min_solution_distance=" << p.min_solution_distance
+    << ", position_tolerance=" << p.position_tolerance
+    << ", orientation_tolerance=" << p.orientation_tolerance
+    << ", max_iterations=" << p.max_iterations << ", seed=" << p.seed << ")";
+  return t.str();
+}
+
+}  // namespace
+
+void bind_robot(py::module_& m) {
+  py::class_<ArmSpec>(m, "ArmSpec", "One arm: the URDF chain from base_link to tip_link.")
+      .def(py::init([](std::string name, std::string base_link, std::string tip_link,
+                       std::vector<std::string> gripper_links, const py::object& home) {
+             ArmSpec spec{std::move(name), std::move(base_link), std::move(tip_link),
+                          std::move(gripper_links), Eigen::VectorXd()};
+             if (!home.is_none()) spec.home = joint_vector(home, "home");
+             return spec;
+           }),
+           "name"_a, "base_link"_a, "tip_link"_a, "gripper_links"_a = std::vector<std::string>{},
+           "home"_a = py::none())
+      .def_readonly("name", &ArmSpec::name)
+      .def_readonly("base_link", &ArmSpec::base_link)
+      .def_readonly("tip_link", &ArmSpec::tip_link)
+      .def_readonly("gripper_links", &ArmSpec::gripper_links)
+      .def_readonly("home", &ArmSpec::home)
+      .def("__repr__", [](const ArmSpec& s) {
+        return "ArmSpec(name='" + s.name + "', base_link='" + s.base_link + "', tip_link='" +
+               s.tip_link + "')";
+      });
+
+  const IkParams ik_defaults;
+  py::class_<IkParams>(m, "IkParams",
+                       "Inverse kinematics: orocos-kdl's LMA solver with seeded random restarts.")
+      .def(py::init([](int max_attempts, int max_solutions, double min_solution_distance,
+                       double position_tolerance, double orientation_tolerance, int max_iterations,
+                       std::uint64_t seed) {
+             IkParams p;
+             p.max_attempts = max_attempts;
+             p.max_solutions = max_solutions;
+             p.min_solution_distance = min_solution_distance;
+             p.position_tolerance = position_tolerance;
+             p.orientation_tolerance = orientation_tolerance;
+             p.max_iterations = max_iterations;
+             p.seed = seed;
+             p.validate();
+             return p;
+           }),
+           "max_attempts"_a = ik_defaults.max_attempts,
+           "max_solutions"_a = ik_defaults.max_solutions,
+           "min_solution_distance"_a = ik_defaults.min_solution_distance,
+           "position_tolerance"_a = ik_defaults.position_tolerance,
+           "orientation_tolerance"_a = ik_defaults.orientation_tolerance,
+           "max_iterations"_a = ik_defaults.max_iterations, "seed"_a = ik_defaults.seed)
+      .def_readwrite("max_attempts", &IkParams::max_attempts)
+      .def_readwrite("max_solutions", &IkParams::max_solutions)
+      .def_readwrite("min_solution_distance", &IkParams::min_solution_distance)
+      .def_readwrite("position_tolerance", &IkParams::position_tolerance)
+      .def_readwrite("orientation_tolerance", &IkParams::orientation_tolerance)
+      .def_readwrite("max_iterations", &IkParams::max_iterations)
+      .def_readwrite("seed", &IkParams::seed)
+      .def("__repr__", &ik_repr);
+
+  py::class_<RobotModel>(m, "RobotModel",
+                         "The robot from its URDF (urdfdom), one orocos-kdl chain per arm.")
+      .def_static(
+          "from_urdf",
+          [](const std::string& path, const std::optional<std::vector<ArmSpec>>& arms,
+             const py::object& T_world_root) {
+            const auto root = optional_pose_from_array(T_world_root, "T_world_root");
+            return RobotModel::from_urdf(path, arms ? *arms : RobotModel::dual_panda_arms(),
+                                         root ? *root : Eigen::Isometry3d::Identity());
+          },
+          "path"_a, "arms"_a = py::none(), "T_world_root"_a = py::none(),
+          "Reads the URDF; arms default to cplace's dual Panda (left: torso -> left_tool_tip,\n"
+          "right: torso -> right_tcp). T_world_root places the URDF's root link (default I).")
+      .def_static("dual_panda_arms", &RobotModel::dual_panda_arms)
+      .def_property_readonly("urdf_path", &RobotModel::urdf_path)
+      .def_property_readonly("num_arms", &RobotModel::num_arms)
+      .def_property_readonly("arm_names",
+                             [](const RobotModel& r) {
+                               std::vector<std::string> names;
+                               for (int a = 0; a < r.num_arms(); ++a) {
+                                 names.push_back(r.arm(a).spec.name);
+                               }
+                               return names;
+                             })
+      .def_property_readonly("link_names", &RobotModel::link_names)
+      .def_property_readonly("T_world_root",
+                             [](const RobotModel& r) { return pose_to_array(r.T_world_root()); })
+      .def(
+          "joint_names",
+          [](const RobotModel& r, const py::object& arm) {
+            return r.arm(arm_from(r, arm, "arm")).joint_names;
+          },
+          "arm"_a)
+      .def(
+          "lower_limits",
+          [](const RobotModel& r, const py::object& arm) {
+            return Eigen::VectorXd(r.arm(arm_from(r, arm, "arm")).lower);
+          },
+          "arm"_a)
+      .def(
+          "upper_limits",
+          [](const RobotModel& r, const py::object& arm) {
+            return Eigen::VectorXd(r.arm(arm_from(r, arm, "arm")).upper);
+          },
+          "arm"_a)
+      .def(
+          "velocity_limits",
+          [](const RobotModel& r, const py::object& arm) {
+            return Eigen::VectorXd(r.arm(arm_from(r, arm, "arm")).velocity);
+          },
+          "arm"_a)
+      .def(
+          "home",
+          [](const RobotModel& r, const py::object& arm) {
+            return Eigen::VectorXd(r.arm(arm_from(r, arm, "arm")).spec.home);
+          },
+          "arm"_a)
+      .def(
+          "tip_link",
+          [](const RobotModel& r, const py::object& arm) {
+            return r.arm(arm_from(r, arm, "arm")).spec.tip_link;
+          },
+          "arm"_a)
+      .def(
+          "tip_pose",
+          [](const RobotModel& r, const py::object& arm, const py::object& q) {
+            const int a = arm_from(r, arm, "arm");
+            return pose_to_array(r.tip_pose(a, arm_configuration(r, a, q, "q", false)));
+          },
+          "arm"_a, "q"_a, "World pose (4x4) of the arm's tip link at q.")
+      .def(
+          "link_poses",
+          [](const RobotModel& r, const py::object& q) {
+            const auto poses = r.link_poses(configurations(r, q, "q", false));
+            py::dict out;
+            for (std::size_t l = 0; l < poses.size(); ++l) {
+              out[py::str(r.link_names()[l])] = pose_to_array(poses[l]);
+            }
+            return out;
+          },
+          "q"_a, "World pose of every link, {name: 4x4}, with q one joint array per arm.")
+      .def(
+          "within_limits",
+          [](const RobotModel& r, const py::object& arm, const py::object& q) {
+            const int a = arm_from(r, arm, "arm");
+            return r.within_limits(a, arm_configuration(r, a, q, "q", false));
+          },
+          "arm"_a, "q"_a)
+      .def(
+          "inverse_kinematics",
+          [](const RobotModel& r, const py::object& arm, const py::object& T_world_tip,
+             const IkParams& params, const py::object& seed) {
+            const int a = arm_from(r, arm, "arm");
+            const Eigen::Isometry3d goal = pose_from_array(T_world_tip, "T_world_tip");
+            params.validate();
+            std::optional<Eigen::VectorXd> s;
+            if (!seed.is_none()) s = arm_configuration(r, a, seed, "seed", false);
+            std::vector<Eigen::VectorXd> solutions;
+            {
+              py::gil_scoped_release release;
+              solutions = r.inverse_kinematics(a, goal, params, s ? &*s : nullptr);
+            }
+            return solutions;
+          },
+          "arm"_a, "T_world_tip"_a, "params"_a = IkParams(), "seed"_a = py::none(),
+          "Distinct joint solutions (within limits) putting the tip at T_world_tip; nearest to\n"
+          "seed first. Empty when none was found.")
+      .def_property_readonly("ik_solver_calls", &RobotModel::ik_solver_calls)
+      .def("__repr__", [](const RobotModel& r) {
+        std::ostringstream t;
+        t << "RobotModel('" << r.urdf_path() << "', arms=[";
+        for (int a = 0; a < r.num_arms(); ++a) {
+          t << (a ? ", " : "") << "'" << r.arm(a).spec.name << "' (" << r.arm(a).dof()
+            << " joints)";
+        }
+        t << "])";
+        return t.str();
+      });
+}
+
+}  // namespace cplace::bindings

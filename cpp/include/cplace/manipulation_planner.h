@@ -1,0 +1,167 @@
+#pragma once
+/// The task search of Sec. V: a forward search over pick–place (the left arm picks and places)
+/// and pick–handoff–place (the left arm picks, both arms meet at a handoff pose, the right arm
+/// places) on the arms' PRM* roadmaps, with grasps in descending score and every motion that
+/// carries the object checked with the object attached.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cplace/collision_world.h"
+#include "cplace/grasp.h"
+#include "cplace/placement.h"
+#include "cplace/roadmap.h"
+#include "cplace/robot_model.h"
+
+namespace cplace {
+
+class ObjectModel;
+
+/// Settings of the planner. Lengths in metres, times in seconds.
+struct PlannerParams {
+  /// Milestones of each arm's PRM* roadmap.
+  int roadmap_nodes = 5000;
+  /// Roadmap cache folder ("" = build every time).
+  std::string cache_dir;
+  /// Seed of roadmaps, IK restarts and handoff samples.
+  std::uint64_t seed = 0;
+  /// The search gives up ("no_solution") after this long.
+  double time_limit = 30.0;
+  /// Length of the straight-line approach to a grasp and retreat from it, along the tool's z.
+  double approach_distance = 0.06;
+  /// Height of the straight-up lift after a pick.
+  double lift_height = 0.10;
+  /// The object leaves the table within this height of the lift; its contact with the support is
+  /// ignored below it.
+  double support_clearance = 0.005;
+  /// Height above the target pose at which the object is released (insertion ends there).
+  double release_height = 0.01;
+  /// Clearance between the object's lowest possible point and the table top at the pre-place pose
+  /// where the straight-down insertion starts.
+  double preplace_clearance = 0.02;
+  /// Vacuum grasps tried (best first).
+  int max_grasps = 20;
+  /// Finger grasps tried per handoff pose (best first).
+  int max_finger_grasps = 10;
+  /// Object poses sampled for handoffs per vacuum grasp.
+  int handoff_samples = 12;
+  /// Centre and half-extents of the box in which handoff positions are sampled (in front of the
+  /// torso between the arms).
+  Eigen::Vector3d handoff_centre = Eigen::Vector3d(0.45, 0.0, 1.10);
+  Eigen::Vector3d handoff_half_extent = Eigen::Vector3d(0.10, 0.10, 0.10);
+  /// Step of the straight-line Cartesian motions.
+  double cartesian_step = 0.005;
+  IkParams ik;
+  RoadmapQueryParams query;
+  CollisionWorldParams world;
+  double roadmap_build_resolution = 0.05;
+
+  void validate() const;
+};
+
+/// The object as the planner sees it: collision geometry of the conservative estimate S ∪ U and of
+/// the optimistic estimate S, in the object frame, and the object's pose.
+struct PlanningObject {
+  CollisionGeometryPtr conservative;
+  CollisionGeometryPtr optimistic;
+  Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+
+  /// A box of full sides `size` known completely (S ∪ U = S).
+  static PlanningObject box(const Eigen::Vector3d& size, const Eigen::Isometry3d& T_world_object);
+  /// From a voxel model: its octree geometries and its pose.
+  static PlanningObject from_model(const ObjectModel& model);
+};
+
+enum class ActionType {
+  kMove,     ///< an arm follows a joint path
+  kAttach,   ///< the arm's gripper takes the object with a grasp
+  kDetach,   ///< the arm's gripper releases the object
+  kHandoff,  ///< the object passes from the left gripper to the right one
+  kInsert,   ///< straight-down insertion into the opening (a joint path of the placing arm)
+};
+std::string to_string(ActionType type);
+
+/// One step of a plan.
+struct Action {
+  ActionType type = ActionType::kMove;
+  int arm = 0;
+  /// What the step is for ("to_pregrasp", "approach", "lift", "transfer", "retreat", ...).
+  std::string label;
+  /// Joint path of `arm` (kMove, kInsert); consecutive entries checked densely.
+  std::vector<Eigen::VectorXd> path;
+  /// The grasp (kAttach, kHandoff: the receiving grasp).
+  Grasp grasp;
+  /// Whether the arm carries the object along the path.
+  bool carrying = false;
+  /// Bit a set: arm a's gripper links may touch the object along the path (approach, retreat,
+  /// handoff).
+  unsigned gripper_contact = 0;
+  /// Whether the object is checked against the environment along the path (off while it leaves
+  /// its support).
+  bool object_against_environment = true;
+};
+
+struct Plan {
+  std::string mode;  ///< "place" or "hoff-place"
+  std::vector<Action> actions;
+  Placement placement;
+  Grasp vacuum_grasp;
+  Grasp finger_grasp;  ///< hoff-place only
+  /// T_tip_object of the carrying arm for the vacuum and finger grasps.
+  Eigen::Isometry3d T_left_tip_object = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_right_tip_object = Eigen::Isometry3d::Identity();
+};
+
+struct PlanStats {
+  double planning_time = 0.0;
+  std::uint64_t ik_calls = 0;
+  std::uint64_t collision_checks = 0;
+  int edges_invalidated = 0;
+  int roadmap_queries = 0;
+  int grasps_tried = 0;
+  int handoffs_tried = 0;
+};
+
+struct PlanResult {
+  std::string status;  ///< "solved", "no_solution" (limits or candidates exhausted), "not_solvable"
+  Plan plan;
+  PlanStats stats;
+};
+
+/// The planner: the collision world and one roadmap per arm, built or loaded at construction.
+class ManipulationPlanner {
+ public:
+  ManipulationPlanner(const RobotModel& robot, const Environment& environment,
+                      const PlannerParams& params = {});
+  ~ManipulationPlanner();
+
+  const CollisionWorld& world() const { return *world_; }
+  const Roadmap& roadmap(int arm) const { return roadmaps_.at(arm); }
+  const PlannerParams& params() const { return params_; }
+
+  /// Plans a pick–place or pick–handoff–place of the object. `conservative`: plan over S ∪ U;
+  /// otherwise over S for every action after the pick (the pick itself is always over S ∪ U).
+  /// "not_solvable" when `placements` is empty.
+  PlanResult plan(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
+                  const std::vector<Grasp>& finger_grasps, const std::vector<Placement>& placements,
+                  const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
+                  bool conservative = true) const;
+
+  /// Re-checks every path of `plan` at `check` density with the object where the plan puts it
+  /// (standing at `object`'s pose, attached after an attach); returns a description of the first
+  /// collision, "" when there is none.
+  std::string verify(const Plan& plan, const PlanningObject& object, const Eigen::VectorXd& q_left,
+                     const Eigen::VectorXd& q_right, bool conservative = true,
+                     const MotionCheckParams& check = {}) const;
+
+ private:
+  RobotModel robot_;
+  PlannerParams params_;
+  std::unique_ptr<CollisionWorld> world_;
+  std::vector<Roadmap> roadmaps_;
+};
+
+}  // namespace cplace

@@ -1,0 +1,107 @@
+#pragma once
+/// One PRM* roadmap per arm (Sec. V; Karaman & Frazzoli 2011), grown with OMPL against the static
+/// environment with the other arm at home, cached on disk with OMPL's PlannerDataStorage, and
+/// searched lazily: edges are validated against what moves (object, carried object, other arm)
+/// only when a shortest path uses them, and dropped for that query when they collide.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cplace/collision_world.h"
+
+namespace cplace {
+
+/// Settings of a roadmap.
+struct RoadmapParams {
+  /// Milestones of the roadmap (the paper: 5,000 per arm).
+  int nodes = 5000;
+  /// Largest joint-space step (radians, Euclidean over the arm's joints) between the states
+  /// checked along an edge while the roadmap is grown; queries re-check edges densely.
+  double build_resolution = 0.05;
+  /// Seed of the sampling (same seed and world, same roadmap).
+  std::uint64_t seed = 0;
+  /// Where roadmaps are cached ("" = no cache).
+  std::string cache_dir;
+  /// Growing stops after this many seconds even with fewer nodes.
+  double build_time_limit = 600.0;
+
+  void validate() const;
+};
+
+/// Density of the checks along a motion: no joint moves more than `max_joint_step` and no point of
+/// the tool or of a carried object more than `max_cartesian_step` between two checked states.
+struct MotionCheckParams {
+  double max_joint_step = 0.017453292519943295;  ///< 1 degree
+  double max_cartesian_step = 0.01;              ///< 1 cm
+};
+
+/// True when some state of the straight joint-space motion of `arm` from `from` to `to` collides,
+/// with the other arms at `scene[other]` and the object in `object`; checked at the density of
+/// `check` (endpoints included). Counts the states checked in `*states_checked` when given.
+bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::VectorXd& from,
+                         const Eigen::VectorXd& to, const std::vector<Eigen::VectorXd>& scene,
+                         const ObjectState& object, const MotionCheckParams& check = {},
+                         std::uint64_t* states_checked = nullptr);
+
+/// Limits of one roadmap query.
+struct RoadmapQueryParams {
+  /// Roadmap nodes that the start and the goal are each connected to.
+  int connect_k = 10;
+  /// Shortest-path searches before giving up (each after invalidating a colliding edge).
+  int max_searches = 200;
+  /// Seconds before giving up.
+  double time_limit = 5.0;
+  MotionCheckParams check;
+};
+
+/// The outcome of a query.
+struct RoadmapQueryResult {
+  bool found = false;
+  std::vector<Eigen::VectorXd> path;  ///< start, roadmap nodes..., goal
+  int searches = 0;                   ///< shortest-path searches run
+  int edges_invalidated = 0;          ///< edges found in collision in this query
+  std::uint64_t states_checked = 0;   ///< states collision-checked along edges
+};
+
+/// A PRM* roadmap of one arm.
+class Roadmap {
+ public:
+  /// Loads the roadmap of `arm` from params.cache_dir when one with the same key exists, else grows
+  /// it with OMPL's PRMstar and stores it there. The key hashes the world's digest (URDF text,
+  /// environment, home configurations), the arm and the parameters.
+  static Roadmap build_or_load(const CollisionWorld& world, int arm, const RoadmapParams& params);
+
+  int arm() const { return arm_; }
+  std::size_t num_nodes() const { return nodes_.size(); }
+  std::size_t num_edges() const;
+  const std::vector<Eigen::VectorXd>& nodes() const { return nodes_; }
+  /// Edges as (i, j) with i < j, sorted.
+  std::vector<std::pair<int, int>> edges() const;
+  /// Whether the roadmap was read from the cache, and the seconds it took to build or load.
+  bool loaded_from_cache() const { return loaded_; }
+  double seconds() const { return seconds_; }
+  /// The cache key and file ("" when there is no cache directory).
+  const std::string& key() const { return key_; }
+  const std::string& cache_file() const { return cache_file_; }
+
+  /// A collision-free joint path of this roadmap's arm from `start` to `goal` with the scene at
+  /// `scene` (one configuration per arm; this arm's entry is ignored) and the object in `object`.
+  /// Every returned segment has been checked at query.check density.
+  RoadmapQueryResult query(const CollisionWorld& world, const Eigen::VectorXd& start,
+                           const Eigen::VectorXd& goal, const std::vector<Eigen::VectorXd>& scene,
+                           const ObjectState& object, const RoadmapQueryParams& query = {}) const;
+
+ private:
+  int arm_ = 0;
+  std::vector<Eigen::VectorXd> nodes_;
+  std::vector<std::vector<std::pair<int, double>>> adjacency_;
+  bool loaded_ = false;
+  double seconds_ = 0.0;
+  std::string key_;
+  std::string cache_file_;
+};
+
+}  // namespace cplace

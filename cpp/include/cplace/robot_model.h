@@ -1,0 +1,147 @@
+#pragma once
+/// The robot as data (Sec. V): the URDF the simulator loads, read with urdfdom, with one
+/// kinematic chain per arm for forward and inverse kinematics, and forward kinematics of every
+/// link for collision checking. (Not orocos-kdl's solvers: see third_party_notes.md.)
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace cplace {
+
+/// One arm of the robot: the chain from `base_link` to `tip_link` of the URDF.
+struct ArmSpec {
+  /// Name used to refer to the arm ("left", "right").
+  std::string name;
+  /// First link of the chain (fixed to the world, e.g. the torso).
+  std::string base_link;
+  /// Tool frame (TCP) at the end of the chain; grasps are poses of this frame.
+  std::string tip_link;
+  /// Links of the gripper that may touch the object while grasping it (the suction cup, the
+  /// fingers). Empty: every link below the child of the last moving joint of the chain.
+  std::vector<std::string> gripper_links;
+  /// Home configuration (one value per moving joint of the chain). Empty: the middle of the
+  /// joint limits.
+  Eigen::VectorXd home;
+};
+
+/// Settings of the inverse kinematics: orocos-kdl's Levenberg–Marquardt solver
+/// (ChainIkSolverPos_LMA) started from a seed configuration, then from seeded random configurations
+/// within the limits.
+struct IkParams {
+  /// Solver starts (the given seed first, then random configurations).
+  int max_attempts = 40;
+  /// Stop after this many distinct solutions.
+  int max_solutions = 4;
+  /// Two solutions are distinct when some joint differs by more than this, radians.
+  double min_solution_distance = 0.2;
+  /// A solution is accepted when the tool position is within this distance of the goal, metres.
+  double position_tolerance = 1e-4;
+  /// ... and the tool orientation within this angle of the goal, radians.
+  double orientation_tolerance = 1e-3;
+  /// Iterations of one LMA solve.
+  int max_iterations = 300;
+  /// Seed of the random restarts (same seed, same solutions).
+  std::uint64_t seed = 0;
+
+  /// Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+};
+
+/// Joint names and limits of one arm, in chain order.
+struct ArmInfo {
+  ArmSpec spec;
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd lower;                ///< position limits, radians (metres for prismatic joints)
+  Eigen::VectorXd upper;                ///< position limits
+  Eigen::VectorXd velocity;             ///< velocity limits, rad/s (m/s)
+  std::vector<std::string> link_names;  ///< links moved by the arm's joints
+  std::vector<std::string> gripper_links;  ///< resolved ArmSpec::gripper_links
+
+  int dof() const { return static_cast<int>(joint_names.size()); }
+};
+
+/// A robot read from a URDF with one chain per arm. Cheap to copy (shares immutable data).
+class RobotModel {
+ public:
+  /// Reads `urdf_path` (mesh file names: absolute, or relative to the URDF's folder). The URDF's
+  /// root link is placed at `T_world_root`. Throws std::invalid_argument naming the argument when
+  /// the file cannot be read or parsed, an arm names a missing link, a chain has no moving joint,
+  /// or a home configuration has the wrong size or lies outside the limits.
+  static RobotModel from_urdf(
+      const std::string& urdf_path, const std::vector<ArmSpec>& arms = dual_panda_arms(),
+      const Eigen::Isometry3d& T_world_root = Eigen::Isometry3d::Identity());
+
+  /// The arms of cplace's dual-arm URDF: "left" (torso → left_tool_tip, vacuum) and "right"
+  /// (torso → right_tcp, Panda hand), home as the simulator's (arms folded beside the torso).
+  static std::vector<ArmSpec> dual_panda_arms();
+
+  const std::string& urdf_path() const;
+  /// The URDF text as read (hashed into roadmap cache keys).
+  const std::string& urdf_text() const;
+  const Eigen::Isometry3d& T_world_root() const;
+
+  int num_arms() const;
+  const ArmInfo& arm(int index) const;
+  /// Index of the arm called `name`; throws std::invalid_argument naming `argument` otherwise.
+  int arm_index(const std::string& name, const std::string& argument = "arm") const;
+  /// Home configurations of every arm.
+  std::vector<Eigen::VectorXd> home() const;
+
+  /// Every link of the URDF, root first (parents before children).
+  const std::vector<std::string>& link_names() const;
+  /// Index into link_names(); -1 when there is no such link.
+  int link_index(const std::string& name) const;
+  /// Index of the link's parent, -1 for the root.
+  int parent_link(int link) const;
+  /// The arm whose joints move `link`, -1 for links fixed to the root.
+  int arm_of_link(int link) const;
+
+  /// Throws std::invalid_argument naming `argument` when `q` has the wrong size or a non-finite
+  /// entry (and, when `check_limits`, lies outside the joint limits by more than 1e-9).
+  void check_configuration(int arm, const Eigen::VectorXd& q, const std::string& argument,
+                           bool check_limits = true) const;
+  /// True when `q` is within the joint limits of `arm` (tolerance 1e-9).
+  bool within_limits(int arm, const Eigen::VectorXd& q) const;
+
+  /// World pose of the arm's tip link at `q` (no checks beyond the size).
+  Eigen::Isometry3d tip_pose(int arm, const Eigen::VectorXd& q) const;
+  /// World poses of every link (order of link_names()) with each arm at its configuration;
+  /// joints outside the arms are at 0.
+  std::vector<Eigen::Isometry3d> link_poses(const std::vector<Eigen::VectorXd>& q) const;
+  /// As link_poses, writing into `poses` (resized), for hot loops.
+  void link_poses(const std::vector<Eigen::VectorXd>& q,
+                  std::vector<Eigen::Isometry3d>& poses) const;
+
+  /// Configurations of `arm` that put its tip at `T_world_tip` within the IkParams tolerances and
+  /// within the joint limits, distinct from each other; the one nearest `seed` (if given) first,
+  /// then in the order found. Empty when none was found within `params.max_attempts`.
+  std::vector<Eigen::VectorXd> inverse_kinematics(int arm, const Eigen::Isometry3d& T_world_tip,
+                                                  const IkParams& params = {},
+                                                  const Eigen::VectorXd* seed = nullptr) const;
+
+  /// Solver calls made by inverse_kinematics so far (all copies of this model).
+  std::uint64_t ik_solver_calls() const;
+
+  /// Collision elements of the URDF: for each link, its collision geometries.
+  struct CollisionShape {
+    enum class Type { kBox, kCylinder, kSphere, kMesh };
+    Type type = Type::kBox;
+    Eigen::Isometry3d T_link_shape = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box sides; (radius, length) for cylinders;
+                                                     ///< radius for spheres
+    std::string mesh_path;                           ///< resolved absolute path
+    Eigen::Vector3d scale = Eigen::Vector3d::Ones();  ///< mesh scale
+  };
+  const std::vector<CollisionShape>& collision_shapes(int link) const;
+
+  struct Impl;
+
+ private:
+  explicit RobotModel(std::shared_ptr<Impl> impl);
+  std::shared_ptr<Impl> impl_;
+};
+
+}  // namespace cplace

@@ -1,0 +1,544 @@
+#include "cplace/manipulation_planner.h"
+
+#include <fcl/geometry/collision_geometry.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <random>
+#include <stdexcept>
+
+#include "cplace/object_model.h"
+#include "cplace/pose.h"
+
+namespace cplace {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+
+Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance) {
+  Eigen::Isometry3d out = T;
+  out.translate(Eigen::Vector3d(0, 0, distance));
+  return out;
+}
+
+Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
+  Eigen::Isometry3d out = T;
+  out.translation().z() += height;
+  return out;
+}
+
+std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
+  std::vector<const Grasp*> out;
+  for (const auto& g : grasps) out.push_back(&g);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Grasp* a, const Grasp* b) { return a->score > b->score; });
+  if (static_cast<int>(out.size()) > limit) out.resize(limit);
+  return out;
+}
+
+}  // namespace
+
+std::string to_string(ActionType type) {
+  switch (type) {
+    case ActionType::kMove:
+      return "move";
+    case ActionType::kAttach:
+      return "attach";
+    case ActionType::kDetach:
+      return "detach";
+    case ActionType::kHandoff:
+      return "handoff";
+    case ActionType::kInsert:
+      return "insert";
+  }
+  return "move";
+}
+
+void PlannerParams::validate() const {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0.0) || !std::isfinite(v)) {
+      throw std::invalid_argument(std::string(name) + " must be positive and finite");
+    }
+  };
+  if (roadmap_nodes < 2) throw std::invalid_argument("roadmap_nodes must be at least 2");
+  positive(time_limit, "time_limit");
+  positive(approach_distance, "approach_distance");
+  positive(lift_height, "lift_height");
+  positive(support_clearance, "support_clearance");
+  positive(release_height, "release_height");
+  positive(preplace_clearance, "preplace_clearance");
+  positive(cartesian_step, "cartesian_step");
+  positive(roadmap_build_resolution, "roadmap_build_resolution");
+  if (support_clearance >= lift_height) {
+    throw std::invalid_argument("support_clearance must be below lift_height");
+  }
+  if (max_grasps < 1) throw std::invalid_argument("max_grasps must be at least 1");
+  if (max_finger_grasps < 1) throw std::invalid_argument("max_finger_grasps must be at least 1");
+  if (handoff_samples < 0) throw std::invalid_argument("handoff_samples must be non-negative");
+  if (!handoff_centre.allFinite() || !handoff_half_extent.allFinite() ||
+      (handoff_half_extent.array() < 0).any()) {
+    throw std::invalid_argument("handoff_centre/handoff_half_extent must be finite, extent >= 0");
+  }
+  ik.validate();
+  world.validate();
+}
+
+PlanningObject PlanningObject::box(const Eigen::Vector3d& size,
+                                   const Eigen::Isometry3d& T_world_object) {
+  check_rigid_transform(T_world_object, "T_world_object");
+  PlanningObject object;
+  object.conservative = box_geometry(size);
+  object.optimistic = object.conservative;
+  object.T_world_object = T_world_object;
+  return object;
+}
+
+PlanningObject PlanningObject::from_model(const ObjectModel& model) {
+  PlanningObject object;
+  object.conservative = model.collision_geometry(true);
+  object.optimistic =
+      model.num_observed() > 0 ? model.collision_geometry(false) : object.conservative;
+  object.conservative->computeLocalAABB();
+  object.optimistic->computeLocalAABB();
+  object.T_world_object = model.T_world_object();
+  return object;
+}
+
+ManipulationPlanner::ManipulationPlanner(const RobotModel& robot, const Environment& environment,
+                                         const PlannerParams& params)
+    : robot_(robot), params_(params) {
+  params.validate();
+  if (robot.num_arms() != 2) throw std::invalid_argument("robot: expected two arms (left, right)");
+  world_ = std::make_unique<CollisionWorld>(robot, environment, params.world);
+  RoadmapParams rp;
+  rp.nodes = params.roadmap_nodes;
+  rp.cache_dir = params.cache_dir;
+  rp.seed = params.seed;
+  rp.build_resolution = params.roadmap_build_resolution;
+  for (int a = 0; a < 2; ++a) roadmaps_.push_back(Roadmap::build_or_load(*world_, a, rp));
+}
+
+ManipulationPlanner::~ManipulationPlanner() = default;
+
+namespace {
+
+/// The search of one plan call: scene state, budget, statistics.
+struct Search {
+  const RobotModel& robot;
+  const CollisionWorld& world;
+  const std::vector<Roadmap>& roadmaps;
+  const PlannerParams& params;
+  Clock::time_point start;
+  PlanStats stats;
+  std::mt19937_64 rng;
+
+  bool out_of_time() const {
+    return std::chrono::duration<double>(Clock::now() - start).count() > params.time_limit;
+  }
+
+  bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) {
+    return !world.in_collision(q, object);
+  }
+
+  std::vector<Eigen::VectorXd> ik(int arm, const Eigen::Isometry3d& T,
+                                  const Eigen::VectorXd* seed = nullptr) {
+    IkParams p = params.ik;
+    p.seed = params.seed + static_cast<std::uint64_t>(stats.ik_calls);
+    const std::uint64_t before = robot.ik_solver_calls();
+    auto solutions = robot.inverse_kinematics(arm, T, p, seed);
+    stats.ik_calls += robot.ik_solver_calls() - before;
+    return solutions;
+  }
+
+  /// Joint path of `arm` moving its tip on a straight line from its pose at `q0` to `T1`, by IK
+  /// seeded with the previous step; empty when a step fails or jumps.
+  std::vector<Eigen::VectorXd> cartesian_line(int arm, const Eigen::VectorXd& q0,
+                                              const Eigen::Isometry3d& T1) {
+    const Eigen::Isometry3d T0 = robot.tip_pose(arm, q0);
+    const double length = (T1.translation() - T0.translation()).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(length / params.cartesian_step)));
+    const Eigen::Quaterniond r0(T0.linear()), r1(T1.linear());
+    std::vector<Eigen::VectorXd> path{q0};
+    IkParams p = params.ik;
+    p.max_attempts = 1;
+    p.max_solutions = 1;
+    for (int i = 1; i <= n; ++i) {
+      const double t = static_cast<double>(i) / n;
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+      T.linear() = r0.slerp(t, r1).toRotationMatrix();
+      T.translation() = (1 - t) * T0.translation() + t * T1.translation();
+      const std::uint64_t before = robot.ik_solver_calls();
+      auto s = robot.inverse_kinematics(arm, T, p, &path.back());
+      stats.ik_calls += robot.ik_solver_calls() - before;
+      if (s.empty() || (s[0] - path.back()).cwiseAbs().maxCoeff() > 0.2) return {};
+      path.push_back(s[0]);
+    }
+    return path;
+  }
+
+  bool path_free(int arm, const std::vector<Eigen::VectorXd>& path,
+                 const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) {
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object,
+                              params.query.check)) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  std::vector<Eigen::VectorXd> roadmap_path(int arm, const Eigen::VectorXd& from,
+                                            const Eigen::VectorXd& to,
+                                            const std::vector<Eigen::VectorXd>& scene,
+                                            const ObjectState& object) {
+    ++stats.roadmap_queries;
+    RoadmapQueryParams q = params.query;
+    const double left =
+        params.time_limit - std::chrono::duration<double>(Clock::now() - start).count();
+    q.time_limit = std::max(0.01, std::min(q.time_limit, left));
+    const RoadmapQueryResult r = roadmaps[arm].query(world, from, to, scene, object, q);
+    stats.edges_invalidated += r.edges_invalidated;
+    return r.found ? r.path : std::vector<Eigen::VectorXd>{};
+  }
+
+  /// Pre-place → release: the object goes straight down into the opening.
+  double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) const {
+    double table_top = -std::numeric_limits<double>::infinity();
+    for (const auto& box : world.environment().boxes) {
+      table_top = std::max(table_top, box.pose.translation().z() + 0.5 * box.size.z());
+    }
+    const Eigen::Vector3d centre =
+        placement.T_world_object * Eigen::Vector3d(geometry->aabb_center);
+    const double lowest = centre.z() - geometry->aabb_radius;
+    return std::max(params.release_height, table_top + params.preplace_clearance - lowest);
+  }
+};
+
+Action move(int arm, const std::string& label, std::vector<Eigen::VectorXd> path, bool carrying,
+            unsigned contact = 0, bool against_env = true, ActionType type = ActionType::kMove) {
+  Action a;
+  a.type = type;
+  a.arm = arm;
+  a.label = label;
+  a.path = std::move(path);
+  a.carrying = carrying;
+  a.gripper_contact = contact;
+  a.object_against_environment = against_env;
+  return a;
+}
+
+Action event(ActionType type, int arm, const std::string& label, const Grasp& grasp = {}) {
+  Action a;
+  a.type = type;
+  a.arm = arm;
+  a.label = label;
+  a.grasp = grasp;
+  return a;
+}
+
+struct Pick {
+  std::vector<Action> actions;
+  Eigen::VectorXd q_lift;
+  Eigen::Isometry3d T_tip_object;
+};
+
+}  // namespace
+
+PlanResult ManipulationPlanner::plan(const PlanningObject& object,
+                                     const std::vector<Grasp>& vacuum_grasps,
+                                     const std::vector<Grasp>& finger_grasps,
+                                     const std::vector<Placement>& placements,
+                                     const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
+                                     bool conservative) const {
+  if (!object.conservative) throw std::invalid_argument("object: no conservative geometry");
+  if (!object.optimistic) throw std::invalid_argument("object: no optimistic geometry");
+  check_rigid_transform(object.T_world_object, "object.T_world_object");
+  robot_.check_configuration(kLeft, q_left, "q_left");
+  robot_.check_configuration(kRight, q_right, "q_right");
+  for (std::size_t i = 0; i < vacuum_grasps.size(); ++i) {
+    if (vacuum_grasps[i].gripper != GripperKind::kVacuum) {
+      throw std::invalid_argument("vacuum_grasps[" + std::to_string(i) + "]: not a vacuum grasp");
+    }
+    check_rigid_transform(vacuum_grasps[i].T_object_tool, "vacuum_grasps.T_object_tool");
+  }
+  for (std::size_t i = 0; i < finger_grasps.size(); ++i) {
+    if (finger_grasps[i].gripper != GripperKind::kFingers) {
+      throw std::invalid_argument("finger_grasps[" + std::to_string(i) + "]: not a finger grasp");
+    }
+    check_rigid_transform(finger_grasps[i].T_object_tool, "finger_grasps.T_object_tool");
+  }
+  for (const auto& p : placements) check_rigid_transform(p.T_world_object, "placements");
+  object.conservative->computeLocalAABB();
+  object.optimistic->computeLocalAABB();
+
+  Search search{
+      robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
+  const std::uint64_t checks_before = world_->collision_checks();
+  PlanResult result;
+  const auto finish = [&](const std::string& status) {
+    result.status = status;
+    result.stats = search.stats;
+    result.stats.collision_checks = world_->collision_checks() - checks_before;
+    result.stats.planning_time = std::chrono::duration<double>(Clock::now() - search.start).count();
+    return result;
+  };
+  if (placements.empty()) return finish("not_solvable");
+
+  const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
+  const std::vector<Eigen::VectorXd> scene0{q_left, q_right};
+  ObjectState standing;
+  standing.geometry = object.conservative;
+  standing.pose = object.T_world_object;
+
+  // The pick of grasp g by the left arm: to pre-grasp, approach, attach, lift (all over S ∪ U).
+  const auto pick = [&](const Grasp& g) -> std::optional<Pick> {
+    const Eigen::Isometry3d T_grasp = object.T_world_object * g.T_object_tool;
+    ObjectState touching = standing;
+    touching.gripper_contact_arms = 1u << kLeft;
+    for (const auto& q_grasp : search.ik(kLeft, T_grasp, &q_left)) {
+      if (search.out_of_time()) return std::nullopt;
+      if (!search.state_free({q_grasp, q_right}, touching)) continue;
+      auto back =
+          search.cartesian_line(kLeft, q_grasp, along_tool_z(T_grasp, -params_.approach_distance));
+      if (back.empty()) continue;
+      std::reverse(back.begin(), back.end());
+      if (!search.path_free(kLeft, back, scene0, touching)) continue;
+      ObjectState held;
+      held.geometry = object.conservative;
+      held.attached_arm = kLeft;
+      held.pose = robot_.tip_pose(kLeft, q_grasp).inverse() * object.T_world_object;
+      held.check_environment = false;
+      auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, params_.support_clearance));
+      if (off.empty() || !search.path_free(kLeft, off, scene0, held)) continue;
+      held.check_environment = true;
+      auto lift = search.cartesian_line(kLeft, off.back(), raised(T_grasp, params_.lift_height));
+      if (lift.empty() || !search.path_free(kLeft, lift, scene0, held)) continue;
+      auto to_pregrasp = search.roadmap_path(kLeft, q_left, back.front(), scene0, standing);
+      if (to_pregrasp.empty()) continue;
+      Pick p;
+      p.actions.push_back(move(kLeft, "to_pregrasp", to_pregrasp, false));
+      p.actions.push_back(move(kLeft, "approach", back, false, 1u << kLeft));
+      p.actions.push_back(event(ActionType::kAttach, kLeft, "attach", g));
+      p.actions.push_back(move(kLeft, "lift_off", off, true, 0, false));
+      p.actions.push_back(move(kLeft, "lift", lift, true));
+      p.q_lift = lift.back();
+      p.T_tip_object = held.pose;
+      return p;
+    }
+    return std::nullopt;
+  };
+
+  // Placing with `arm` carrying the object (T_tip_object) from q_from, the other arm at q_other:
+  // transfer on the roadmap, insert straight down, release, retreat.
+  const auto place = [&](int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
+                         const Eigen::Isometry3d& T_tip_object, const Placement& placement,
+                         std::vector<Action>& out) -> bool {
+    ObjectState held;
+    held.geometry = carry;
+    held.attached_arm = arm;
+    held.pose = T_tip_object;
+    std::vector<Eigen::VectorXd> scene = arm == kLeft
+                                             ? std::vector<Eigen::VectorXd>{q_from, q_other}
+                                             : std::vector<Eigen::VectorXd>{q_other, q_from};
+    const Eigen::Isometry3d T_tip_release =
+        raised(placement.T_world_object, params_.release_height) * T_tip_object.inverse();
+    const double raise = search.preplace_raise(placement, carry);
+    const Eigen::Isometry3d T_tip_preplace = raised(T_tip_release, raise - params_.release_height);
+    for (const auto& q_pre : search.ik(arm, T_tip_preplace, &q_from)) {
+      if (search.out_of_time()) return false;
+      scene[arm] = q_pre;
+      if (!search.state_free(scene, held)) continue;
+      auto insert = search.cartesian_line(arm, q_pre, T_tip_release);
+      if (insert.empty() || !search.path_free(arm, insert, scene, held)) continue;
+      ObjectState released;
+      released.geometry = carry;
+      released.pose = robot_.tip_pose(arm, insert.back()) * T_tip_object;
+      released.gripper_contact_arms = 1u << arm;
+      auto retreat = search.cartesian_line(
+          arm, insert.back(),
+          along_tool_z(robot_.tip_pose(arm, insert.back()), -params_.approach_distance));
+      if (retreat.empty() || !search.path_free(arm, retreat, scene, released)) continue;
+      scene[arm] = q_from;
+      auto transfer = search.roadmap_path(arm, q_from, q_pre, scene, held);
+      if (transfer.empty()) continue;
+      out.push_back(move(arm, "transfer", transfer, true));
+      out.push_back(move(arm, "insert", insert, true, 0, true, ActionType::kInsert));
+      out.push_back(event(ActionType::kDetach, arm, "release"));
+      out.push_back(move(arm, "retreat", retreat, false, 1u << arm));
+      return true;
+    }
+    return false;
+  };
+
+  const auto vacuum = best_first(vacuum_grasps, params_.max_grasps);
+  const auto fingers = best_first(finger_grasps, params_.max_finger_grasps);
+  std::vector<std::pair<const Grasp*, Pick>> picks;
+  // pick–place: the left arm picks and places.
+  for (const Grasp* g : vacuum) {
+    if (search.out_of_time()) return finish("no_solution");
+    ++search.stats.grasps_tried;
+    auto p = pick(*g);
+    if (!p) continue;
+    picks.emplace_back(g, *p);
+    for (const auto& placement : placements) {
+      std::vector<Action> tail;
+      if (place(kLeft, p->q_lift, q_right, p->T_tip_object, placement, tail)) {
+        result.plan.mode = "place";
+        result.plan.actions = p->actions;
+        result.plan.actions.insert(result.plan.actions.end(), tail.begin(), tail.end());
+        result.plan.placement = placement;
+        result.plan.vacuum_grasp = *g;
+        result.plan.T_left_tip_object = p->T_tip_object;
+        return finish("solved");
+      }
+      if (search.out_of_time()) return finish("no_solution");
+    }
+  }
+  // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
+  for (auto& [g, p] : picks) {
+    for (int h = 0; h < params_.handoff_samples; ++h) {
+      if (search.out_of_time()) return finish("no_solution");
+      ++search.stats.handoffs_tried;
+      Eigen::Isometry3d T_handoff = Eigen::Isometry3d::Identity();
+      Eigen::Vector4d quat;
+      std::normal_distribution<double> normal;
+      for (int k = 0; k < 4; ++k) quat[k] = normal(search.rng);
+      T_handoff.linear() =
+          Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
+      for (int k = 0; k < 3; ++k) {
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        T_handoff.translation()[k] =
+            params_.handoff_centre[k] + params_.handoff_half_extent[k] * u(search.rng);
+      }
+      ObjectState held_left;
+      held_left.geometry = carry;
+      held_left.attached_arm = kLeft;
+      held_left.pose = p.T_tip_object;
+      const Eigen::Isometry3d T_left_tip = T_handoff * p.T_tip_object.inverse();
+      for (const auto& q_lh : search.ik(kLeft, T_left_tip, &p.q_lift)) {
+        if (search.out_of_time()) return finish("no_solution");
+        if (!search.state_free({q_lh, q_right}, held_left)) continue;
+        bool left_reaches = false;
+        std::vector<Eigen::VectorXd> to_handoff;
+        for (const Grasp* f : fingers) {
+          const Eigen::Isometry3d T_right_tip = T_handoff * f->T_object_tool;
+          ObjectState both = held_left;
+          both.gripper_contact_arms = 1u << kRight;
+          for (const auto& q_rh : search.ik(kRight, T_right_tip, &q_right)) {
+            if (!search.state_free({q_lh, q_rh}, both)) continue;
+            auto back = search.cartesian_line(
+                kRight, q_rh, along_tool_z(T_right_tip, -params_.approach_distance));
+            if (back.empty()) continue;
+            std::reverse(back.begin(), back.end());
+            const std::vector<Eigen::VectorXd> scene_lh{q_lh, q_right};
+            if (!search.path_free(kRight, back, scene_lh, both)) continue;
+            // The left arm lets go and backs off while the right arm holds the object.
+            ObjectState held_right;
+            held_right.geometry = carry;
+            held_right.attached_arm = kRight;
+            held_right.pose = robot_.tip_pose(kRight, q_rh).inverse() * T_handoff;
+            ObjectState leaving = held_right;
+            leaving.gripper_contact_arms = 1u << kLeft;
+            auto left_back = search.cartesian_line(
+                kLeft, q_lh, along_tool_z(T_left_tip, -params_.approach_distance));
+            if (left_back.empty() || !search.path_free(kLeft, left_back, {q_lh, q_rh}, leaving))
+              continue;
+            std::vector<Action> tail;
+            bool placed = false;
+            for (const auto& placement : placements) {
+              tail.clear();
+              if (place(kRight, q_rh, left_back.back(), held_right.pose, placement, tail)) {
+                result.plan.placement = placement;
+                placed = true;
+                break;
+              }
+            }
+            if (!placed) continue;
+            // Motions to the handoff, found last (roadmap queries are the expensive part).
+            if (!left_reaches) {
+              to_handoff =
+                  search.roadmap_path(kLeft, p.q_lift, q_lh, {p.q_lift, q_right}, held_left);
+              left_reaches = true;
+            }
+            if (to_handoff.empty()) break;
+            auto right_to = search.roadmap_path(kRight, q_right, back.front(), scene_lh, held_left);
+            if (right_to.empty()) continue;
+            result.plan.mode = "hoff-place";
+            result.plan.actions = p.actions;
+            auto& acts = result.plan.actions;
+            acts.push_back(move(kLeft, "to_handoff", to_handoff, true));
+            acts.push_back(move(kRight, "to_prehandoff", right_to, false));
+            acts.push_back(move(kRight, "approach", back, false, 1u << kRight));
+            acts.push_back(event(ActionType::kHandoff, kRight, "handoff", *f));
+            acts.push_back(move(kLeft, "retreat", left_back, false, 1u << kLeft));
+            acts.insert(acts.end(), tail.begin(), tail.end());
+            result.plan.vacuum_grasp = *g;
+            result.plan.finger_grasp = *f;
+            result.plan.T_left_tip_object = p.T_tip_object;
+            result.plan.T_right_tip_object = held_right.pose;
+            return finish("solved");
+          }
+        }
+      }
+    }
+  }
+  return finish("no_solution");
+}
+
+std::string ManipulationPlanner::verify(const Plan& plan, const PlanningObject& object,
+                                        const Eigen::VectorXd& q_left,
+                                        const Eigen::VectorXd& q_right, bool conservative,
+                                        const MotionCheckParams& check) const {
+  std::vector<Eigen::VectorXd> q{q_left, q_right};
+  ObjectState state;
+  state.geometry = object.conservative;
+  state.pose = object.T_world_object;
+  bool picked = false;
+  for (std::size_t i = 0; i < plan.actions.size(); ++i) {
+    const Action& a = plan.actions[i];
+    const std::string where = "action " + std::to_string(i) + " (" + a.label + ")";
+    if (a.type == ActionType::kAttach) {
+      state.attached_arm = a.arm;
+      state.pose = robot_.tip_pose(a.arm, q[a.arm]).inverse() * state.pose;
+      picked = true;
+      continue;
+    }
+    if (a.type == ActionType::kHandoff) {
+      const Eigen::Isometry3d T_world_object =
+          robot_.tip_pose(state.attached_arm, q[state.attached_arm]) * state.pose;
+      state.attached_arm = a.arm;
+      state.pose = robot_.tip_pose(a.arm, q[a.arm]).inverse() * T_world_object;
+      continue;
+    }
+    if (a.type == ActionType::kDetach) {
+      state.pose = robot_.tip_pose(state.attached_arm, q[state.attached_arm]) * state.pose;
+      state.attached_arm = -1;
+      continue;
+    }
+    if (a.path.empty()) return where + ": empty path";
+    if ((a.path.front() - q[a.arm]).cwiseAbs().maxCoeff() > 1e-6) {
+      return where + ": does not start where the arm is";
+    }
+    ObjectState s = state;
+    // Everything after the pick's lift uses the planned estimate; the pick uses S ∪ U.
+    const bool after_lift = picked && a.label != "lift_off" && a.label != "lift";
+    s.geometry = (after_lift && !conservative) ? object.optimistic : object.conservative;
+    s.gripper_contact_arms = a.gripper_contact;
+    s.check_environment = a.object_against_environment;
+    for (std::size_t k = 0; k + 1 < a.path.size(); ++k) {
+      if (motion_in_collision(*world_, a.arm, a.path[k], a.path[k + 1], q, s, check)) {
+        return where + ": collision on segment " + std::to_string(k);
+      }
+    }
+    q[a.arm] = a.path.back();
+  }
+  return "";
+}
+
+}  // namespace cplace

@@ -1,0 +1,18 @@
+"""The perception-planning loop and its parts that run on the robot's own data.
+
+Everything here sees only what a real robot would: camera frames, the target mask, the table
+height, the opening and the robot's own state. Nothing here may read the simulator's ground truth.
+"""
+
+from .adaptation import AdaptationDecision, AdaptationThresholds, adapt_to_tracking, pose_error
+from .tracking import InHandTracker, object_frame_points, segment_points
+
+__all__ = [
+    "AdaptationDecision",
+    "AdaptationThresholds",
+    "InHandTracker",
+    "adapt_to_tracking",
+    "object_frame_points",
+    "pose_error",
+    "segment_points",
+]

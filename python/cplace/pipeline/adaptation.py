@@ -1,0 +1,87 @@
+"""Reaction to sensing updates (paper Sec. V): before a handoff and before a placement, compare the
+pose the plan expects (the tool's pose times the grasp, assuming a rigid grasp) with the tracked
+pose, and decide how the rest of the plan must change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class AdaptationThresholds:
+    """Below `correct_*` the plan stands as it is; up to `replan_*` the target is corrected and
+    the local connection re-planned; beyond, the rest of the plan is re-planned from the current
+    state. Metres and radians."""
+
+    ignore_translation: float = 0.002
+    ignore_rotation: float = np.radians(1.0)
+    correct_translation: float = 0.03
+    correct_rotation: float = np.radians(15.0)
+
+    def __post_init__(self) -> None:
+        for name in ("ignore_translation", "ignore_rotation"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"{name}: expected a non-negative value")
+        if not self.correct_translation >= self.ignore_translation:
+            raise ValueError("correct_translation: expected a value >= ignore_translation")
+        if not self.correct_rotation >= self.ignore_rotation:
+            raise ValueError("correct_rotation: expected a value >= ignore_rotation")
+
+
+@dataclass(frozen=True)
+class AdaptationDecision:
+    """What to do before the next risky action.
+
+    kind: "keep" (the plan holds), "correct" (re-target with the observed grasp and re-plan the
+    local connection), "replan" (re-plan from the current state with the observed grasp), or
+    "tracking_failure" (the pose is unknown: stop before the risky action).
+    T_tool_object: the grasp as observed (tool to object), for "correct" and "replan".
+    """
+
+    kind: Literal["keep", "correct", "replan", "tracking_failure"]
+    translation_error: float
+    rotation_error: float
+    T_tool_object: np.ndarray | None = None
+
+    def tool_target(self, T_world_object_target: np.ndarray) -> np.ndarray:
+        """The tool pose that puts the object at `T_world_object_target` with the observed grasp."""
+        if self.T_tool_object is None:
+            raise ValueError(f"tool_target: a '{self.kind}' decision has no observed grasp")
+        return np.asarray(T_world_object_target) @ np.linalg.inv(self.T_tool_object)
+
+
+def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
+    """(translation distance in metres, rotation angle in radians) between two poses."""
+    T_a, T_b = np.asarray(T_a, dtype=np.float64), np.asarray(T_b, dtype=np.float64)
+    for name, T in (("T_a", T_a), ("T_b", T_b)):
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise ValueError(f"{name}: expected a finite 4x4 pose")
+    dt = float(np.linalg.norm(T_a[:3, 3] - T_b[:3, 3]))
+    c = (np.trace(T_a[:3, :3].T @ T_b[:3, :3]) - 1.0) / 2.0
+    return dt, float(np.arccos(np.clip(c, -1.0, 1.0)))
+
+
+def adapt_to_tracking(
+    T_world_tool: np.ndarray,
+    T_tool_object_planned: np.ndarray,
+    tracking,
+    thresholds: AdaptationThresholds | None = None,
+) -> AdaptationDecision:
+    """Compares the expected object pose (T_world_tool · T_tool_object_planned) with the tracked
+    one (`tracking`: a `cplace.TrackingResult`) and decides; a lost track is a tracking failure."""
+    thresholds = thresholds or AdaptationThresholds()
+    expected = np.asarray(T_world_tool) @ np.asarray(T_tool_object_planned)
+    if tracking is None or tracking.lost:
+        return AdaptationDecision("tracking_failure", float("nan"), float("nan"))
+    tracked = tracking.T_world_object
+    dt, dr = pose_error(expected, tracked)
+    observed = np.linalg.inv(np.asarray(T_world_tool)) @ tracked
+    if dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation:
+        return AdaptationDecision("keep", dt, dr, observed)
+    if dt <= thresholds.correct_translation and dr <= thresholds.correct_rotation:
+        return AdaptationDecision("correct", dt, dr, observed)
+    return AdaptationDecision("replan", dt, dr, observed)

@@ -1,0 +1,31 @@
+#pragma once
+// Test helpers for the planning tests: the dual-arm URDF resolved against pybullet_data's meshes.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace cplace::testing {
+
+/// Writes python/cplace/data/dual_panda.urdf.in with its mesh folder filled in and returns the
+/// path, or "" when the Panda meshes of pybullet_data (installed in .venv by make) are missing.
+inline std::string dual_panda_urdf() {
+  const std::string meshes = CPLACE_TEST_PANDA_MESHES;
+  if (meshes.empty() || !std::filesystem::exists(meshes)) return "";
+  std::ifstream in(std::string(CPLACE_TEST_SOURCE_DIR) + "/python/cplace/data/dual_panda.urdf.in");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  std::string text = buffer.str();
+  const std::string key = "@PANDA_MESHES@";
+  for (auto pos = text.find(key); pos != std::string::npos; pos = text.find(key, pos)) {
+    text.replace(pos, key.size(), meshes);
+  }
+  const auto path = std::filesystem::temp_directory_path() / "cplace_test_dual_panda.urdf";
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+}  // namespace cplace::testing
