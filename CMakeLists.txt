@@ -40,7 +40,6 @@ find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CPLACE_URDFDOM_PC QUIET urdfdom)
 find_package(assimp REQUIRED)
-find_package(orocos_kdl REQUIRED)
 
 # ---- the core library ----
 # Inside a Python wheel the core is linked statically into the extension module; a plain CMake
@@ -80,12 +79,12 @@ target_include_directories(cplace_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(cplace_core SYSTEM PRIVATE
-  ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})
+  ${OMPL_INCLUDE_DIRS} ${BULLET_INCLUDE_DIRS})
 target_link_libraries(cplace_core
   PUBLIC Eigen3::Eigen
   PRIVATE pcl_common pcl_kdtree pcl_search pcl_registration pcl_filters pcl_features
           octomap octomath fcl ${OMPL_LIBRARIES} ${BULLET_LIBRARIES}
-          urdfdom::urdfdom_model assimp::assimp ${orocos_kdl_LIBRARIES})
+          urdfdom::urdfdom_model assimp::assimp)
 target_compile_definitions(cplace_core PRIVATE
   CPLACE_VERSION="${PROJECT_VERSION}"
   CPLACE_OCTOMAP_VERSION="${octomap_VERSION}"
@@ -138,7 +137,7 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/cplaceConfig.cmake"
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cplace)
 
 # ---- benchmarks (run by `make bench`; they measure, tests assert behaviour) ----
-option(CPLACE_BUILD_BENCHMARKS "Build the C++ benchmarks of benchmarks/" ON)
+option(CPLACE_BUILD_BENCHMARKS "Build the C++ benchmarks of benchmarks/ (make bench turns it on)" OFF)
 if(CPLACE_BUILD_BENCHMARKS)
   add_executable(object_model_benchmark benchmarks/object_model_benchmark.cpp)
   target_include_directories(object_model_benchmark PRIVATE tests/cpp)  # the test ray-caster

@@ -90,6 +90,8 @@ format:
 	$(BIN)/ruff format python tests benchmarks examples
 
 bench: install cpp-build
+	$(CMAKE) -S . -B $(RELEASE_DIR) -DCPLACE_BUILD_BENCHMARKS=ON
+	$(CMAKE) --build $(RELEASE_DIR)
 	@for b in benchmarks/*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:

@@ -161,7 +161,7 @@ def main():
     try:
         import open3d as o3d
     except ImportError:
-        print("open3d not installed: pip install 'cplace[bench]' to compare")
+        print("open3d not installed (pip install open3d, about 2 GB) to compare")
         return
     t_o3d, e_o3d = run_open3d(data, o3d)
     report("Open3D point-to-plane", t_o3d, e_o3d)

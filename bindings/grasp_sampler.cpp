@@ -56,37 +56,27 @@ void bind_grasp_sampler(py::module_& m) {
                ", accepted=" + std::to_string(s.accepted) + ")";
       });
 
+  // Both samplers: sample() returns the grasps, sample_with_stats() (grasps, stats).
+  const auto vacuum_sample = [](const VacuumGraspSampler& self, const ObjectModel& model,
+                                bool conservative, std::uint64_t seed) {
+    GraspSamplingStats stats;
+    py::gil_scoped_release release;
+    std::vector<Grasp> grasps = self.sample(model, conservative, seed, &stats);
+    return std::make_pair(std::move(grasps), stats);
+  };
   py::class_<VacuumGraspSampler>(m, "VacuumGraspSampler",
                                  "Vacuum grasps over S, free of S u U (paper Sec. V).")
       .def(py::init<const VacuumGraspParams&>(), "params"_a = VacuumGraspParams{})
       .def_property_readonly("params", &VacuumGraspSampler::params)
       .def(
           "sample",
-          [](const VacuumGraspSampler& self, const ObjectModel& model, bool conservative,
-             std::uint64_t seed) {
-            GraspSamplingStats stats;
-            std::vector<Grasp> grasps;
-            {
-              py::gil_scoped_release release;
-              grasps = self.sample(model, conservative, seed, &stats);
-            }
-            return grasps;
+          [vacuum_sample](const VacuumGraspSampler& self, const ObjectModel& model,
+                          bool conservative, std::uint64_t seed) {
+            return vacuum_sample(self, model, conservative, seed).first;
           },
           "model"_a, "conservative"_a = true, "seed"_a = 0,
           "Grasps in descending score (score = -distance from the contact to the centroid).")
-      .def(
-          "sample_with_stats",
-          [](const VacuumGraspSampler& self, const ObjectModel& model, bool conservative,
-             std::uint64_t seed) {
-            GraspSamplingStats stats;
-            std::vector<Grasp> grasps;
-            {
-              py::gil_scoped_release release;
-              grasps = self.sample(model, conservative, seed, &stats);
-            }
-            return py::make_tuple(grasps, stats);
-          },
-          "model"_a, "conservative"_a = true, "seed"_a = 0)
+      .def("sample_with_stats", vacuum_sample, "model"_a, "conservative"_a = true, "seed"_a = 0)
       .def(
           "tool_points",
           [](const VacuumGraspSampler& self, const Grasp& grasp, double spacing) {
@@ -95,40 +85,31 @@ void bind_grasp_sampler(py::module_& m) {
           "grasp"_a, "spacing"_a = 0.004,
           "Points on the tool's volume (object frame): obstacles for a handoff grasp.");
 
+  const auto finger_sample = [](const FingerGraspSampler& self, const ObjectModel& model,
+                                bool conservative, std::uint64_t seed,
+                                const py::object& obstacles) {
+    std::optional<Points> extra;
+    if (!obstacles.is_none()) extra = points_from_array(obstacles, "obstacles");
+    GraspSamplingStats stats;
+    py::gil_scoped_release release;
+    std::vector<Grasp> grasps =
+        self.sample(model, conservative, seed, extra ? &*extra : nullptr, &stats);
+    return std::make_pair(std::move(grasps), stats);
+  };
   py::class_<FingerGraspSampler>(m, "FingerGraspSampler",
                                  "GPD-style finger grasps, free of S u U (paper Sec. V).")
       .def(py::init<const FingerGraspParams&>(), "params"_a = FingerGraspParams{})
       .def_property_readonly("params", &FingerGraspSampler::params)
       .def(
           "sample",
-          [](const FingerGraspSampler& self, const ObjectModel& model, bool conservative,
-             std::uint64_t seed, const py::object& obstacles) {
-            std::optional<Points> extra;
-            if (!obstacles.is_none()) extra = points_from_array(obstacles, "obstacles");
-            std::vector<Grasp> grasps;
-            {
-              py::gil_scoped_release release;
-              grasps = self.sample(model, conservative, seed, extra ? &*extra : nullptr);
-            }
-            return grasps;
+          [finger_sample](const FingerGraspSampler& self, const ObjectModel& model,
+                          bool conservative, std::uint64_t seed, const py::object& obstacles) {
+            return finger_sample(self, model, conservative, seed, obstacles).first;
           },
           "model"_a, "conservative"_a = true, "seed"_a = 0, "obstacles"_a = py::none(),
           "Grasps in descending antipodal score; obstacles: Nx3 points (object frame) to avoid.")
-      .def(
-          "sample_with_stats",
-          [](const FingerGraspSampler& self, const ObjectModel& model, bool conservative,
-             std::uint64_t seed, const py::object& obstacles) {
-            std::optional<Points> extra;
-            if (!obstacles.is_none()) extra = points_from_array(obstacles, "obstacles");
-            GraspSamplingStats stats;
-            std::vector<Grasp> grasps;
-            {
-              py::gil_scoped_release release;
-              grasps = self.sample(model, conservative, seed, extra ? &*extra : nullptr, &stats);
-            }
-            return py::make_tuple(grasps, stats);
-          },
-          "model"_a, "conservative"_a = true, "seed"_a = 0, "obstacles"_a = py::none());
+      .def("sample_with_stats", finger_sample, "model"_a, "conservative"_a = true, "seed"_a = 0,
+           "obstacles"_a = py::none());
 }
 
 }  // namespace cplace::bindings

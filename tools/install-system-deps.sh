@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   g++ make pkg-config git ccache clang-format
   libeigen3-dev libpcl-dev liboctomap-dev libfcl-dev libompl-dev libbullet-dev
-  liburdfdom-dev libassimp-dev liborocos-kdl-dev libgtest-dev
+  liburdfdom-dev libassimp-dev libgtest-dev
 )
 
 # A Debian python3 needs venv and headers; a python built elsewhere (pyenv) brings its own.

@@ -3,7 +3,6 @@
 #include <LinearMath/btScalar.h>
 #include <assimp/version.h>
 #include <fcl/config.h>
-#include <kdl/config.h>
 #include <octomap/octomap.h>
 #include <ompl/config.h>
 #include <pcl/pcl_config.h>
@@ -31,8 +30,7 @@ std::vector<LibraryInfo> build_libraries() {
       {"OMPL", dotted(OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION),
        "PRM* roadmaps and motion queries"},
       {"Bullet", std::to_string(btGetVersion() / 100) + "." + std::to_string(btGetVersion() % 100),
-       "geometry utilities shared with the simulator"},
-      {"orocos-kdl", KDL_VERSION_STRING, "kinematic chains and inverse kinematics"},
+       "convex hulls of the robot's collision meshes, as the simulator uses them"},
       {"urdfdom", CPLACE_URDFDOM_VERSION, "robot description parsing"},
       {"assimp",
        dotted(static_cast<int>(aiGetVersionMajor()), static_cast<int>(aiGetVersionMinor()),

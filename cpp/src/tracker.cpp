@@ -103,40 +103,37 @@ struct Target {
   }
 };
 
-template <typename Registration>
-void configure(Registration& registration, double max_distance, int max_iterations) {
+/// Runs `registration` from `source` to `target` (searched with `tree`, built once); returns the
+/// final transformation and whether it converged.
+template <typename Registration, typename Source, typename Target, typename Tree>
+std::pair<Eigen::Matrix4f, bool> align(Registration& registration, const Source& source,
+                                       const Target& target, const Tree& tree, double max_distance,
+                                       int max_iterations) {
+  registration.setInputSource(source);
+  registration.setInputTarget(target);
+  registration.setSearchMethodTarget(tree, true);
   registration.setMaxCorrespondenceDistance(max_distance);
   registration.setMaximumIterations(max_iterations);
   registration.setTransformationEpsilon(1e-8);  // (0.1 mm)^2 between iterations
+  typename Registration::PointCloudSource aligned;
+  registration.align(aligned);
+  return {registration.getFinalTransformation(), registration.hasConverged()};
 }
 
 /// The rigid transform that ICP finds from `source` to `target` (T · source ≈ target), identity
 /// when it does not converge.
 Eigen::Isometry3d icp(const Cloud::Ptr& source, const Target& target, double max_distance,
                       int max_iterations) {
-  Eigen::Matrix4f transform = Eigen::Matrix4f::Identity();
-  bool converged = false;
+  std::pair<Eigen::Matrix4f, bool> outcome;
   if (target.with_normals) {
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> registration;
-    registration.setInputSource(as_normal_cloud(*source));
-    registration.setInputTarget(target.with_normals);
-    registration.setSearchMethodTarget(target.normal_tree, true);
-    configure(registration, max_distance, max_iterations);
-    NormalCloud aligned;
-    registration.align(aligned);
-    converged = registration.hasConverged();
-    transform = registration.getFinalTransformation();
+    outcome = align(registration, as_normal_cloud(*source), target.with_normals, target.normal_tree,
+                    max_distance, max_iterations);
   } else {
     pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> registration;
-    registration.setInputSource(source);
-    registration.setInputTarget(target.points);
-    registration.setSearchMethodTarget(target.tree, true);
-    configure(registration, max_distance, max_iterations);
-    Cloud aligned;
-    registration.align(aligned);
-    converged = registration.hasConverged();
-    transform = registration.getFinalTransformation();
+    outcome = align(registration, source, target.points, target.tree, max_distance, max_iterations);
   }
+  const auto& [transform, converged] = outcome;
   Eigen::Isometry3d result = Eigen::Isometry3d::Identity();
   if (!converged || !transform.allFinite()) return result;
   // Re-orthonormalise the single-precision rotation.

@@ -161,3 +161,190 @@ def next_best_view_scores(
 def next_best_view(
     model: ObjectModel, candidate_T_camera_object: npt.ArrayLike, intrinsics: CameraIntrinsics
 ) -> int: ...
+
+# ---- in-hand tracking ----------------------------------------------------------------------
+
+class TrackerParams:
+    def __init__(
+        self,
+        roi_min: npt.ArrayLike = ...,
+        roi_max: npt.ArrayLike = ...,
+        robot_clearance: float = 0.008,
+        downsample_leaf: float = 0.005,
+        frame_icp_max_distance: float = 0.02,
+        refine_icp_max_distance: float = 0.006,
+        icp_max_iterations: int = 30,
+        point_to_plane: bool = True,
+        min_segment_points: int = 30,
+        min_fitness: float = 0.6,
+        max_inlier_rmse: float = 0.004,
+    ) -> None: ...
+    roi_min: npt.NDArray[np.float64]
+    roi_max: npt.NDArray[np.float64]
+    robot_clearance: float
+    downsample_leaf: float
+    frame_icp_max_distance: float
+    refine_icp_max_distance: float
+    icp_max_iterations: int
+    point_to_plane: bool
+    min_segment_points: int
+    min_fitness: float
+    max_inlier_rmse: float
+
+class TrackingResult:
+    @property
+    def T_world_object(self) -> npt.NDArray[np.float64]: ...
+    fitness: float
+    inlier_rmse: float
+    segment_points: int
+    lost: bool
+
+class Tracker:
+    def __init__(
+        self,
+        params: TrackerParams,
+        model_points: npt.ArrayLike,
+        T_world_object: npt.ArrayLike,
+        T_world_tool: npt.ArrayLike,
+    ) -> None: ...
+    def set_model_points(self, model_points: npt.ArrayLike) -> None: ...
+    def reset(self, T_world_object: npt.ArrayLike, T_world_tool: npt.ArrayLike) -> None: ...
+    def segment(
+        self,
+        scene_points: npt.ArrayLike,
+        T_world_tool: npt.ArrayLike,
+        robot_points: npt.ArrayLike | None = None,
+    ) -> npt.NDArray[np.float64]: ...
+    def track(
+        self,
+        scene_points: npt.ArrayLike,
+        T_world_tool: npt.ArrayLike,
+        robot_points: npt.ArrayLike | None = None,
+    ) -> TrackingResult: ...
+    @property
+    def params(self) -> TrackerParams: ...
+    @property
+    def T_world_object(self) -> npt.NDArray[np.float64]: ...
+
+# ---- grasps and placements -----------------------------------------------------------------
+
+class Grasp:
+    def __init__(
+        self,
+        gripper: str,
+        T_object_tool: npt.ArrayLike,
+        score: float = 0.0,
+        width: float = 0.0,
+        contact: npt.ArrayLike = ...,
+    ) -> None: ...
+    @property
+    def gripper(self) -> str: ...
+    @property
+    def T_object_tool(self) -> npt.NDArray[np.float64]: ...
+    score: float
+    width: float
+    contact: npt.NDArray[np.float64]
+
+class Opening:
+    def __init__(
+        self, T_world_opening: npt.ArrayLike, size: npt.ArrayLike, depth: float
+    ) -> None: ...
+    @property
+    def T_world_opening(self) -> npt.NDArray[np.float64]: ...
+    size: npt.NDArray[np.float64]
+    depth: float
+
+class Placement:
+    def __init__(
+        self, T_world_object: npt.ArrayLike, down_axis: int = 0, clearance: npt.ArrayLike = ...
+    ) -> None: ...
+    @property
+    def T_world_object(self) -> npt.NDArray[np.float64]: ...
+    down_axis: int
+    clearance: npt.NDArray[np.float64]
+
+class VacuumGraspParams:
+    """Keyword arguments as the fields; see the class docstring for defaults."""
+
+    def __init__(self, **kwargs: float | int) -> None: ...
+    num_samples: int
+    cup_radius: float
+    planarity_tolerance: float
+    normal_radius: float
+    cup_collision_radius: float
+    cup_length: float
+    shaft_radius: float
+    shaft_length: float
+    flange_radius: float
+    flange_length: float
+    max_per_face: int
+
+class FingerGraspParams:
+    """Keyword arguments as the fields; see the class docstring for defaults."""
+
+    def __init__(self, **kwargs: float | int) -> None: ...
+    num_samples: int
+    num_rotations: int
+    max_approach_angle: float
+    num_offsets: int
+    frame_radius: float
+    max_opening: float
+    finger_width: float
+    finger_thickness: float
+    finger_length: float
+    palm_width_x: float
+    palm_width_y: float
+    palm_depth: float
+    push_margin: float
+    width_margin: float
+
+class GraspSamplingStats:
+    samples: int
+    candidates: int
+    accepted: int
+
+class VacuumGraspSampler:
+    def __init__(self, params: VacuumGraspParams = ...) -> None: ...
+    @property
+    def params(self) -> VacuumGraspParams: ...
+    def sample(
+        self, model: ObjectModel, conservative: bool = True, seed: int = 0
+    ) -> list[Grasp]: ...
+    def sample_with_stats(
+        self, model: ObjectModel, conservative: bool = True, seed: int = 0
+    ) -> tuple[list[Grasp], GraspSamplingStats]: ...
+    def tool_points(self, grasp: Grasp, spacing: float = 0.004) -> npt.NDArray[np.float64]: ...
+
+class FingerGraspSampler:
+    def __init__(self, params: FingerGraspParams = ...) -> None: ...
+    @property
+    def params(self) -> FingerGraspParams: ...
+    def sample(
+        self,
+        model: ObjectModel,
+        conservative: bool = True,
+        seed: int = 0,
+        obstacles: npt.ArrayLike | None = None,
+    ) -> list[Grasp]: ...
+    def sample_with_stats(
+        self,
+        model: ObjectModel,
+        conservative: bool = True,
+        seed: int = 0,
+        obstacles: npt.ArrayLike | None = None,
+    ) -> tuple[list[Grasp], GraspSamplingStats]: ...
+
+class PlacementParams:
+    def __init__(self, min_clearance: float = 0.0) -> None: ...
+    min_clearance: float
+
+class PlacementGenerator:
+    def __init__(self, params: PlacementParams = ...) -> None: ...
+    @property
+    def params(self) -> PlacementParams: ...
+    def generate(
+        self, model: ObjectModel, opening: Opening, conservative: bool = True
+    ) -> list[Placement]: ...
+    def generate_for_box(
+        self, pose: npt.ArrayLike, extents: npt.ArrayLike, opening: Opening
+    ) -> list[Placement]: ...

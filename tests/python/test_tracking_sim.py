@@ -12,8 +12,15 @@ import pytest
 
 import cplace
 from cplace.config import from_dict
-from cplace.pipeline import InHandTracker, adapt_to_tracking, object_frame_points, pose_error
+from cplace.pipeline import (
+    InHandTracker,
+    adapt_to_tracking,
+    corrected_configuration,
+    object_frame_points,
+    pose_error,
+)
 from cplace.sim import World, WorldConfig
+from cplace.sim.robot import resolved_urdf_path
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
 HALF_HEIGHT = 0.105  # the cracker box standing on its 60 x 158 face
@@ -135,7 +142,7 @@ def test_rigid_grasp_is_tracked_within_3mm_and_2deg_over_200_frames(rigid_run):
 
 
 @pytest.mark.parametrize("adapt", [True, False], ids=["adapted", "as-planned"])
-def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_cleanly(adapt):
+def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_cleanly(adapt, tmp_path):
     with make_world() as world:
         run = Run(world)
         run.move((0.47, 0.33, 1.10))
@@ -162,8 +169,16 @@ def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_clean
         assert pose_error(adapted_tool @ T_tool_true, T_goal_true)[0] < 0.005
         assert pose_error(planned_tool @ T_tool_true, T_goal_true)[0] > 0.010
 
-        def insert(tool_target):
-            world.move_to("left", world.solve_ik("left", tool_target))
+        # The robot's own model re-solves the arm configuration for the corrected target.
+        robot = cplace.RobotModel.from_urdf(str(resolved_urdf_path(tmp_path)))
+        q_adapted = corrected_configuration(
+            robot, "left", decision, T_goal, world.joint_positions("left")
+        )
+        assert q_adapted is not None
+        np.testing.assert_allclose(robot.tip_pose("left", q_adapted), adapted_tool, atol=1e-3)
+
+        def insert(tool_target, q):
+            world.move_to("left", q)
             world.judge.reset_insertion()
             down = tool_target.copy()
             down[2, 3] -= 0.20  # straight down into the 26 cm deep receptacle
@@ -172,6 +187,9 @@ def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_clean
             world.step(240)
             return world.judge.judge_placement()
 
-        outcome = insert(adapted_tool if adapt else planned_tool).outcome
+        if adapt:
+            outcome = insert(adapted_tool, q_adapted).outcome
+        else:
+            outcome = insert(planned_tool, world.solve_ik("left", planned_tool)).outcome
         # Adapted, the box goes straight in; as planned, it meets the rim.
         assert (outcome == "success") == adapt, outcome

@@ -27,9 +27,8 @@ struct ArmSpec {
   Eigen::VectorXd home;
 };
 
-/// Settings of the inverse kinematics: orocos-kdl's Levenberg–Marquardt solver
-/// (ChainIkSolverPos_LMA) started from a seed configuration, then from seeded random configurations
-/// within the limits.
+/// Settings of the inverse kinematics: damped least squares on the geometric Jacobian, started
+/// from a seed configuration, then from seeded random configurations within the limits.
 struct IkParams {
   /// Solver starts (the given seed first, then random configurations).
   int max_attempts = 40;

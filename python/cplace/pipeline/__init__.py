@@ -4,7 +4,13 @@ Everything here sees only what a real robot would: camera frames, the target mas
 height, the opening and the robot's own state. Nothing here may read the simulator's ground truth.
 """
 
-from .adaptation import AdaptationDecision, AdaptationThresholds, adapt_to_tracking, pose_error
+from .adaptation import (
+    AdaptationDecision,
+    AdaptationThresholds,
+    adapt_to_tracking,
+    corrected_configuration,
+    pose_error,
+)
 from .tracking import InHandTracker, object_frame_points, segment_points
 
 __all__ = [
@@ -12,6 +18,7 @@ __all__ = [
     "AdaptationThresholds",
     "InHandTracker",
     "adapt_to_tracking",
+    "corrected_configuration",
     "object_frame_points",
     "pose_error",
     "segment_points",

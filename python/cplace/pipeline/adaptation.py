@@ -85,3 +85,19 @@ def adapt_to_tracking(
     if dt <= thresholds.correct_translation and dr <= thresholds.correct_rotation:
         return AdaptationDecision("correct", dt, dr, observed)
     return AdaptationDecision("replan", dt, dr, observed)
+
+
+def corrected_configuration(
+    robot, arm: str, decision: AdaptationDecision, T_world_object_target, q_seed
+) -> np.ndarray | None:
+    """The local correction: the arm configuration that puts the object at the same target with
+    the observed grasp (inverse kinematics of `decision.tool_target`, the solution nearest
+    `q_seed` first), or None when the corrected target is out of reach (then re-plan).
+
+    robot: a `cplace.RobotModel` of the robot's own description."""
+    if decision.kind == "tracking_failure":
+        raise ValueError("decision: a tracking failure has no corrected target; stop instead")
+    solutions = robot.inverse_kinematics(
+        arm, decision.tool_target(T_world_object_target), seed=np.asarray(q_seed, dtype=np.float64)
+    )
+    return np.asarray(solutions[0]) if solutions else None
