@@ -107,7 +107,7 @@ void bind_robot(py::module_& m) {
 
   const IkParams ik_defaults;
   py::class_<IkParams>(m, "IkParams",
-                       "Inverse kinematics: orocos-kdl's LMA solver with seeded random restarts.")
+                       "Inverse kinematics: damped least squares with seeded random restarts.")
       .def(py::init([](int max_attempts, int max_solutions, double min_solution_distance,
                        double position_tolerance, double orientation_tolerance, int max_iterations,
                        std::uint64_t seed) {
@@ -138,7 +138,7 @@ void bind_robot(py::module_& m) {
       .def("__repr__", &ik_repr);
 
   py::class_<RobotModel>(m, "RobotModel",
-                         "The robot from its URDF (urdfdom), one orocos-kdl chain per arm.")
+                         "The robot from its URDF (urdfdom), one kinematic chain per arm.")
       .def_static(
           "from_urdf",
           [](const std::string& path, const std::optional<std::vector<ArmSpec>>& arms,

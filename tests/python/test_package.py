@@ -65,3 +65,13 @@ def test_cli_rejects_unknown_command():
     result = _cli("no-such-command")
     assert result.returncode == 2
     assert "invalid choice" in result.stderr
+
+
+def test_the_stub_declares_every_name_exported_from_the_core():
+    import ast
+
+    stub = ast.parse((Path(cplace.__file__).parent / "_core.pyi").read_text())
+    declared = {node.name for node in stub.body if isinstance(node, ast.ClassDef | ast.FunctionDef)}
+    from_core = [n for n in cplace.__all__ if n != "__version__" and hasattr(cplace._core, n)]
+    missing = sorted(set(from_core) - declared)
+    assert not missing, f"_core.pyi lacks {missing}"
