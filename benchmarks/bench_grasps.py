@@ -11,18 +11,9 @@ import numpy as np
 
 import cplace
 from cplace.objects import builtin_object
+from cplace.sim import look_at
 
 TABLE = 0.75
-
-
-def look_at(eye, target):
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    T = np.eye(4)
-    T[:3, :3] = np.column_stack([right, np.cross(forward, right), forward])
-    T[:3, 3] = eye
-    return T
 
 
 def single_view(name):

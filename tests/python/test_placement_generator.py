@@ -8,6 +8,7 @@ import pytest
 
 import cplace
 from cplace.objects import builtin_object
+from cplace.sim import look_at
 from cplace.sim.openings import opening_size, receptacle_depth
 
 FLOATING = -2.0  # table height far below the object: views from every side
@@ -18,17 +19,6 @@ def fibonacci_directions(n):
     phi = np.arccos(1 - 2 * i / n)
     theta = np.pi * (1 + 5**0.5) * i
     return np.stack([np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)], 1)
-
-
-def look_at(eye, target):
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    up = np.array([0.0, 0.0, 1.0]) if abs(forward[2]) < 0.95 else np.array([1.0, 0.0, 0.0])
-    right = np.cross(forward, up)
-    right /= np.linalg.norm(right)
-    T = np.eye(4)
-    T[:3, :3] = np.column_stack([right, np.cross(forward, right), forward])
-    T[:3, 3] = eye
-    return T
 
 
 def complete_model(name):
@@ -49,7 +39,8 @@ def complete_model(name):
     centre = T_world_object[:3, 3] + shape.surface_vertices.mean(axis=0)
     model = None
     for direction in fibonacci_directions(26):
-        T_world_camera = look_at(centre + 0.8 * direction, centre)
+        up = (1.0, 0.0, 0.0) if abs(direction[2]) > 0.95 else (0.0, 0.0, 1.0)
+        T_world_camera = look_at(centre + 0.8 * direction, centre, up)
         poses = np.stack([T_world_object, np.eye(4)])
         depth, ids = raster.render(camera, T_world_camera, [mesh, room], poses)
         if model is None:

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import cplace
+from cplace.sim import look_at
 
 
 def box(half):
@@ -14,19 +15,6 @@ def box(half):
          [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
     )  # fmt: skip
     return v, f
-
-
-def look_at(eye, target, up=(0.0, 0.0, 1.0)):
-    """T_world_camera for an OpenCV camera at eye looking at target."""
-    z = np.asarray(target, float) - eye
-    z /= np.linalg.norm(z)
-    x = np.cross(z, up)
-    x /= np.linalg.norm(x)
-    y = np.cross(z, x)
-    T = np.eye(4)
-    T[:3, :3] = np.column_stack([x, y, z])
-    T[:3, 3] = eye
-    return T
 
 
 def pose(t, yaw=0.0):

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import cplace
+from cplace.sim import look_at
 
 HALF = np.array([0.03, 0.079, 0.105])
 
@@ -36,17 +37,6 @@ def pose(yaw, t):
     c, s = np.cos(yaw), np.sin(yaw)
     T[:3, :3] = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
     T[:3, 3] = t
-    return T
-
-
-def look_at(eye, target):
-    """T_world_camera of an OpenCV camera at eye looking at target, world z up."""
-    z = np.subtract(target, eye) / np.linalg.norm(np.subtract(target, eye))
-    x = np.cross(z, [0.0, 0.0, 1.0])
-    x /= np.linalg.norm(x)
-    T = np.eye(4)
-    T[:3, :3] = np.column_stack([x, np.cross(z, x), z])
-    T[:3, 3] = eye
     return T
 
 
