@@ -112,6 +112,12 @@ void bind_planning(py::module_& m) {
       .def_readonly("placement", &Plan::placement)
       .def_readonly("vacuum_grasp", &Plan::vacuum_grasp)
       .def_readonly("finger_grasp", &Plan::finger_grasp)
+      .def_property_readonly(
+          "T_left_tip_object", [](const Plan& p) { return pose_to_array(p.T_left_tip_object); },
+          "the object in the left tip's frame while the left arm carries it")
+      .def_property_readonly(
+          "T_right_tip_object", [](const Plan& p) { return pose_to_array(p.T_right_tip_object); },
+          "the object in the right tip's frame after the handoff (hoff-place)")
       .def("__repr__", [](const Plan& p) {
         return "Plan(mode='" + p.mode + "', " + std::to_string(p.actions.size()) + " actions)";
       });

@@ -33,6 +33,19 @@ Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
   return out;
 }
 
+/// The lowest world z of the local bounding box of `geometry` at pose `T` (computeLocalAABB done).
+double lowest_point(const fcl::CollisionGeometry<double>& geometry, const Eigen::Isometry3d& T) {
+  const auto& box = geometry.aabb_local;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p((corner & 1) ? box.max_.x() : box.min_.x(),
+                            (corner & 2) ? box.max_.y() : box.min_.y(),
+                            (corner & 4) ? box.max_.z() : box.min_.z());
+    lowest = std::min(lowest, (T * p).z());
+  }
+  return lowest;
+}
+
 std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
   std::vector<const Grasp*> out;
   for (const auto& g : grasps) out.push_back(&g);
@@ -73,6 +86,7 @@ void PlannerParams::validate() const {
   positive(support_clearance, "support_clearance");
   positive(release_height, "release_height");
   positive(preplace_clearance, "preplace_clearance");
+  positive(insertion_depth, "insertion_depth");
   positive(cartesian_step, "cartesian_step");
   positive(roadmap_build_resolution, "roadmap_build_resolution");
   if (support_clearance >= lift_height) {
@@ -99,13 +113,33 @@ PlanningObject PlanningObject::box(const Eigen::Vector3d& size,
   return object;
 }
 
+namespace {
+
+/// FCL gives an octree the bounds of its whole key space (hundreds of metres at 5 mm voxels), which
+/// would make every bound the planner derives from them (pre-place height, reach of a carried
+/// object, bounding spheres) useless: set them to the box around the voxel centres +- half a voxel.
+void bound_voxels(fcl::CollisionGeometry<double>& geometry, const Points& centres, double voxel) {
+  if (centres.rows() == 0) return;
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * voxel);
+  const Eigen::Vector3d low = centres.colwise().minCoeff().transpose() - half;
+  const Eigen::Vector3d high = centres.colwise().maxCoeff().transpose() + half;
+  geometry.aabb_local = fcl::AABB<double>(low, high);
+  geometry.aabb_center = 0.5 * (low + high);
+  geometry.aabb_radius = 0.5 * (high - low).norm();
+}
+
+}  // namespace
+
 PlanningObject PlanningObject::from_model(const ObjectModel& model) {
   PlanningObject object;
   object.conservative = model.collision_geometry(true);
-  object.optimistic =
-      model.num_observed() > 0 ? model.collision_geometry(false) : object.conservative;
-  object.conservative->computeLocalAABB();
-  object.optimistic->computeLocalAABB();
+  bound_voxels(*object.conservative, model.conservative_points(), model.resolution());
+  if (model.num_observed() > 0) {
+    object.optimistic = model.collision_geometry(false);
+    bound_voxels(*object.optimistic, model.observed_points(), model.resolution());
+  } else {
+    object.optimistic = object.conservative;
+  }
   object.T_world_object = model.T_world_object();
   return object;
 }
@@ -207,16 +241,35 @@ struct Search {
     return r.found ? r.path : std::vector<Eigen::VectorXd>{};
   }
 
+  /// The number of leading states of `path` joined by collision-free motions (0 when the first
+  /// state collides, path.size() when the whole path is free).
+  std::size_t free_prefix(int arm, const std::vector<Eigen::VectorXd>& path,
+                          const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) {
+    std::vector<Eigen::VectorXd> q = scene;
+    q[arm] = path.front();
+    if (world.in_collision(q, object, arm)) return 0;
+    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+      if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object,
+                              params.query.check)) {
+        return i + 1;
+      }
+    }
+    return path.size();
+  }
+
+  /// Height of the highest top of the static environment (the table top).
+  double table_top() const {
+    double top = -std::numeric_limits<double>::infinity();
+    for (const auto& box : world.environment().boxes) {
+      top = std::max(top, box.pose.translation().z() + 0.5 * box.size.z());
+    }
+    return top;
+  }
+
   /// Pre-place → release: the object goes straight down into the opening.
   double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) const {
-    double table_top = -std::numeric_limits<double>::infinity();
-    for (const auto& box : world.environment().boxes) {
-      table_top = std::max(table_top, box.pose.translation().z() + 0.5 * box.size.z());
-    }
-    const Eigen::Vector3d centre =
-        placement.T_world_object * Eigen::Vector3d(geometry->aabb_center);
-    const double lowest = centre.z() - geometry->aabb_radius;
-    return std::max(params.release_height, table_top + params.preplace_clearance - lowest);
+    return std::max(params.release_height, table_top() + params.preplace_clearance -
+                                               lowest_point(*geometry, placement.T_world_object));
   }
 };
 
@@ -274,8 +327,6 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
     check_rigid_transform(finger_grasps[i].T_object_tool, "finger_grasps.T_object_tool");
   }
   for (const auto& p : placements) check_rigid_transform(p.T_world_object, "placements");
-  object.conservative->computeLocalAABB();
-  object.optimistic->computeLocalAABB();
 
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
@@ -355,7 +406,16 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
       scene[arm] = q_pre;
       if (!search.state_free(scene, held)) continue;
       auto insert = search.cartesian_line(arm, q_pre, T_tip_release);
-      if (insert.empty() || !search.path_free(arm, insert, scene, held)) continue;
+      if (insert.empty()) continue;
+      // Down as far as the arm fits through the opening; released there, the object drops the
+      // rest of the way, which it may only do once it is inside the opening.
+      const std::size_t free = search.free_prefix(arm, insert, scene, held);
+      if (free < insert.size()) {
+        insert.resize(free);
+        if (insert.size() < 2) continue;
+        const Eigen::Isometry3d T_object = robot_.tip_pose(arm, insert.back()) * T_tip_object;
+        if (lowest_point(*carry, T_object) > search.table_top() - params_.insertion_depth) continue;
+      }
       ObjectState released;
       released.geometry = carry;
       released.pose = robot_.tip_pose(arm, insert.back()) * T_tip_object;
@@ -405,12 +465,27 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
     for (int h = 0; h < params_.handoff_samples; ++h) {
       if (search.out_of_time()) return finish("no_solution");
       ++search.stats.handoffs_tried;
+      // The object's orientation at the handoff: part of the way (all, half, none) from its
+      // orientation after the lift to a target placement's, turned about the vertical by a random
+      // angle; every fourth sample uniformly random.
       Eigen::Isometry3d T_handoff = Eigen::Isometry3d::Identity();
-      Eigen::Vector4d quat;
-      std::normal_distribution<double> normal;
-      for (int k = 0; k < 4; ++k) quat[k] = normal(search.rng);
-      T_handoff.linear() =
-          Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
+      if (h % 4 == 3) {
+        Eigen::Vector4d quat;
+        std::normal_distribution<double> normal;
+        for (int k = 0; k < 4; ++k) quat[k] = normal(search.rng);
+        T_handoff.linear() =
+            Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
+      } else {
+        const Placement& target = placements[(h / 4) % placements.size()];
+        const Eigen::Quaterniond lifted(
+            (robot_.tip_pose(kLeft, p.q_lift) * p.T_tip_object).linear());
+        const Eigen::Quaterniond placed(target.T_world_object.linear());
+        const double share = h % 4 == 0 ? 1.0 : h % 4 == 1 ? 0.5 : 0.0;
+        std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
+        T_handoff.linear() = (Eigen::AngleAxisd(yaw(search.rng), Eigen::Vector3d::UnitZ()) *
+                              lifted.slerp(share, placed))
+                                 .toRotationMatrix();
+      }
       for (int k = 0; k < 3; ++k) {
         std::uniform_real_distribution<double> u(-1.0, 1.0);
         T_handoff.translation()[k] =
@@ -427,10 +502,12 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
         for (const Grasp* f : fingers) {
+          if (search.out_of_time()) return finish("no_solution");
           const Eigen::Isometry3d T_right_tip = T_handoff * f->T_object_tool;
           ObjectState both = held_left;
           both.gripper_contact_arms = 1u << kRight;
           for (const auto& q_rh : search.ik(kRight, T_right_tip, &q_right)) {
+            if (search.out_of_time()) return finish("no_solution");
             if (!search.state_free({q_lh, q_rh}, both)) continue;
             auto back = search.cartesian_line(
                 kRight, q_rh, along_tool_z(T_right_tip, -params_.approach_distance));
@@ -452,6 +529,7 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
             std::vector<Action> tail;
             bool placed = false;
             for (const auto& placement : placements) {
+              if (search.out_of_time()) return finish("no_solution");
               tail.clear();
               if (place(kRight, q_rh, left_back.back(), held_right.pose, placement, tail)) {
                 result.plan.placement = placement;
@@ -503,6 +581,19 @@ std::string ManipulationPlanner::verify(const Plan& plan, const PlanningObject& 
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     const Action& a = plan.actions[i];
     const std::string where = "action " + std::to_string(i) + " (" + a.label + ")";
+    if (a.type == ActionType::kAttach || a.type == ActionType::kHandoff) {
+      // The gripper must be at its grasp of the object where the object is.
+      const Eigen::Isometry3d T_world_object =
+          state.attached_arm < 0
+              ? state.pose
+              : robot_.tip_pose(state.attached_arm, q[state.attached_arm]) * state.pose;
+      const Eigen::Isometry3d error =
+          (T_world_object * a.grasp.T_object_tool).inverse() * robot_.tip_pose(a.arm, q[a.arm]);
+      if (error.translation().norm() > 2e-3 ||
+          Eigen::AngleAxisd(error.linear()).angle() > 0.2 * M_PI / 180.0) {
+        return where + ": the gripper is not at the grasp";
+      }
+    }
     if (a.type == ActionType::kAttach) {
       state.attached_arm = a.arm;
       state.pose = robot_.tip_pose(a.arm, q[a.arm]).inverse() * state.pose;

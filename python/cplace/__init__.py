@@ -8,6 +8,7 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 
 from ._core import (
+    Action,
     ArmSpec,
     CameraIntrinsics,
     CollisionWorld,
@@ -19,6 +20,7 @@ from ._core import (
     Grasp,
     GraspSamplingStats,
     IkParams,
+    ManipulationPlanner,
     MeshRasterizer,
     ObjectModel,
     ObjectModelParams,
@@ -27,7 +29,11 @@ from ._core import (
     Placement,
     PlacementGenerator,
     PlacementParams,
+    Plan,
+    PlannerParams,
     PlanningObject,
+    PlanResult,
+    PlanStats,
     RobotModel,
     Tracker,
     TrackerParams,
@@ -48,6 +54,7 @@ except PackageNotFoundError:  # running from a source tree without an installed 
     from ._core import __version__
 
 __all__ = [
+    "Action",
     "ArmSpec",
     "CameraIntrinsics",
     "CollisionWorld",
@@ -59,6 +66,7 @@ __all__ = [
     "Grasp",
     "GraspSamplingStats",
     "IkParams",
+    "ManipulationPlanner",
     "MeshRasterizer",
     "ObjectModel",
     "ObjectModelParams",
@@ -67,6 +75,10 @@ __all__ = [
     "Placement",
     "PlacementGenerator",
     "PlacementParams",
+    "Plan",
+    "PlanResult",
+    "PlanStats",
+    "PlannerParams",
     "PlanningObject",
     "RobotModel",
     "Tracker",

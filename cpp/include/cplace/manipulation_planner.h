@@ -42,6 +42,10 @@ struct PlannerParams {
   /// Clearance between the object's lowest possible point and the table top at the pre-place pose
   /// where the straight-down insertion starts.
   double preplace_clearance = 0.02;
+  /// When the arm cannot follow the object all the way down to the release height (its wrist would
+  /// enter the opening), the object is released once its lowest point is at least this far below
+  /// the table top and drops the rest of the way; a placement that cannot reach that deep fails.
+  double insertion_depth = 0.03;
   /// Vacuum grasps tried (best first).
   int max_grasps = 20;
   /// Finger grasps tried per handoff pose (best first).

@@ -75,6 +75,8 @@ class Roadmap {
   static Roadmap build_or_load(const CollisionWorld& world, int arm, const RoadmapParams& params);
 
   int arm() const { return arm_; }
+  /// Milestones with at least one edge (OMPL's PRM exports a roadmap through its edges, so the
+  /// few isolated milestones of the `nodes` grown are not kept).
   std::size_t num_nodes() const { return nodes_.size(); }
   std::size_t num_edges() const;
   const std::vector<Eigen::VectorXd>& nodes() const { return nodes_; }

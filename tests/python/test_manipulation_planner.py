@@ -1,0 +1,232 @@
+"""The task search on small PRM* roadmaps: a box with complete knowledge, hand-made grasps."""
+
+import numpy as np
+import pytest
+from planning_fixtures import TABLE_TOP, environment, opening, translation, urdf_path
+
+import cplace
+from cplace.sim import look_at
+
+BOX = np.array([0.05, 0.05, 0.10])
+NODES = 400
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    T = np.eye(4)
+    T[:2, :2] = [[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]]
+    return T
+
+
+def box_standing() -> cplace.PlanningObject:
+    return cplace.PlanningObject.box(BOX, translation(0.45, 0.25, TABLE_TOP + BOX[2] / 2))
+
+
+def top_vacuum_grasp() -> cplace.Grasp:
+    """The suction cup on the box's top face, tool z pointing down into it."""
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = (0.0, 0.0, BOX[2] / 2)
+    return cplace.Grasp("vacuum", T, 1.0)
+
+
+def bottom_finger_grasps() -> list[cplace.Grasp]:
+    """Fingers around the end of the box opposite the vacuum grasp, approaching along +z."""
+    return [
+        cplace.Grasp("fingers", rotation_z(k * np.pi / 2) @ translation(0, 0, -0.035), 1.0, BOX[0])
+        for k in range(4)
+    ]
+
+
+def placements(vacuum_face_down: bool) -> list[cplace.Placement]:
+    """The generator's placements of the box in the opening with the grasped face (+z) pointing
+    down into the receptacle or not."""
+    all_placements = cplace.PlacementGenerator().generate_for_box(np.eye(4), BOX, opening())
+    return [p for p in all_placements if (p.T_world_object[2, 2] < -0.9) == vacuum_face_down]
+
+
+@pytest.fixture(scope="module")
+def setup(tmp_path_factory):
+    robot = cplace.RobotModel.from_urdf(urdf_path(tmp_path_factory.mktemp("urdf")))
+    cache = str(tmp_path_factory.mktemp("roadmaps"))
+    params = cplace.PlannerParams(roadmap_nodes=NODES, cache_dir=cache, seed=1, acm_samples=300)
+    planner = cplace.ManipulationPlanner(robot, environment(), params)
+    return robot, planner, params
+
+
+def home(robot):
+    return robot.home("left"), robot.home("right")
+
+
+def released_object_pose(robot, result) -> np.ndarray:
+    """Where the plan lets go of the object: the placing arm's tip at the end of the insertion."""
+    insert = next(a for a in result.plan.actions if a.type == "insert")
+    T_tip_object = (
+        result.plan.T_left_tip_object if insert.arm == "left" else result.plan.T_right_tip_object
+    )
+    return robot.tip_pose(insert.arm, insert.path[-1]) @ T_tip_object
+
+
+def assert_released_above_target(robot, result):
+    T = released_object_pose(robot, result)
+    target = result.plan.placement.T_world_object
+    np.testing.assert_allclose(T[:3, :3], target[:3, :3], atol=2e-3)
+    np.testing.assert_allclose(T[:2, 3], target[:2, 3], atol=2e-3)
+    assert target[2, 3] - 1e-3 <= T[2, 3]
+    # Inside the opening: the box's lowest point below the table top.
+    assert T[2, 3] - 0.5 * np.abs(T[:3, :3]) @ BOX @ [0, 0, 1] < TABLE_TOP
+
+
+def test_place_when_the_left_arm_reaches_an_admitted_orientation(setup):
+    robot, planner, _ = setup
+    candidates = placements(vacuum_face_down=False)
+    assert candidates
+    q_left, q_right = home(robot)
+    box = box_standing()
+    result = planner.plan(
+        box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, q_left, q_right
+    )
+    assert result.status == "solved", result.stats
+    assert result.plan.mode == "place"
+    labels = [a.label for a in result.plan.actions]
+    assert labels == [
+        "to_pregrasp", "approach", "attach", "lift_off", "lift",
+        "transfer", "insert", "release", "retreat",
+    ]  # fmt: skip
+    assert {a.arm for a in result.plan.actions} == {"left"}
+    assert [a.carrying for a in result.plan.actions if a.type == "move"] == [
+        False, False, True, True, True, False,
+    ]  # fmt: skip
+    np.testing.assert_allclose(result.plan.actions[0].path[0], q_left)
+    assert_released_above_target(robot, result)
+    # Dense re-check (1 cm / 1 degree) with the object attached while it is carried.
+    assert planner.verify(result.plan, box, q_left, q_right) == ""
+    assert result.stats.planning_time < 5.0
+    assert result.stats.grasps_tried >= 1 and result.stats.roadmap_queries >= 2
+
+
+def box_model_from_views(T_world_box: np.ndarray) -> cplace.ObjectModel:
+    """The box's voxel model from four rendered 640x480 views around it."""
+    h = BOX / 2
+    corners = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+    faces = [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1]]
+    faces += [[2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
+    raster = cplace.MeshRasterizer()
+    meshes = [
+        raster.add_mesh(corners, np.array(faces)),
+        raster.add_mesh(
+            np.array([[-2, -2, 0], [2, -2, 0], [2, 2, 0], [-2, 2, 0]], float),
+            np.array([[0, 1, 2], [0, 2, 3]]),
+        ),
+    ]
+    poses = np.stack([T_world_box, translation(0, 0, TABLE_TOP)])
+    camera = cplace.CameraIntrinsics.from_vertical_fov(640, 480, 60.0)
+    model = None
+    for eye in [(1.1, 0.17, 1.45), (0.45, -0.4, 1.4), (0.45, 0.9, 1.4), (0.0, 0.25, 1.5)]:
+        T_world_camera = look_at(np.array(eye), T_world_box[:3, 3])
+        depth, ids = raster.render(camera, T_world_camera, meshes, poses)
+        if model is None:
+            model = cplace.ObjectModel.from_view(depth, ids == 0, camera, T_world_camera, TABLE_TOP)
+        else:
+            model.update(depth, ids == 0, camera, T_world_camera, model.T_world_object)
+    return model
+
+
+def test_place_a_box_modelled_from_views(setup):
+    """Over the voxel model's octrees (S and U), whose bounds FCL would make hundreds of metres."""
+    robot, planner, _ = setup
+    T_world_box = box_standing().T_world_object
+    model = box_model_from_views(T_world_box)
+    assert model.num_unobserved > 0
+    T_world_tool = T_world_box @ top_vacuum_grasp().T_object_tool
+    grasp = cplace.Grasp("vacuum", np.linalg.inv(model.T_world_object) @ T_world_tool, 1.0)
+    candidates = cplace.PlacementGenerator().generate(model, opening(), True)
+    assert candidates
+    q_left, q_right = home(robot)
+    result = planner.plan(model, [grasp], [], candidates, q_left, q_right)
+    assert result.status == "solved", result.stats
+    assert result.plan.mode == "place"
+    assert planner.verify(result.plan, model, q_left, q_right) == ""
+    assert result.stats.planning_time < 2.0
+
+
+def test_verify_reports_a_collision_the_plan_does_not_avoid(setup):
+    robot, planner, _ = setup
+    box = box_standing()
+    result = planner.plan(box, [top_vacuum_grasp()], [], placements(False), *home(robot))
+    assert result.status == "solved"
+    # A much larger object at the same place: its carried bulk hits the table rim on insertion.
+    big = cplace.PlanningObject.box([0.30, 0.30, 0.10], box.T_world_object)
+    assert planner.verify(result.plan, big, *home(robot)) != ""
+
+
+def test_hoff_place_when_only_the_right_arm_can_place(setup):
+    robot, planner, _ = setup
+    candidates = placements(vacuum_face_down=True)
+    assert candidates
+    box = box_standing()
+    q_left, q_right = home(robot)
+    # The vacuum face would point into the receptacle: the left arm alone cannot place.
+    alone = planner.plan(box, [top_vacuum_grasp()], [], candidates, q_left, q_right)
+    assert alone.status == "no_solution"
+    result = planner.plan(
+        box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, q_left, q_right
+    )
+    assert result.status == "solved", result.stats
+    assert result.plan.mode == "hoff-place"
+    types = [(a.type, a.arm) for a in result.plan.actions]
+    assert ("handoff", "right") in types
+    insert = next(a for a in result.plan.actions if a.type == "insert")
+    assert insert.arm == "right"
+    assert result.plan.finger_grasp.gripper == "fingers"
+    assert result.stats.handoffs_tried >= 1
+    assert_released_above_target(robot, result)
+    assert planner.verify(result.plan, box, q_left, q_right) == ""
+
+
+def test_not_solvable_when_no_placement_fits(setup):
+    robot, planner, _ = setup
+    narrow = cplace.Opening(translation(0.52, 0.0, TABLE_TOP), (0.04, 0.04), 0.30)
+    assert cplace.PlacementGenerator().generate_for_box(np.eye(4), BOX, narrow) == []
+    none_fit = cplace.PlacementGenerator().generate_for_box(np.eye(4), BOX, narrow)
+    result = planner.plan(
+        box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(), none_fit, *home(robot)
+    )
+    assert result.status == "not_solvable"
+    # Distinct from a search that runs out of candidates: no grasp at all.
+    result = planner.plan(box_standing(), [], [], placements(False), *home(robot))
+    assert result.status == "no_solution"
+
+
+def test_roadmap_reloaded_from_the_cache_is_identical_and_plans_the_same(setup):
+    robot, planner, params = setup
+    again = cplace.ManipulationPlanner(robot, environment(), params)
+    for arm in ("left", "right"):
+        assert again.roadmap_loaded(arm)
+        assert again.roadmap_seconds(arm) < planner.roadmap_seconds(arm)
+        np.testing.assert_array_equal(again.roadmap_nodes(arm), planner.roadmap_nodes(arm))
+        assert again.roadmap_edges(arm) == planner.roadmap_edges(arm)
+        # OMPL's PRM reports milestones through their edges: isolated ones (useless) are dropped.
+        assert 0.95 * NODES <= len(planner.roadmap_nodes(arm)) <= NODES
+        assert len(planner.roadmap_edges(arm)) > NODES
+    args = (box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(), placements(True))
+    first = planner.plan(*args, *home(robot))
+    second = again.plan(*args, *home(robot))
+    assert first.status == second.status == "solved"
+    assert [a.label for a in first.plan.actions] == [a.label for a in second.plan.actions]
+    for a, b in zip(first.plan.actions, second.plan.actions, strict=True):
+        np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_bad_input_names_the_argument(setup):
+    robot, planner, _ = setup
+    with pytest.raises(ValueError, match="roadmap_nodes"):
+        cplace.PlannerParams(roadmap_nodes=1)
+    with pytest.raises(ValueError, match="time_limit"):
+        cplace.PlannerParams(time_limit=0.0)
+    finger = bottom_finger_grasps()[0]
+    with pytest.raises(ValueError, match="vacuum_grasps"):
+        planner.plan(box_standing(), [finger], [], placements(False), *home(robot))
+    with pytest.raises(ValueError, match="finger_grasps"):
+        planner.plan(box_standing(), [], [top_vacuum_grasp()], placements(False), *home(robot))
+    with pytest.raises(ValueError, match="q_left"):
+        planner.plan(box_standing(), [], [], [], np.zeros(3), robot.home("right"))
