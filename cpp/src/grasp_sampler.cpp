@@ -287,15 +287,15 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
   const Eigen::Vector3d centroid = model.conservative_points().colwise().mean().transpose();
   const Eigen::Matrix3d box_axes = model.enclosing_box(true).pose.linear();
 
-  // The tool in its frame: coaxial cylinders behind the contact plane (z <= 0). A voxel blocks it
-  // when its centre lies within the cylinder grown by half a voxel and more than
-  // planarity_tolerance behind the contact plane (the patch under the cup lies within it).
+  // The tool in its frame: coaxial cylinders behind the cup face (z <= 0), which rests on the
+  // outer faces of the patch's voxels. A voxel blocks it when its centre lies within a cylinder
+  // grown by half a voxel and more than half a voxel behind the cup face.
   const double h = 0.5 * res;
   const double cup_end = -p.cup_length, shaft_end = cup_end - p.shaft_length;
   const double tool_end = shaft_end - p.flange_length;
   const double reach = -tool_end + p.flange_radius + res;
   auto blocked = [&](double qx, double qy, double qz) {
-    if (qz > -p.planarity_tolerance || qz < tool_end - h) return false;
+    if (qz > -h || qz < tool_end - h) return false;
     const double r2 = qx * qx + qy * qy;
     const double radius = qz >= cup_end     ? p.cup_collision_radius
                           : qz >= shaft_end ? p.shaft_radius
@@ -305,6 +305,7 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
 
   GraspSamplingStats local_stats;
   std::vector<std::pair<int, Grasp>> accepted;
+  std::vector<Eigen::Vector3d> patch;  // observed voxels under the cup, relative to the contact
   const std::vector<VoxelKey> samples = draw_keys(model.observed(), p.num_samples, seed);
   local_stats.samples = samples.size();
   for (const VoxelKey& key : samples) {
@@ -313,29 +314,53 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     if (!local_axes(model, key, p.normal_radius, axes)) continue;
     const Eigen::Vector3d normal = outward(orientation, key, axes.col(2));
     const Eigen::Vector3d contact = model.centre_of(key);
-    const Eigen::Matrix3d R = frame_with_z(-normal);  // tool z into the surface
 
-    // The cup's disc on a flat patch of S: observed voxels under the rim, near the plane.
-    bool flat = true;
-    for (int i = 0; i < 8 && flat; ++i) {
-      const double a = i * M_PI / 4;
-      const Eigen::Vector3d rim = contact + R * Eigen::Vector3d(p.cup_radius * std::cos(a),
-                                                                p.cup_radius * std::sin(a), 0.0);
-      bool supported = false;
-      for (int s = -1; s <= 1 && !supported; ++s) {
-        const VoxelKey rim_key = model.key_of(rim + normal * (s * res * 0.5));
-        if (occupancy.observed(rim_key) &&
-            std::abs((model.centre_of(rim_key) - contact).dot(normal)) <=
-                p.planarity_tolerance + 1e-9) {
-          supported = true;
+    // The cup's disc on a flat patch of S: the observed voxels within the disc fit a plane with
+    // an RMS residual within planarity_tolerance (sensor noise scatters a face's voxels over a
+    // layer or two), and every eighth of the disc's rim is supported by one of them.
+    const int k = static_cast<int>(std::ceil((p.cup_radius + res) / res));
+    patch.clear();
+    for (int i = -k; i <= k; ++i) {
+      for (int j = -k; j <= k; ++j) {
+        for (int l = -k; l <= k; ++l) {
+          const VoxelKey neighbour = key + VoxelKey(i, j, l);
+          if (!occupancy.observed(neighbour)) continue;
+          const Eigen::Vector3d d = model.centre_of(neighbour) - contact;
+          const double along = d.dot(normal);
+          if ((d - along * normal).norm() <= p.cup_radius + h && std::abs(along) <= 2.0 * res) {
+            patch.push_back(d);
+          }
         }
       }
-      flat = supported;
     }
-    if (!flat) continue;
+    if (patch.size() < 6) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& d : patch) mean += d;
+    mean /= static_cast<double>(patch.size());
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+    for (const Eigen::Vector3d& d : patch) covariance += (d - mean) * (d - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> plane(covariance);
+    Eigen::Vector3d surface = plane.eigenvectors().col(0);
+    if (surface.dot(normal) < 0.0) surface = -surface;
+    const double rms = std::sqrt(plane.eigenvalues()(0) / static_cast<double>(patch.size()));
+    if (rms > p.planarity_tolerance) continue;
+    const Eigen::Matrix3d R = frame_with_z(-surface);  // tool z into the surface
+    std::array<bool, 8> supported{};
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& d : patch) {
+      const Eigen::Vector3d q = R.transpose() * (d - mean);
+      top = std::max(top, -q.z());  // how far the voxel stands out of the plane, outward
+      const double radial = std::hypot(q.x(), q.y());
+      if (radial < 0.5 * p.cup_radius) continue;
+      const double angle = std::atan2(q.y(), q.x()) + M_PI;  // [0, 2π]
+      supported[static_cast<std::size_t>(std::lround(angle / (M_PI / 4))) % 8] = true;
+    }
+    if (!std::all_of(supported.begin(), supported.end(), [](bool b) { return b; })) continue;
 
-    // The tool's volume free of S ∪ U (or S): scan the boundary voxels within reach.
-    const Eigen::Vector3d origin = contact + normal * h;
+    // The cup face rests on the outermost voxels of the patch (their outer faces), over the
+    // contact. The tool's volume must be free of S ∪ U (or S): scan the boundary voxels in reach.
+    // (`mean` and `top` are relative to the contact and to the fitted plane.)
+    const Eigen::Vector3d origin = contact + surface * (mean.dot(surface) + top + h);
     bool free = true;
     for (std::size_t i = 0; i < boundary.size() && free; ++i) {
       const double dx = boundary.x[i] - origin.x(), dy = boundary.y[i] - origin.y(),
@@ -352,7 +377,7 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     grasp.T_object_tool.translation() = origin;
     grasp.contact = contact;
     grasp.score = -(contact - centroid).norm();
-    accepted.emplace_back(face_of(box_axes, normal), grasp);
+    accepted.emplace_back(face_of(box_axes, surface), grasp);
   }
   local_stats.accepted = accepted.size();
   if (stats != nullptr) *stats = local_stats;

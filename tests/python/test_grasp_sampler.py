@@ -21,6 +21,17 @@ def box_view():
     return cplace.ObjectModel.from_view(depth, mask, CAMERA, camera, TABLE), box
 
 
+@pytest.fixture(scope="module")
+def noisy_view():
+    """The same view with the sensor's noise: 2 mm Gaussian depth noise at this range."""
+    box = standing(Box(size=tuple(2 * HALF)), TABLE, yaw=0.3)
+    camera = orbit_camera(box.T_world_shape[:3, 3], 0.7, np.radians(200), np.radians(35))
+    depth, mask = Scene(TABLE, [box]).render(CAMERA, camera)
+    rng = np.random.default_rng(3)
+    depth = np.where(depth > 0, depth + rng.normal(0.0, 0.002, depth.shape), 0).astype(np.float32)
+    return cplace.ObjectModel.from_view(depth, mask, CAMERA, camera, TABLE), box
+
+
 def voxel_sets(model):
     res = model.resolution
     keys = {
@@ -35,11 +46,12 @@ def in_tool_frame(grasp, points):
     return points @ T[:3, :3].T + T[:3, 3]
 
 
-def test_vacuum_contacts_lie_on_s_and_tools_are_free(box_view):
-    model, _ = box_view
+@pytest.mark.parametrize(("view", "at_least"), [("box_view", 40), ("noisy_view", 10)])
+def test_vacuum_contacts_lie_on_s_and_tools_are_free(view, at_least, request):
+    model, _ = request.getfixturevalue(view)
     params = cplace.VacuumGraspParams()
     grasps = cplace.VacuumGraspSampler(params).sample(model, seed=1)
-    assert len(grasps) >= 40
+    assert len(grasps) >= at_least
     sets = voxel_sets(model)
     res = model.resolution
     occupied = model.conservative_points()

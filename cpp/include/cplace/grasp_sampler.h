@@ -19,8 +19,8 @@ struct VacuumGraspParams {
   int num_samples = 400;
   /// Radius of the cup's disc that must lie on a flat patch of S.
   double cup_radius = 0.01;
-  /// Largest distance of the patch's voxel centres from the contact plane.
-  double planarity_tolerance = 0.0025;
+  /// Largest RMS distance of the patch's voxel centres from their best-fit plane.
+  double planarity_tolerance = 0.003;
   /// Radius of the neighbourhood of S used to estimate the surface normal (PCA).
   double normal_radius = 0.012;
   /// The tool as three coaxial cylinders behind the contact (tool frame: +z into the surface):
