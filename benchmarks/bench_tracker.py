@@ -14,31 +14,9 @@ import time
 import numpy as np
 
 import cplace
+from cplace.objects import box_mesh, box_surface_points
 
 HALF = np.array([0.03, 0.079, 0.105])
-
-
-def box_mesh(half):
-    v = np.array([[x, y, z] for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)], float) * half
-    f = np.array(
-        [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
-    )  # fmt: skip
-    return v, f
-
-
-def box_surface(half, step):
-    pts = []
-    for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
-        a, b = np.meshgrid(
-            np.arange(-half[u], half[u] + 1e-9, step), np.arange(-half[v], half[v] + 1e-9, step)
-        )
-        for sign in (-1, 1):
-            p = np.zeros((a.size, 3))
-            p[:, axis], p[:, u], p[:, v] = sign * half[axis], a.ravel(), b.ravel()
-            pts.append(p)
-    return np.vstack(pts)
 
 
 def rot(axis, angle):
@@ -92,7 +70,7 @@ def errors(T, truth):
 
 
 def run_cplace(data, point_to_plane):
-    model = box_surface(HALF, 0.005)
+    model = box_surface_points(HALF, 0.005)
     _, tool0, truth0 = data[0]
     params = cplace.TrackerParams(point_to_plane=point_to_plane)
     tracker = cplace.Tracker(params, model, truth0, tool0)
@@ -108,7 +86,7 @@ def run_cplace(data, point_to_plane):
 def run_open3d(data, o3d):
     """The same three steps with Open3D's registration_icp on the segments cplace computes."""
     params = cplace.TrackerParams()
-    model_np = box_surface(HALF, 0.005)
+    model_np = box_surface_points(HALF, 0.005)
     model = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(model_np))
     _, tool_prev, pose = data[0]
     seg = cplace.Tracker(params, model_np, pose, tool_prev)

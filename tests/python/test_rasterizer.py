@@ -4,17 +4,8 @@ import numpy as np
 import pytest
 
 import cplace
+from cplace.objects import box_mesh
 from cplace.sim import look_at
-
-
-def box(half):
-    hx, hy, hz = half
-    v = np.array([[x, y, z] for z in (-hz, hz) for y in (-hy, hy) for x in (-hx, hx)], float)
-    f = np.array(
-        [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
-    )  # fmt: skip
-    return v, f
 
 
 def pose(t, yaw=0.0):
@@ -29,7 +20,7 @@ def pose(t, yaw=0.0):
 def scene():
     r = cplace.MeshRasterizer()
     half = np.array([0.08, 0.05, 0.1])
-    handle = r.add_mesh(*box(half))
+    handle = r.add_mesh(*box_mesh(half))
     return r, handle, half
 
 

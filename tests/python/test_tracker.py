@@ -4,32 +4,10 @@ import numpy as np
 import pytest
 
 import cplace
+from cplace.objects import box_mesh, box_surface_points
 from cplace.sim import look_at
 
 HALF = np.array([0.03, 0.079, 0.105])
-
-
-def box_mesh(half):
-    v = np.array([[x, y, z] for z in (-1, 1) for y in (-1, 1) for x in (-1, 1)], float) * half
-    f = np.array(
-        [[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-         [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]]
-    )  # fmt: skip
-    return v, f
-
-
-def box_surface(half, step):
-    grids = []
-    for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
-        a, b = np.meshgrid(
-            np.arange(-half[u], half[u] + 1e-9, step), np.arange(-half[v], half[v] + 1e-9, step)
-        )
-        for sign in (-1, 1):
-            p = np.zeros((a.size, 3))
-            p[:, axis], p[:, u], p[:, v] = sign * half[axis], a.ravel(), b.ravel()
-            grids.append(p)
-    return np.vstack(grids)
 
 
 def pose(yaw, t):
@@ -56,7 +34,7 @@ def test_tracks_a_rendered_box_with_in_hand_rotation():
     T_tool_object = pose(0.0, [0, 0, -HALF[2]])
     tool = pose(0.0, [0, 0, 0.4])
     tracker = cplace.Tracker(
-        cplace.TrackerParams(), box_surface(HALF, 0.005), tool @ T_tool_object, tool
+        cplace.TrackerParams(), box_surface_points(HALF, 0.005), tool @ T_tool_object, tool
     )
     slip = np.eye(4)
     for i in range(1, 25):
@@ -75,7 +53,7 @@ def test_tracks_a_rendered_box_with_in_hand_rotation():
 def test_occluded_frame_is_lost_and_keeps_the_pose():
     tool = pose(0.0, [0, 0, 0.4])
     start = tool @ pose(0.0, [0, 0, -HALF[2]])
-    tracker = cplace.Tracker(cplace.TrackerParams(), box_surface(HALF, 0.005), start, tool)
+    tracker = cplace.Tracker(cplace.TrackerParams(), box_surface_points(HALF, 0.005), start, tool)
     result = tracker.track(np.zeros((0, 3)), tool)
     assert result.lost and result.fitness == 0.0 and result.segment_points == 0
     np.testing.assert_allclose(result.T_world_object, start)
@@ -103,7 +81,7 @@ def test_params_reject_bad_values(kwargs, match):
 
 
 def test_tracker_rejects_bad_input():
-    model = box_surface(HALF, 0.01)
+    model = box_surface_points(HALF, 0.01)
     with pytest.raises(ValueError, match="model_points"):
         cplace.Tracker(cplace.TrackerParams(), model[:2], np.eye(4), np.eye(4))
     with pytest.raises(ValueError, match="T_world_tool"):

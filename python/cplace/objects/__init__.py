@@ -8,6 +8,7 @@ from .library import (
     load_mesh_object,
     with_mass,
 )
+from .primitives import box_mesh, box_surface_points
 from .shape import ObjectShape, convex_hull_mesh
 from .stable import StablePose, stable_poses
 
@@ -16,6 +17,8 @@ __all__ = [
     "YCB_DIMENSIONS",
     "ObjectShape",
     "StablePose",
+    "box_mesh",
+    "box_surface_points",
     "builtin_object",
     "convex_hull_mesh",
     "load_mesh_object",
