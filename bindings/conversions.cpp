@@ -93,6 +93,15 @@ std::optional<Eigen::Isometry3d> optional_pose_from_array(const py::handle& obje
   return pose_from_array(object, name);
 }
 
+PointsView points_view(const py::handle& object, const std::string& name) {
+  const char* expected = "an Nx3 array of points";
+  const py::array array = as_array(object, name, expected);
+  if (array.ndim() != 2 || array.shape(1) != 3) {
+    throw py::value_error(name + ": expected " + expected + ", got shape " + shape_of(array));
+  }
+  return {as_typed<double>(array, name, expected)};
+}
+
 Points points_from_array(const py::handle& object, const std::string& name) {
   const char* expected = "an Nx3 array of points";
   const py::array array = as_array(object, name, expected);

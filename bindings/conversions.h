@@ -30,6 +30,14 @@ std::optional<Eigen::Isometry3d> optional_pose_from_array(const pybind11::handle
 /// N×3 array of finite points (N may be 0).
 Points points_from_array(const pybind11::handle& array, const std::string& name);
 
+/// An N×3 float64 view of a numpy array, without a copy when it is already C-contiguous float64.
+/// Finiteness is left to the core (which checks it and names the argument).
+struct PointsView {
+  pybind11::array_t<double, pybind11::array::c_style | pybind11::array::forcecast> array;
+  Eigen::Map<const Points> points() const { return {array.data(), array.shape(0), 3}; }
+};
+PointsView points_view(const pybind11::handle& array, const std::string& name);
+
 /// M×3 array of integer vertex indices (N may be 0).
 Triangles triangles_from_array(const pybind11::handle& array, const std::string& name);
 

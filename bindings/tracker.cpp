@@ -125,22 +125,23 @@ void bind_tracker(py::module_& m) {
           "segment",
           [](const Tracker& self, const py::object& scene_points, const py::object& T_world_tool,
              const py::object& robot_points) {
-            const Points scene = points_from_array(scene_points, "scene_points");
+            const PointsView scene = points_view(scene_points, "scene_points");
             const Eigen::Isometry3d tool = pose_from_array(T_world_tool, "T_world_tool");
             const auto robot = optional_points(robot_points, "robot_points");
             py::gil_scoped_release release;
-            return self.segment(scene, tool, robot ? &*robot : nullptr);
+            return self.segment(scene.points(), tool, robot ? &*robot : nullptr);
           },
           "scene_points"_a, "T_world_tool"_a, "robot_points"_a = py::none())
       .def(
           "track",
           [](Tracker& self, const py::object& scene_points, const py::object& T_world_tool,
              const py::object& robot_points) {
-            const Points scene = points_from_array(scene_points, "scene_points");
+            // A whole frame (307,200 points at 640x480) is read in place, not copied.
+            const PointsView scene = points_view(scene_points, "scene_points");
             const Eigen::Isometry3d tool = pose_from_array(T_world_tool, "T_world_tool");
             const auto robot = optional_points(robot_points, "robot_points");
             py::gil_scoped_release release;
-            return self.track(scene, tool, robot ? &*robot : nullptr);
+            return self.track(scene.points(), tool, robot ? &*robot : nullptr);
           },
           "scene_points"_a, "T_world_tool"_a, "robot_points"_a = py::none(),
           "Processes one frame: world-frame scene points (e.g. the target mask's), the tool pose,\n"

@@ -83,26 +83,11 @@ def test_forward_kinematics_agrees_with_pybullet(rng):
         pb.disconnect(client)
 
 
-@pytest.mark.parametrize("arm", ["left", "right"])
-def test_inverse_kinematics_reaches_the_table(arm):
-    model = robot_model()
-    goal = np.eye(4)
-    goal[:3, :3] = np.diag([1.0, -1.0, -1.0])  # tool pointing down
-    goal[:3, 3] = (0.5, 0.0, 0.85)
-    q = model.inverse_kinematics(arm, goal, np.array(ARM_SPECS[arm].home))
-    assert q is not None
-    lower, upper, _ = model.limits(arm)
-    assert np.all(q >= lower) and np.all(q <= upper)
-    assert np.allclose(model.forward_kinematics(arm, q), goal, atol=1e-3)
-
-
 def test_bad_input_is_rejected():
     model = robot_model()
     with pytest.raises(ValueError, match="arm"):
         model.forward_kinematics("middle", np.zeros(7))
     with pytest.raises(ValueError, match="q: expected 7"):
         model.forward_kinematics("left", np.zeros(6))
-    with pytest.raises(ValueError, match="T_world_tool"):
-        model.inverse_kinematics("left", np.eye(3), np.zeros(7))
     with pytest.raises(ValueError, match="link"):
         RobotModel().chain("nonexistent")

@@ -12,13 +12,13 @@ import numpy as np
 from .. import _core
 
 
-def segment_points(frame, arm: str | None = None) -> np.ndarray:
-    """World-frame points of the target mask in `frame`, without the robot's own pixels.
+def segment_points(frame) -> np.ndarray:
+    """World-frame points of the target mask in `frame`, without the robot's own pixels (of
+    either arm).
 
     `frame` needs `intrinsics`, `T_world_camera`, `depth`, `target_mask` and `robot_mask` (a
     `cplace.sim.CameraFrame`, or a real sensor's frame with the same fields).
     """
-    del arm  # every robot pixel is excluded, whichever arm holds the object
     mask = np.asarray(frame.target_mask, dtype=bool) & ~np.asarray(frame.robot_mask, dtype=bool)
     return _core.back_project(frame.intrinsics, frame.depth, mask, frame.T_world_camera)
 

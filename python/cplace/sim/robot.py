@@ -24,7 +24,6 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 ARMS = ("left", "right")
 TABLE_HEIGHT = 0.75  # the torso's top, where the arms are mounted, is flush with the table
@@ -254,56 +253,6 @@ class RobotModel:
                 R[:3, :3] = _axis_angle(joint.axis / np.linalg.norm(joint.axis), angle)
                 T = T @ R
         return T, np.array(axes), np.array(origins)
-
-    def jacobian(self, arm: str, q: np.ndarray) -> np.ndarray:
-        """6x7 geometric Jacobian (linear; angular) of the tool frame, world coordinates."""
-        spec = arm_spec(arm)
-        T, axes, origins = self._fk(spec, _check_q(q), spec.tool_link)
-        J = np.zeros((6, 7))
-        J[:3] = np.cross(axes, T[:3, 3] - origins).T
-        J[3:] = axes.T
-        return J
-
-    def inverse_kinematics(
-        self,
-        arm: str,
-        T_world_tool: np.ndarray,
-        q_seed: np.ndarray,
-        position_tolerance: float = 1e-4,
-        rotation_tolerance: float = 1e-3,
-        max_iterations: int = 300,
-    ) -> np.ndarray | None:
-        """Joint positions within the limits that put the tool frame at `T_world_tool`, found by
-        damped least squares from `q_seed`; None when it does not converge."""
-        spec = arm_spec(arm)
-        T_goal = np.asarray(T_world_tool, dtype=np.float64)
-        if T_goal.shape != (4, 4) or not np.all(np.isfinite(T_goal)):
-            raise ValueError("T_world_tool: expected a finite 4x4 pose")
-        lower, upper, _ = self.limits(arm)
-        q = np.clip(_check_q(q_seed), lower, upper)
-        damping = 0.05
-        for _ in range(max_iterations):
-            T, axes, origins = self._fk(spec, q, spec.tool_link)
-            dp = T_goal[:3, 3] - T[:3, 3]
-            R_err = T_goal[:3, :3] @ T[:3, :3].T
-            dr = rotation_log(R_err)
-            if np.linalg.norm(dp) < position_tolerance and np.linalg.norm(dr) < rotation_tolerance:
-                return q
-            J = np.zeros((6, 7))
-            J[:3] = np.cross(axes, T[:3, 3] - origins).T
-            J[3:] = axes.T
-            err = np.concatenate((dp, dr))
-            step = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), err)
-            norm = np.linalg.norm(step)
-            if norm > 0.2:
-                step *= 0.2 / norm
-            q = np.clip(q + step, lower, upper)
-        return None
-
-
-def rotation_log(R: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis * angle) of a rotation matrix."""
-    return Rotation.from_matrix(R).as_rotvec()
 
 
 def _check_q(q) -> np.ndarray:

@@ -21,6 +21,7 @@ import pybullet as pb
 import trimesh
 
 from cplace import CameraIntrinsics, MeshRasterizer
+from cplace import RobotModel as CoreRobotModel
 from cplace.objects import ObjectShape, StablePose, builtin_object, load_mesh_object, stable_poses
 from cplace.objects.library import with_mass
 
@@ -135,10 +136,11 @@ class World:
         self._pb(pb.setGravity, 0, 0, -9.81)
         self._pb(pb.setPhysicsEngineParameter, fixedTimeStep=c.time_step, numSolverIterations=100)
         self.model = robot_model()
+        urdf = str(resolved_urdf_path())
+        # Inverse kinematics for scripting comes from the core, the planner's own robot model.
+        self._kinematics = CoreRobotModel.from_urdf(urdf)
         flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
-        self._robot = self._pb(
-            pb.loadURDF, str(resolved_urdf_path()), useFixedBase=True, flags=flags
-        )
+        self._robot = self._pb(pb.loadURDF, urdf, useFixedBase=True, flags=flags)
         self._links: dict[str, int] = {self._pb(pb.getBodyInfo, self._robot)[0].decode(): -1}
         self._joints: dict[str, int] = {}
         for j in range(self._pb(pb.getNumJoints, self._robot)):
@@ -672,8 +674,10 @@ class World:
 
     def solve_ik(self, arm: str, T_world_tool: np.ndarray, q_seed=None) -> np.ndarray | None:
         """Joint positions putting the arm's tool frame at `T_world_tool` (a scripting aid)."""
-        seed = self._targets[arm_spec(arm).side] if q_seed is None else q_seed
-        return self.model.inverse_kinematics(arm, T_world_tool, seed)
+        side = arm_spec(arm).side
+        seed = self._targets[side] if q_seed is None else np.asarray(q_seed, dtype=np.float64)
+        solutions = self._kinematics.inverse_kinematics(side, T_world_tool, seed=seed)
+        return np.asarray(solutions[0]) if solutions else None
 
     def cartesian_path(self, arm: str, T_goal: np.ndarray, step: float = 0.01) -> np.ndarray:
         """Joint waypoints moving the tool in a straight line (fixed orientation of T_goal)."""
@@ -686,7 +690,7 @@ class World:
         for i in range(1, n + 1):
             T = T_goal.copy()
             T[:3, 3] = start[:3, 3] + (T_goal[:3, 3] - start[:3, 3]) * (i / n)
-            q_next = self.model.inverse_kinematics(arm, T, q)
+            q_next = self.solve_ik(arm, T, q)
             if q_next is None:
                 raise RuntimeError(f"cartesian_path: no IK solution at waypoint {i} of {n}")
             path.append(q_next)
