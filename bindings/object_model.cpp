@@ -25,7 +25,7 @@ std::string params_repr(const ObjectModelParams& p) {
        << ", correspondence_threshold=" << p.correspondence_threshold
        << (p.correspondence_threshold == 0.0 ? " (one voxel)" : "")
        << ", table_margin=" << p.table_margin << ", depth_margin=" << p.depth_margin
-       << ", carve_footprint=" << p.carve_footprint << ")";
+       << ", carve_footprint=" << p.carve_footprint << ", dropout_fill=" << p.dropout_fill << ")";
   return text.str();
 }
 
@@ -78,7 +78,8 @@ void bind_object_model(py::module_& m) {
   py::class_<ObjectModelParams>(m, "ObjectModelParams",
                                 "Parameters of the voxel object model (lengths in metres).")
       .def(py::init([](double resolution, double max_dim, double correspondence_threshold,
-                       double table_margin, double depth_margin, int carve_footprint) {
+                       double table_margin, double depth_margin, int carve_footprint,
+                       int dropout_fill) {
              ObjectModelParams p;
              p.resolution = resolution;
              p.max_dim = max_dim;
@@ -86,13 +87,15 @@ void bind_object_model(py::module_& m) {
              p.table_margin = table_margin;
              p.depth_margin = depth_margin;
              p.carve_footprint = carve_footprint;
+             p.dropout_fill = dropout_fill;
              p.validate();
              return p;
            }),
            "resolution"_a = defaults.resolution, "max_dim"_a = defaults.max_dim,
            "correspondence_threshold"_a = defaults.correspondence_threshold,
            "table_margin"_a = defaults.table_margin, "depth_margin"_a = defaults.depth_margin,
-           "carve_footprint"_a = defaults.carve_footprint)
+           "carve_footprint"_a = defaults.carve_footprint,
+           "dropout_fill"_a = defaults.dropout_fill)
       .def_readwrite("resolution", &ObjectModelParams::resolution, "edge length of a voxel")
       .def_readwrite("max_dim", &ObjectModelParams::max_dim,
                      "D_max: no voxel of the model lies this far from the origin")
@@ -105,6 +108,9 @@ void bind_object_model(py::module_& m) {
       .def_readwrite("carve_footprint", &ObjectModelParams::carve_footprint,
                      "carve only in front of every pixel within this many pixels (silhouette "
                      "dilation)")
+      .def_readwrite("dropout_fill", &ObjectModelParams::dropout_fill,
+                     "a pixel without a return carves in front of the nearest valid depth within "
+                     "this many pixels, less a voxel (0: never)")
       .def("validate", &ObjectModelParams::validate,
            "Raises ValueError naming the first parameter out of range.")
       .def("__repr__", &params_repr);

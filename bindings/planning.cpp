@@ -130,11 +130,15 @@ void bind_planning(py::module_& m) {
       .def_readonly("roadmap_queries", &PlanStats::roadmap_queries)
       .def_readonly("grasps_tried", &PlanStats::grasps_tried)
       .def_readonly("handoffs_tried", &PlanStats::handoffs_tried)
+      .def_readonly("rejections", &PlanStats::rejections,
+                    "Candidates given up, by the stage that rejected them.")
       .def("__repr__", [](const PlanStats& s) {
         std::ostringstream t;
         t << "PlanStats(planning_time=" << s.planning_time << ", ik_calls=" << s.ik_calls
           << ", collision_checks=" << s.collision_checks
-          << ", edges_invalidated=" << s.edges_invalidated << ")";
+          << ", edges_invalidated=" << s.edges_invalidated
+          << ", roadmap_queries=" << s.roadmap_queries << ", grasps_tried=" << s.grasps_tried
+          << ", handoffs_tried=" << s.handoffs_tried << ")";
         return t.str();
       });
 
@@ -171,10 +175,26 @@ void bind_planning(py::module_& m) {
           "model"_a, "vacuum_grasps"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
           "conservative"_a = true)
       .def(
+          "plan_holding",
+          [](const ManipulationPlanner& p, const py::object& model, const Grasp& held,
+             const std::vector<Grasp>& finger_grasps, const std::vector<Placement>& placements,
+             const py::object& q_left, const py::object& q_right, bool conservative) {
+            const PlanningObject object = planning_object(model);
+            const RobotModel& robot = p.world().robot();
+            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
+            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            py::gil_scoped_release release;
+            return p.plan_holding(object, held, finger_grasps, placements, ql, qr, conservative);
+          },
+          "model"_a, "held"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
+          "conservative"_a = true,
+          "Plans the rest of the task with the object held by the left arm's vacuum grasp "
+          "`held` (the model's pose is the object's pose in the hand now).")
+      .def(
           "verify",
           [](const ManipulationPlanner& p, const Plan& plan, const py::object& model,
              const py::object& q_left, const py::object& q_right, bool conservative,
-             double max_joint_step, double max_cartesian_step) {
+             double max_joint_step, double max_cartesian_step, bool held) {
             const PlanningObject object = planning_object(model);
             const RobotModel& robot = p.world().robot();
             const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
@@ -183,11 +203,11 @@ void bind_planning(py::module_& m) {
             check.max_joint_step = max_joint_step;
             check.max_cartesian_step = max_cartesian_step;
             py::gil_scoped_release release;
-            return p.verify(plan, object, ql, qr, conservative, check);
+            return p.verify(plan, object, ql, qr, conservative, check, held);
           },
           "plan"_a, "model"_a, "q_left"_a, "q_right"_a, "conservative"_a = true,
           "max_joint_step"_a = MotionCheckParams().max_joint_step,
-          "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step,
+          "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step, "held"_a = false,
           "Re-checks every path densely with the object attached; '' when collision-free.")
       .def(
           "roadmap_nodes",

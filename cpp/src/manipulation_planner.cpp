@@ -172,6 +172,9 @@ struct Search {
   PlanStats stats;
   std::mt19937_64 rng;
 
+  /// Counts a candidate given up at `stage` (PlanStats::rejections); returns false for `continue`.
+  void reject(const char* stage) { ++stats.rejections[stage]; }
+
   bool out_of_time() const {
     return std::chrono::duration<double>(Clock::now() - start).count() > params.time_limit;
   }
@@ -303,31 +306,67 @@ struct Pick {
 
 }  // namespace
 
+namespace {
+
+void check_planning_object(const PlanningObject& object) {
+  if (!object.conservative) throw std::invalid_argument("object: no conservative geometry");
+  if (!object.optimistic) throw std::invalid_argument("object: no optimistic geometry");
+  check_rigid_transform(object.T_world_object, "object.T_world_object");
+}
+
+void check_grasps(const std::vector<Grasp>& grasps, GripperKind kind, const std::string& name) {
+  for (std::size_t i = 0; i < grasps.size(); ++i) {
+    const std::string where = name + "[" + std::to_string(i) + "]";
+    if (grasps[i].gripper != kind) {
+      throw std::invalid_argument(where + ": not a " + to_string(kind) + " grasp");
+    }
+    check_rigid_transform(grasps[i].T_object_tool, where + ".T_object_tool");
+  }
+}
+
+void check_placements(const std::vector<Placement>& placements) {
+  for (const auto& p : placements) check_rigid_transform(p.T_world_object, "placements");
+}
+
+}  // namespace
+
 PlanResult ManipulationPlanner::plan(const PlanningObject& object,
                                      const std::vector<Grasp>& vacuum_grasps,
                                      const std::vector<Grasp>& finger_grasps,
                                      const std::vector<Placement>& placements,
                                      const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
                                      bool conservative) const {
-  if (!object.conservative) throw std::invalid_argument("object: no conservative geometry");
-  if (!object.optimistic) throw std::invalid_argument("object: no optimistic geometry");
-  check_rigid_transform(object.T_world_object, "object.T_world_object");
+  check_planning_object(object);
   robot_.check_configuration(kLeft, q_left, "q_left");
   robot_.check_configuration(kRight, q_right, "q_right");
-  for (std::size_t i = 0; i < vacuum_grasps.size(); ++i) {
-    if (vacuum_grasps[i].gripper != GripperKind::kVacuum) {
-      throw std::invalid_argument("vacuum_grasps[" + std::to_string(i) + "]: not a vacuum grasp");
-    }
-    check_rigid_transform(vacuum_grasps[i].T_object_tool, "vacuum_grasps.T_object_tool");
-  }
-  for (std::size_t i = 0; i < finger_grasps.size(); ++i) {
-    if (finger_grasps[i].gripper != GripperKind::kFingers) {
-      throw std::invalid_argument("finger_grasps[" + std::to_string(i) + "]: not a finger grasp");
-    }
-    check_rigid_transform(finger_grasps[i].T_object_tool, "finger_grasps.T_object_tool");
-  }
-  for (const auto& p : placements) check_rigid_transform(p.T_world_object, "placements");
+  check_grasps(vacuum_grasps, GripperKind::kVacuum, "vacuum_grasps");
+  check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
+  check_placements(placements);
+  return search(object, vacuum_grasps, nullptr, finger_grasps, placements, q_left, q_right,
+                conservative);
+}
 
+PlanResult ManipulationPlanner::plan_holding(const PlanningObject& object, const Grasp& held,
+                                             const std::vector<Grasp>& finger_grasps,
+                                             const std::vector<Placement>& placements,
+                                             const Eigen::VectorXd& q_left,
+                                             const Eigen::VectorXd& q_right,
+                                             bool conservative) const {
+  check_planning_object(object);
+  robot_.check_configuration(kLeft, q_left, "q_left");
+  robot_.check_configuration(kRight, q_right, "q_right");
+  check_grasps({held}, GripperKind::kVacuum, "held");
+  check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
+  check_placements(placements);
+  return search(object, {}, &held, finger_grasps, placements, q_left, q_right, conservative);
+}
+
+PlanResult ManipulationPlanner::search(const PlanningObject& object,
+                                       const std::vector<Grasp>& vacuum_grasps, const Grasp* held,
+                                       const std::vector<Grasp>& finger_grasps,
+                                       const std::vector<Placement>& placements,
+                                       const Eigen::VectorXd& q_left,
+                                       const Eigen::VectorXd& q_right, bool conservative) const {
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
   const std::uint64_t checks_before = world_->collision_checks();
@@ -352,26 +391,46 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
     const Eigen::Isometry3d T_grasp = object.T_world_object * g.T_object_tool;
     ObjectState touching = standing;
     touching.gripper_contact_arms = 1u << kLeft;
-    for (const auto& q_grasp : search.ik(kLeft, T_grasp, &q_left)) {
+    const auto solutions = search.ik(kLeft, T_grasp, &q_left);
+    if (solutions.empty()) search.reject("pick: no IK at the grasp");
+    for (const auto& q_grasp : solutions) {
       if (search.out_of_time()) return std::nullopt;
-      if (!search.state_free({q_grasp, q_right}, touching)) continue;
+      if (!search.state_free({q_grasp, q_right}, touching)) {
+        search.reject("pick: arm collides at the grasp");
+        continue;
+      }
       auto back =
           search.cartesian_line(kLeft, q_grasp, along_tool_z(T_grasp, -params_.approach_distance));
-      if (back.empty()) continue;
+      if (back.empty()) {
+        search.reject("pick: no straight approach");
+        continue;
+      }
       std::reverse(back.begin(), back.end());
-      if (!search.path_free(kLeft, back, scene0, touching)) continue;
+      if (!search.path_free(kLeft, back, scene0, touching)) {
+        search.reject("pick: approach collides");
+        continue;
+      }
       ObjectState held;
       held.geometry = object.conservative;
       held.attached_arm = kLeft;
       held.pose = robot_.tip_pose(kLeft, q_grasp).inverse() * object.T_world_object;
       held.check_environment = false;
       auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, params_.support_clearance));
-      if (off.empty() || !search.path_free(kLeft, off, scene0, held)) continue;
+      if (off.empty() || !search.path_free(kLeft, off, scene0, held)) {
+        search.reject("pick: lift-off fails");
+        continue;
+      }
       held.check_environment = true;
       auto lift = search.cartesian_line(kLeft, off.back(), raised(T_grasp, params_.lift_height));
-      if (lift.empty() || !search.path_free(kLeft, lift, scene0, held)) continue;
+      if (lift.empty() || !search.path_free(kLeft, lift, scene0, held)) {
+        search.reject("pick: lift fails");
+        continue;
+      }
       auto to_pregrasp = search.roadmap_path(kLeft, q_left, back.front(), scene0, standing);
-      if (to_pregrasp.empty()) continue;
+      if (to_pregrasp.empty()) {
+        search.reject("pick: no roadmap path to the pre-grasp");
+        continue;
+      }
       Pick p;
       p.actions.push_back(move(kLeft, "to_pregrasp", to_pregrasp, false));
       p.actions.push_back(move(kLeft, "approach", back, false, 1u << kLeft));
@@ -401,20 +460,33 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
         raised(placement.T_world_object, params_.release_height) * T_tip_object.inverse();
     const double raise = search.preplace_raise(placement, carry);
     const Eigen::Isometry3d T_tip_preplace = raised(T_tip_release, raise - params_.release_height);
-    for (const auto& q_pre : search.ik(arm, T_tip_preplace, &q_from)) {
+    const auto solutions = search.ik(arm, T_tip_preplace, &q_from);
+    if (solutions.empty()) search.reject("place: no IK at the pre-place pose");
+    for (const auto& q_pre : solutions) {
       if (search.out_of_time()) return false;
       scene[arm] = q_pre;
-      if (!search.state_free(scene, held)) continue;
+      if (!search.state_free(scene, held)) {
+        search.reject("place: collision at the pre-place pose");
+        continue;
+      }
       auto insert = search.cartesian_line(arm, q_pre, T_tip_release);
-      if (insert.empty()) continue;
+      if (insert.empty()) {
+        search.reject("place: no straight insertion");
+        continue;
+      }
       // Down as far as the arm fits through the opening; released there, the object drops the
       // rest of the way, which it may only do once it is inside the opening.
       const std::size_t free = search.free_prefix(arm, insert, scene, held);
       if (free < insert.size()) {
         insert.resize(free);
-        if (insert.size() < 2) continue;
-        const Eigen::Isometry3d T_object = robot_.tip_pose(arm, insert.back()) * T_tip_object;
-        if (lowest_point(*carry, T_object) > search.table_top() - params_.insertion_depth) continue;
+        const bool deep_enough =
+            insert.size() >= 2 &&
+            lowest_point(*carry, robot_.tip_pose(arm, insert.back()) * T_tip_object) <=
+                search.table_top() - params_.insertion_depth;
+        if (!deep_enough) {
+          search.reject("place: insertion blocked above the opening");
+          continue;
+        }
       }
       ObjectState released;
       released.geometry = carry;
@@ -423,10 +495,16 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
       auto retreat = search.cartesian_line(
           arm, insert.back(),
           along_tool_z(robot_.tip_pose(arm, insert.back()), -params_.approach_distance));
-      if (retreat.empty() || !search.path_free(arm, retreat, scene, released)) continue;
+      if (retreat.empty() || !search.path_free(arm, retreat, scene, released)) {
+        search.reject("place: retreat fails");
+        continue;
+      }
       scene[arm] = q_from;
       auto transfer = search.roadmap_path(arm, q_from, q_pre, scene, held);
-      if (transfer.empty()) continue;
+      if (transfer.empty()) {
+        search.reject("place: no roadmap path to the pre-place pose");
+        continue;
+      }
       out.push_back(move(arm, "transfer", transfer, true));
       out.push_back(move(arm, "insert", insert, true, 0, true, ActionType::kInsert));
       out.push_back(event(ActionType::kDetach, arm, "release"));
@@ -439,26 +517,38 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
   const auto vacuum = best_first(vacuum_grasps, params_.max_grasps);
   const auto fingers = best_first(finger_grasps, params_.max_finger_grasps);
   std::vector<std::pair<const Grasp*, Pick>> picks;
-  // pick–place: the left arm picks and places.
+  // pick–place: the left arm picks (unless it holds the object already) and places.
+  const auto place_directly = [&](const Grasp* g, const Pick& p) {
+    for (const auto& placement : placements) {
+      std::vector<Action> tail;
+      if (place(kLeft, p.q_lift, q_right, p.T_tip_object, placement, tail)) {
+        result.plan.mode = "place";
+        result.plan.actions = p.actions;
+        result.plan.actions.insert(result.plan.actions.end(), tail.begin(), tail.end());
+        result.plan.placement = placement;
+        result.plan.vacuum_grasp = *g;
+        result.plan.T_left_tip_object = p.T_tip_object;
+        return true;
+      }
+      if (search.out_of_time()) return false;
+    }
+    return false;
+  };
+  if (held != nullptr) {
+    Pick p;
+    p.q_lift = q_left;
+    p.T_tip_object = robot_.tip_pose(kLeft, q_left).inverse() * object.T_world_object;
+    picks.emplace_back(held, p);
+    if (place_directly(held, p)) return finish("solved");
+  }
   for (const Grasp* g : vacuum) {
     if (search.out_of_time()) return finish("no_solution");
     ++search.stats.grasps_tried;
     auto p = pick(*g);
     if (!p) continue;
     picks.emplace_back(g, *p);
-    for (const auto& placement : placements) {
-      std::vector<Action> tail;
-      if (place(kLeft, p->q_lift, q_right, p->T_tip_object, placement, tail)) {
-        result.plan.mode = "place";
-        result.plan.actions = p->actions;
-        result.plan.actions.insert(result.plan.actions.end(), tail.begin(), tail.end());
-        result.plan.placement = placement;
-        result.plan.vacuum_grasp = *g;
-        result.plan.T_left_tip_object = p->T_tip_object;
-        return finish("solved");
-      }
-      if (search.out_of_time()) return finish("no_solution");
-    }
+    if (place_directly(g, *p)) return finish("solved");
+    if (search.out_of_time()) return finish("no_solution");
   }
   // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
   for (auto& [g, p] : picks) {
@@ -572,12 +662,16 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
 std::string ManipulationPlanner::verify(const Plan& plan, const PlanningObject& object,
                                         const Eigen::VectorXd& q_left,
                                         const Eigen::VectorXd& q_right, bool conservative,
-                                        const MotionCheckParams& check) const {
+                                        const MotionCheckParams& check, bool held) const {
   std::vector<Eigen::VectorXd> q{q_left, q_right};
   ObjectState state;
   state.geometry = object.conservative;
   state.pose = object.T_world_object;
-  bool picked = false;
+  bool picked = held;
+  if (held) {
+    state.attached_arm = kLeft;
+    state.pose = robot_.tip_pose(kLeft, q_left).inverse() * object.T_world_object;
+  }
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     const Action& a = plan.actions[i];
     const std::string where = "action " + std::to_string(i) + " (" + a.label + ")";

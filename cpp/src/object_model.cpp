@@ -84,20 +84,29 @@ Points checked_view_points(const CameraIntrinsics& intrinsics,
 class Carver {
  public:
   Carver(const CameraIntrinsics& intrinsics, const Eigen::Ref<const DepthImage>& depth,
-         const MaskImage& mask, const MaskImage* occluder_mask, double depth_margin, int footprint)
-      : intrinsics_(intrinsics), depth_margin_(depth_margin), nearest_(depth.rows(), depth.cols()) {
+         const MaskImage& mask, const MaskImage* occluder_mask, const ObjectModelParams& params)
+      : intrinsics_(intrinsics),
+        depth_margin_(params.depth_margin),
+        nearest_(depth.rows(), depth.cols()) {
+    const int footprint = params.carve_footprint;
     const Eigen::Index h = depth.rows(), w = depth.cols();
     Eigen::Index r0 = h, r1 = -1, c0 = w, c1 = -1;  // bounding box of the mask
+    bool dropouts = false;
     for (Eigen::Index i = 0; i < depth.size(); ++i) {
       const float z = depth.data()[i];
-      const bool blocked = !valid_depth(z) || (occluder_mask && occluder_mask->data()[i] != 0);
-      nearest_.data()[i] = blocked ? 0.0f : z;
+      const bool occluder = occluder_mask && occluder_mask->data()[i] != 0;
+      const bool valid = valid_depth(z);
+      nearest_.data()[i] = (!valid || occluder) ? 0.0f : z;
+      dropouts = dropouts || (!valid && !occluder);
       if (mask.data()[i] != 0) {
         r0 = std::min(r0, i / w);
         r1 = std::max(r1, i / w);
         c0 = std::min(c0, i % w);
         c1 = std::max(c1, i % w);
       }
+    }
+    if (dropouts && params.dropout_fill > 0) {
+      fill_dropouts(depth, occluder_mask, params.dropout_fill, static_cast<float>(params.resolution));
     }
     if (footprint <= 0 || r1 < 0) return;
     // Around the target: the minimum over the (2·footprint + 1)² square of the target's depths and
@@ -133,6 +142,40 @@ class Carver {
           m = std::min(m, rows(d, c));
         }
         nearest_(r0 + r, c0 + c) = m;
+      }
+    }
+  }
+
+  /// A drop-out pixel's reference: the nearest valid depth within `radius` pixels less `slack`
+  /// (separable square minimum; occluders and drop-outs do not count).
+  void fill_dropouts(const Eigen::Ref<const DepthImage>& depth, const MaskImage* occluder_mask,
+                     int radius, float slack) {
+    constexpr float kFar = std::numeric_limits<float>::infinity();
+    const Eigen::Index h = depth.rows(), w = depth.cols();
+    DepthImage rows(h, w);
+    for (Eigen::Index r = 0; r < h; ++r) {
+      for (Eigen::Index c = 0; c < w; ++c) {
+        float m = kFar;
+        const Eigen::Index end = std::min(w - 1, c + radius);
+        for (Eigen::Index d = std::max<Eigen::Index>(0, c - radius); d <= end; ++d) {
+          const float z = nearest_(r, d);
+          if (z > 0.0f) m = std::min(m, z);
+        }
+        rows(r, c) = m;
+      }
+    }
+    for (Eigen::Index r = 0; r < h; ++r) {
+      for (Eigen::Index c = 0; c < w; ++c) {
+        const Eigen::Index i = r * w + c;
+        if (valid_depth(depth.data()[i]) || (occluder_mask && occluder_mask->data()[i] != 0)) {
+          continue;
+        }
+        float m = kFar;
+        const Eigen::Index end = std::min(h - 1, r + radius);
+        for (Eigen::Index d = std::max<Eigen::Index>(0, r - radius); d <= end; ++d) {
+          m = std::min(m, rows(d, c));
+        }
+        nearest_(r, c) = m < kFar ? std::max(0.0f, m - slack) : 0.0f;
       }
     }
   }
@@ -180,6 +223,8 @@ void ObjectModelParams::validate() const {
           "depth_margin: expected a finite value >= 0, got " + std::to_string(depth_margin));
   require(carve_footprint >= 0 && carve_footprint <= 16,
           "carve_footprint: expected 0 to 16 pixels, got " + std::to_string(carve_footprint));
+  require(dropout_fill >= 0 && dropout_fill <= 16,
+          "dropout_fill: expected 0 to 16 pixels, got " + std::to_string(dropout_fill));
 }
 
 Frame frame_from_string(const std::string& name, const std::string& argument) {
@@ -232,8 +277,7 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
   // U: every voxel of the ball above the table that the view does not show to be empty. The
   // object frame is the camera frame shifted to `origin`, so centres map to the camera by a
   // translation; the innermost loop runs along x, along an image row.
-  const Carver carver(intrinsics, depth, mask, occluder_mask, params.depth_margin,
-                      params.carve_footprint);
+  const Carver carver(intrinsics, depth, mask, occluder_mask, params);
   const double min_height = table_height + params.table_margin;
   const double height_at_origin = up_in_camera.dot(origin) + camera_height;
   const int radius = static_cast<int>(std::ceil(params.max_dim / res));
@@ -358,8 +402,7 @@ ViewUpdateStats ObjectModel::update(const CameraIntrinsics& intrinsics,
   }
 
   const Eigen::Isometry3d T_camera_object = T_object_camera.inverse();
-  const Carver carver(intrinsics, depth, mask, occluder_mask, params_.depth_margin,
-                      params_.carve_footprint);
+  const Carver carver(intrinsics, depth, mask, occluder_mask, params_);
   std::vector<std::uint64_t> carved;
   for (const std::uint64_t packed : unobserved_) {
     if (carver.shown_empty(T_camera_object * centre_of(unpack_voxel_key(packed)))) {

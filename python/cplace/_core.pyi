@@ -82,6 +82,7 @@ class ObjectModelParams:
     table_margin: float
     depth_margin: float
     carve_footprint: int
+    dropout_fill: int
     def __init__(
         self,
         resolution: float = 0.005,
@@ -90,6 +91,7 @@ class ObjectModelParams:
         table_margin: float = 0.002,
         depth_margin: float = 0.002,
         carve_footprint: int = 1,
+        dropout_fill: int = 2,
     ) -> None: ...
     def validate(self) -> None: ...
 
@@ -559,6 +561,8 @@ class PlanStats:
     def grasps_tried(self) -> int: ...
     @property
     def handoffs_tried(self) -> int: ...
+    @property
+    def rejections(self) -> dict[str, int]: ...
 
 class PlanResult:
     @property
@@ -584,6 +588,16 @@ class ManipulationPlanner:
         q_right: npt.ArrayLike,
         conservative: bool = True,
     ) -> PlanResult: ...
+    def plan_holding(
+        self,
+        model: ObjectModel | PlanningObject,
+        held: Grasp,
+        finger_grasps: list[Grasp],
+        placements: list[Placement],
+        q_left: npt.ArrayLike,
+        q_right: npt.ArrayLike,
+        conservative: bool = True,
+    ) -> PlanResult: ...
     def verify(
         self,
         plan: Plan,
@@ -593,6 +607,7 @@ class ManipulationPlanner:
         conservative: bool = True,
         max_joint_step: float = ...,
         max_cartesian_step: float = ...,
+        held: bool = False,
     ) -> str: ...
     def roadmap_nodes(self, arm: str | int) -> npt.NDArray[np.float64]: ...
     def roadmap_edges(self, arm: str | int) -> list[tuple[int, int]]: ...

@@ -172,6 +172,38 @@ def test_the_hidden_handle_of_a_mug_stays_in_u_until_seen():
     assert (observed[near_handle][:, 0] - centre[0] > mug.radius + 0.01).sum() > 20
 
 
+def drop_discontinuities(depth: np.ndarray, mask: np.ndarray, jump: float = 0.02):
+    """The sensor's edge drop-outs: every pixel next to a depth jump returns nothing."""
+    edge = np.zeros(depth.shape, dtype=bool)
+    vertical = np.abs(np.diff(depth, axis=0)) > jump
+    horizontal = np.abs(np.diff(depth, axis=1)) > jump
+    edge[1:] |= vertical
+    edge[:-1] |= vertical
+    edge[:, 1:] |= horizontal
+    edge[:, :-1] |= horizontal
+    return np.where(edge, 0.0, depth).astype(np.float32), mask & ~edge
+
+
+@pytest.mark.parametrize("shape", [Box(size=(0.09, 0.175, 0.045)), Mug(radius=0.04)])
+def test_dropouts_at_the_silhouette_carve_in_front_of_their_neighbours(shape):
+    rng = np.random.default_rng(0)
+    shape = standing(shape, TABLE, yaw=0.4)
+    scene = Scene(TABLE, [shape])
+    camera = orbit_camera(shape.T_world_shape[:3, 3], 0.8, 0.3, 0.8)
+    depth, mask = drop_discontinuities(*render(scene, FINE, camera))
+    models = {
+        fill: cplace.ObjectModel.from_view(
+            depth, mask, FINE, camera, TABLE, cplace.ObjectModelParams(dropout_fill=fill)
+        )
+        for fill in (0, 2)
+    }
+    # Without the fill, each drop-out's whole ray stays unobserved (a curtain in front of the
+    # silhouette); with it, only what lies behind the neighbouring surfaces does.
+    assert models[2].num_unobserved < 0.7 * models[0].num_unobserved
+    for model in models.values():
+        check_invariants(model, shape, rng)
+
+
 def test_occluder_pixels_never_carve():
     box = standing(Box(size=(0.06, 0.158, 0.21)), TABLE)
     scene = Scene(TABLE, [box])
@@ -279,6 +311,7 @@ def test_params_defaults_keywords_and_repr():
         ("table_margin", -0.1),
         ("depth_margin", float("inf")),
         ("carve_footprint", -1),
+        ("dropout_fill", 17),
     ]:
         with pytest.raises(ValueError, match=name):
             cplace.ObjectModelParams(**{name: value})

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -127,6 +128,9 @@ struct PlanStats {
   int roadmap_queries = 0;
   int grasps_tried = 0;
   int handoffs_tried = 0;
+  /// Candidates given up, by the stage that rejected them ("pick: approach collides", ...): why a
+  /// search found no solution.
+  std::map<std::string, int> rejections;
 };
 
 struct PlanResult {
@@ -154,14 +158,30 @@ class ManipulationPlanner {
                   const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
                   bool conservative = true) const;
 
+  /// Plans the rest of the task when the left arm already holds the object with the vacuum grasp
+  /// `held` at `q_left` (after a sensing action): place, or hand off and place. `object`'s pose is
+  /// where the object is now (its tracked pose in the hand). The plan starts at `q_left`, with no
+  /// pick; its mode is "place" or "hoff-place".
+  PlanResult plan_holding(const PlanningObject& object, const Grasp& held,
+                          const std::vector<Grasp>& finger_grasps,
+                          const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
+                          const Eigen::VectorXd& q_right, bool conservative = true) const;
+
   /// Re-checks every path of `plan` at `check` density with the object where the plan puts it
   /// (standing at `object`'s pose, attached after an attach); returns a description of the first
   /// collision, "" when there is none.
+  /// `held`: the plan is one of plan_holding (the object starts attached to the left arm).
   std::string verify(const Plan& plan, const PlanningObject& object, const Eigen::VectorXd& q_left,
                      const Eigen::VectorXd& q_right, bool conservative = true,
-                     const MotionCheckParams& check = {}) const;
+                     const MotionCheckParams& check = {}, bool held = false) const;
 
  private:
+  /// The search of plan() (held == nullptr) and plan_holding() after validation.
+  PlanResult search(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
+                    const Grasp* held, const std::vector<Grasp>& finger_grasps,
+                    const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
+                    const Eigen::VectorXd& q_right, bool conservative) const;
+
   RobotModel robot_;
   PlannerParams params_;
   std::unique_ptr<CollisionWorld> world_;

@@ -43,6 +43,12 @@ struct ObjectModelParams {
   /// silhouette by a pixel, so that voxels inside thin parts whose pixel rays graze past them onto
   /// the background are not carved (depth is sampled only at pixel centres).
   int carve_footprint = 1;
+  /// A pixel without a return (a sensor drop-out, typically at a depth discontinuity) carves in
+  /// front of the nearest valid depth within this many pixels (a square), less one voxel of slack
+  /// for the unseen surface's slope; 0, or no valid depth around it, and it never carves. Without
+  /// it every ray through a drop-out along the object's silhouette stays unobserved, a curtain of
+  /// U from the silhouette to the camera.
+  int dropout_fill = 2;
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;

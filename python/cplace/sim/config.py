@@ -82,6 +82,10 @@ class SceneConfig:
     pick_region_half_size: tuple[float, float] = (0.05, 0.04)
     table_x: tuple[float, float] = (0.20, 1.00)
     table_y: tuple[float, float] = (-0.60, 0.60)
+    # The lab's wall behind the robot at this world x (None: open space). Without it the rays over
+    # the robot return nothing within the sensor's range, and the space above the object that they
+    # cross is never seen empty.
+    backdrop_x: float | None = -0.8
     max_redraws: int = 20  # attempts at an initial configuration that stays put
     # Fixing parts of the initial configuration (scripted scenes, per-pose benchmarks); each
     # left at None is drawn from the seed.

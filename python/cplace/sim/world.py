@@ -30,6 +30,7 @@ from .camera import (
     LABEL_RECEPTACLE,
     LABEL_TABLE,
     LABEL_TARGET,
+    LABEL_WALL,
     ROBOT_LABEL_BASE,
     CameraFrame,
     DepthNoise,
@@ -255,6 +256,12 @@ class World:
         ]
         floor_of_receptacle = [box(hx0 - w, hx1 + w, hy0 - w, hy1 + w, bottom - w, bottom)]
         floor = [Box((0.5, 0.0, -0.01), (6.0, 6.0, 0.02))]
+        backdrop = []
+        if s.backdrop_x is not None:
+            if s.backdrop_x > -0.3:
+                raise ValueError(f"scene.backdrop_x: expected <= -0.3 (behind the robot), got {s.backdrop_x}")
+            backdrop = [box(s.backdrop_x - 0.05, s.backdrop_x, -1.5, 1.5, 0.0, 2.5)]
+        self.backdrop = tuple(backdrop)
         self._bodies = {
             "floor": self._box_body(floor, (0.55, 0.55, 0.5, 1)),
             "table": self._box_body(table, (0.62, 0.47, 0.33, 1)),
@@ -267,6 +274,9 @@ class World:
             (self._boxes_mesh(table), LABEL_TABLE),
             (self._boxes_mesh(walls + floor_of_receptacle), LABEL_RECEPTACLE),
         ]
+        if backdrop:
+            self._bodies["backdrop"] = self._box_body(backdrop, (0.85, 0.85, 0.82, 1))
+            self._static_meshes.append((self._boxes_mesh(backdrop), LABEL_WALL))
 
     def _build_object(self, shape: ObjectShape) -> None:
         path = Path(self._tmp.name) / f"{shape.name}_parts.obj"
@@ -464,6 +474,8 @@ class World:
             labels[body == self._bodies["table"]] = LABEL_TABLE
             labels[body == self._bodies["receptacle_walls"]] = LABEL_RECEPTACLE
             labels[body == self._bodies["receptacle_floor"]] = LABEL_RECEPTACLE
+            if "backdrop" in self._bodies:
+                labels[body == self._bodies["backdrop"]] = LABEL_WALL
             labels[body == self._truth.body] = LABEL_TARGET
             robot = body == self._robot
             labels[robot] = ROBOT_LABEL_BASE + link[robot]
