@@ -191,10 +191,27 @@ void bind_planning(py::module_& m) {
           "Plans the rest of the task with the object held by the left arm's vacuum grasp "
           "`held` (the model's pose is the object's pose in the hand now).")
       .def(
+          "plan_move_holding",
+          [](const ManipulationPlanner& p, const py::object& model, const Grasp& held,
+             const py::object& T_world_object_goal, const py::object& q_left,
+             const py::object& q_right) {
+            const PlanningObject object = planning_object(model);
+            const Eigen::Isometry3d goal =
+                pose_from_array(T_world_object_goal, "T_world_object_goal");
+            const RobotModel& robot = p.world().robot();
+            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
+            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            py::gil_scoped_release release;
+            return p.plan_move_holding(object, held, goal, ql, qr);
+          },
+          "model"_a, "held"_a, "T_world_object_goal"_a, "q_left"_a, "q_right"_a,
+          "A roadmap motion of the arm holding the object with `held` that brings it to "
+          "`T_world_object_goal` (a sensing viewpoint), checked over S | U.")
+      .def(
           "verify",
           [](const ManipulationPlanner& p, const Plan& plan, const py::object& model,
              const py::object& q_left, const py::object& q_right, bool conservative,
-             double max_joint_step, double max_cartesian_step, bool held) {
+             double max_joint_step, double max_cartesian_step, const py::object& held_by) {
             const PlanningObject object = planning_object(model);
             const RobotModel& robot = p.world().robot();
             const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
@@ -202,13 +219,16 @@ void bind_planning(py::module_& m) {
             MotionCheckParams check;
             check.max_joint_step = max_joint_step;
             check.max_cartesian_step = max_cartesian_step;
+            const bool held = !held_by.is_none();
+            const int held_arm = held ? arm_from(robot, held_by, "held_by") : 0;
             py::gil_scoped_release release;
-            return p.verify(plan, object, ql, qr, conservative, check, held);
+            return p.verify(plan, object, ql, qr, conservative, check, held, held_arm);
           },
           "plan"_a, "model"_a, "q_left"_a, "q_right"_a, "conservative"_a = true,
           "max_joint_step"_a = MotionCheckParams().max_joint_step,
-          "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step, "held"_a = false,
-          "Re-checks every path densely with the object attached; '' when collision-free.")
+          "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step, "held_by"_a = py::none(),
+          "Re-checks every path densely with the object attached; '' when collision-free. "
+          "held_by: the arm holding the object at the start (plans of plan_holding).")
       .def(
           "roadmap_nodes",
           [](const ManipulationPlanner& p, const py::object& arm) {

@@ -171,6 +171,16 @@ struct Search {
   Clock::time_point start;
   PlanStats stats;
   std::mt19937_64 rng;
+  std::uint64_t checks_before = world.collision_checks();
+
+  /// `result` with `status` and the statistics of the search so far.
+  PlanResult finish(PlanResult& result, const std::string& status) const {
+    result.status = status;
+    result.stats = stats;
+    result.stats.collision_checks = world.collision_checks() - checks_before;
+    result.stats.planning_time = std::chrono::duration<double>(Clock::now() - start).count();
+    return result;
+  }
 
   /// Counts a candidate given up at `stage` (PlanStats::rejections); returns false for `continue`.
   void reject(const char* stage) { ++stats.rejections[stage]; }
@@ -355,7 +365,7 @@ PlanResult ManipulationPlanner::plan_holding(const PlanningObject& object, const
   check_planning_object(object);
   robot_.check_configuration(kLeft, q_left, "q_left");
   robot_.check_configuration(kRight, q_right, "q_right");
-  check_grasps({held}, GripperKind::kVacuum, "held");
+  check_rigid_transform(held.T_object_tool, "held.T_object_tool");
   check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
   check_placements(placements);
   return search(object, {}, &held, finger_grasps, placements, q_left, q_right, conservative);
@@ -369,15 +379,8 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
                                        const Eigen::VectorXd& q_right, bool conservative) const {
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
-  const std::uint64_t checks_before = world_->collision_checks();
   PlanResult result;
-  const auto finish = [&](const std::string& status) {
-    result.status = status;
-    result.stats = search.stats;
-    result.stats.collision_checks = world_->collision_checks() - checks_before;
-    result.stats.planning_time = std::chrono::duration<double>(Clock::now() - search.start).count();
-    return result;
-  };
+  const auto finish = [&](const std::string& status) { return search.finish(result, status); };
   if (placements.empty()) return finish("not_solvable");
 
   const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
@@ -534,6 +537,24 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     }
     return false;
   };
+  if (held != nullptr && held->gripper == GripperKind::kFingers) {
+    // The right arm holds the object: it places it.
+    const Eigen::Isometry3d T_tip_object =
+        robot_.tip_pose(kRight, q_right).inverse() * object.T_world_object;
+    for (const auto& placement : placements) {
+      std::vector<Action> tail;
+      if (place(kRight, q_right, q_left, T_tip_object, placement, tail)) {
+        result.plan.mode = "place";
+        result.plan.actions = tail;
+        result.plan.placement = placement;
+        result.plan.finger_grasp = *held;
+        result.plan.T_right_tip_object = T_tip_object;
+        return finish("solved");
+      }
+      if (search.out_of_time()) break;
+    }
+    return finish("no_solution");
+  }
   if (held != nullptr) {
     Pick p;
     p.q_lift = q_left;
@@ -659,18 +680,66 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   return finish("no_solution");
 }
 
+PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, const Grasp& held,
+                                                  const Eigen::Isometry3d& T_world_object_goal,
+                                                  const Eigen::VectorXd& q_left,
+                                                  const Eigen::VectorXd& q_right) const {
+  check_planning_object(object);
+  robot_.check_configuration(kLeft, q_left, "q_left");
+  robot_.check_configuration(kRight, q_right, "q_right");
+  check_rigid_transform(held.T_object_tool, "held.T_object_tool");
+  check_rigid_transform(T_world_object_goal, "T_world_object_goal");
+  const int arm = held.gripper == GripperKind::kVacuum ? kLeft : kRight;
+  const std::vector<Eigen::VectorXd> scene{q_left, q_right};
+  Search search{
+      robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
+  PlanResult result;
+  const auto finish = [&](const std::string& status) { return search.finish(result, status); };
+  ObjectState carried;
+  carried.geometry = object.conservative;
+  carried.attached_arm = arm;
+  carried.pose = robot_.tip_pose(arm, scene[arm]).inverse() * object.T_world_object;
+  const auto solutions =
+      search.ik(arm, T_world_object_goal * carried.pose.inverse(), &scene[arm]);
+  if (solutions.empty()) search.reject("view: no IK at the viewpoint");
+  for (const auto& q_goal : solutions) {
+    if (search.out_of_time()) break;
+    std::vector<Eigen::VectorXd> at_goal = scene;
+    at_goal[arm] = q_goal;
+    if (!search.state_free(at_goal, carried)) {
+      search.reject("view: collision at the viewpoint");
+      continue;
+    }
+    auto path = search.roadmap_path(arm, scene[arm], q_goal, scene, carried);
+    if (path.empty()) {
+      search.reject("view: no roadmap path to the viewpoint");
+      continue;
+    }
+    result.plan.mode = "view";
+    result.plan.actions.push_back(move(arm, "to_view", path, true));
+    (arm == kLeft ? result.plan.T_left_tip_object : result.plan.T_right_tip_object) = carried.pose;
+    (arm == kLeft ? result.plan.vacuum_grasp : result.plan.finger_grasp) = held;
+    return finish("solved");
+  }
+  return finish("no_solution");
+}
+
 std::string ManipulationPlanner::verify(const Plan& plan, const PlanningObject& object,
                                         const Eigen::VectorXd& q_left,
                                         const Eigen::VectorXd& q_right, bool conservative,
-                                        const MotionCheckParams& check, bool held) const {
+                                        const MotionCheckParams& check, bool held,
+                                        int held_arm) const {
   std::vector<Eigen::VectorXd> q{q_left, q_right};
   ObjectState state;
   state.geometry = object.conservative;
   state.pose = object.T_world_object;
   bool picked = held;
   if (held) {
-    state.attached_arm = kLeft;
-    state.pose = robot_.tip_pose(kLeft, q_left).inverse() * object.T_world_object;
+    if (held_arm != kLeft && held_arm != kRight) {
+      throw std::invalid_argument("held_arm: expected 0 (left) or 1 (right)");
+    }
+    state.attached_arm = held_arm;
+    state.pose = robot_.tip_pose(held_arm, q[held_arm]).inverse() * object.T_world_object;
   }
   for (std::size_t i = 0; i < plan.actions.size(); ++i) {
     const Action& a = plan.actions[i];

@@ -598,6 +598,14 @@ class ManipulationPlanner:
         q_right: npt.ArrayLike,
         conservative: bool = True,
     ) -> PlanResult: ...
+    def plan_move_holding(
+        self,
+        model: ObjectModel | PlanningObject,
+        held: Grasp,
+        T_world_object_goal: npt.ArrayLike,
+        q_left: npt.ArrayLike,
+        q_right: npt.ArrayLike,
+    ) -> PlanResult: ...
     def verify(
         self,
         plan: Plan,
@@ -607,7 +615,7 @@ class ManipulationPlanner:
         conservative: bool = True,
         max_joint_step: float = ...,
         max_cartesian_step: float = ...,
-        held: bool = False,
+        held_by: str | int | None = None,
     ) -> str: ...
     def roadmap_nodes(self, arm: str | int) -> npt.NDArray[np.float64]: ...
     def roadmap_edges(self, arm: str | int) -> list[tuple[int, int]]: ...

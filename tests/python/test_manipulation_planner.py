@@ -230,3 +230,55 @@ def test_bad_input_names_the_argument(setup):
         planner.plan(box_standing(), [], [top_vacuum_grasp()], placements(False), *home(robot))
     with pytest.raises(ValueError, match="q_left"):
         planner.plan(box_standing(), [], [], [], np.zeros(3), robot.home("right"))
+
+
+def lifted(robot, result):
+    """The left arm's configuration after the pick's lift and the box's pose there."""
+    lift = next(a for a in result.plan.actions if a.label == "lift")
+    q = lift.path[-1]
+    return q, robot.tip_pose("left", q) @ result.plan.T_left_tip_object
+
+
+def test_planning_resumes_with_the_object_in_the_hand(setup):
+    robot, planner, _ = setup
+    q_left, q_right = home(robot)
+    first = planner.plan(
+        box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(),
+        placements(vacuum_face_down=False), q_left, q_right,
+    )  # fmt: skip
+    assert first.status == "solved"
+    q_lift, T_held = lifted(robot, first)
+    held_box = cplace.PlanningObject.box(BOX, T_held)
+    # A sensing viewpoint: the box turned a quarter about the vertical, 15 cm higher.
+    view = T_held @ rotation_z(np.pi / 2)
+    view[2, 3] += 0.15
+    move = planner.plan_move_holding(held_box, top_vacuum_grasp(), view, q_left=q_lift,
+                                     q_right=q_right)  # fmt: skip
+    assert move.status == "solved", dict(move.stats.rejections)
+    assert [a.label for a in move.plan.actions] == ["to_view"]
+    path = move.plan.actions[0].path
+    np.testing.assert_allclose(path[0], q_lift)
+    at_view = robot.tip_pose("left", path[-1]) @ move.plan.T_left_tip_object
+    np.testing.assert_allclose(at_view, view, atol=2e-3)
+    assert planner.verify(move.plan, held_box, q_lift, q_right, held_by="left") == ""
+    # From the viewpoint, the rest of the task: no pick, straight to the transfer.
+    viewed_box = cplace.PlanningObject.box(BOX, at_view)
+    rest = planner.plan_holding(
+        viewed_box, top_vacuum_grasp(), bottom_finger_grasps(),
+        placements(vacuum_face_down=False), path[-1], q_right,
+    )  # fmt: skip
+    assert rest.status == "solved", dict(rest.stats.rejections)
+    assert rest.plan.actions[0].label in ("transfer", "to_handoff")
+    assert "attach" not in [a.type for a in rest.plan.actions]
+    assert planner.verify(rest.plan, viewed_box, path[-1], q_right, held_by="left") == ""
+    assert_released_above_target(robot, rest)
+
+
+def test_rejections_say_why_no_plan_was_found(setup):
+    robot, planner, _ = setup
+    q_left, q_right = home(robot)
+    # The box out of every reach: 3 m in front of the robot.
+    far = cplace.PlanningObject.box(BOX, translation(3.0, 0.0, TABLE_TOP + BOX[2] / 2))
+    result = planner.plan(far, [top_vacuum_grasp()], [], placements(False), q_left, q_right)
+    assert result.status == "no_solution"
+    assert dict(result.stats.rejections) == {"pick: no IK at the grasp": 1}

@@ -158,22 +158,31 @@ class ManipulationPlanner {
                   const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
                   bool conservative = true) const;
 
-  /// Plans the rest of the task when the left arm already holds the object with the vacuum grasp
-  /// `held` at `q_left` (after a sensing action): place, or hand off and place. `object`'s pose is
-  /// where the object is now (its tracked pose in the hand). The plan starts at `q_left`, with no
-  /// pick; its mode is "place" or "hoff-place".
+  /// Plans the rest of the task when an arm already holds the object with `held` (after a sensing
+  /// action, or to re-plan after tracking saw the object slip): a vacuum grasp is the left arm's,
+  /// which places or hands off and places; a finger grasp is the right arm's, which places.
+  /// `object`'s pose is where the object is now (its tracked pose in the hand). The plan starts
+  /// at (q_left, q_right), with no pick; its mode is "place" or "hoff-place".
   PlanResult plan_holding(const PlanningObject& object, const Grasp& held,
                           const std::vector<Grasp>& finger_grasps,
                           const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
                           const Eigen::VectorXd& q_right, bool conservative = true) const;
 
+  /// A roadmap motion of the arm holding the object with `held` (as in plan_holding) that brings
+  /// the object to `T_world_object_goal` (a sensing viewpoint), the carried object checked over
+  /// S ∪ U. "solved" with one carrying move labelled "to_view", or "no_solution".
+  PlanResult plan_move_holding(const PlanningObject& object, const Grasp& held,
+                               const Eigen::Isometry3d& T_world_object_goal,
+                               const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right) const;
+
   /// Re-checks every path of `plan` at `check` density with the object where the plan puts it
   /// (standing at `object`'s pose, attached after an attach); returns a description of the first
   /// collision, "" when there is none.
-  /// `held`: the plan is one of plan_holding (the object starts attached to the left arm).
+  /// `held`: the plan is one of plan_holding (the object starts attached to `held_arm`).
   std::string verify(const Plan& plan, const PlanningObject& object, const Eigen::VectorXd& q_left,
                      const Eigen::VectorXd& q_right, bool conservative = true,
-                     const MotionCheckParams& check = {}, bool held = false) const;
+                     const MotionCheckParams& check = {}, bool held = false,
+                     int held_arm = 0) const;
 
  private:
   /// The search of plan() (held == nullptr) and plan_holding() after validation.
