@@ -153,12 +153,16 @@ void bind_planning(py::module_& m) {
   py::class_<ManipulationPlanner>(m, "ManipulationPlanner",
                                   "Pick-place and pick-handoff-place search on PRM* roadmaps.")
       .def(py::init([](const RobotModel& robot, const Environment& environment,
-                       const PlannerParams& params) {
+                       const PlannerParams& params, const Environment* roadmap_environment) {
              params.validate();
              py::gil_scoped_release release;
-             return new ManipulationPlanner(robot, environment, params);
+             return new ManipulationPlanner(robot, environment, params, roadmap_environment);
            }),
-           "robot"_a, "environment"_a, "params"_a = PlannerParams())
+           "robot"_a, "environment"_a, "params"_a = PlannerParams(),
+           "roadmap_environment"_a = nullptr,
+           "roadmap_environment: the environment the roadmaps are built in (default: "
+           "environment), e.g. the cell without the opening so that one cached roadmap serves "
+           "every opening; queries check every edge against `environment` itself.")
       .def(
           "plan",
           [](const ManipulationPlanner& p, const py::object& model,

@@ -87,6 +87,9 @@ void PlannerParams::validate() const {
   positive(release_height, "release_height");
   positive(preplace_clearance, "preplace_clearance");
   positive(insertion_depth, "insertion_depth");
+  if (!(insertion_clearance >= 0.0) || !std::isfinite(insertion_clearance)) {
+    throw std::invalid_argument("insertion_clearance: expected a finite value >= 0");
+  }
   positive(cartesian_step, "cartesian_step");
   positive(roadmap_build_resolution, "roadmap_build_resolution");
   if (support_clearance >= lift_height) {
@@ -145,7 +148,8 @@ PlanningObject PlanningObject::from_model(const ObjectModel& model) {
 }
 
 ManipulationPlanner::ManipulationPlanner(const RobotModel& robot, const Environment& environment,
-                                         const PlannerParams& params)
+                                         const PlannerParams& params,
+                                         const Environment* roadmap_environment)
     : robot_(robot), params_(params) {
   params.validate();
   if (robot.num_arms() != 2) throw std::invalid_argument("robot: expected two arms (left, right)");
@@ -155,7 +159,12 @@ ManipulationPlanner::ManipulationPlanner(const RobotModel& robot, const Environm
   rp.cache_dir = params.cache_dir;
   rp.seed = params.seed;
   rp.build_resolution = params.roadmap_build_resolution;
-  for (int a = 0; a < 2; ++a) roadmaps_.push_back(Roadmap::build_or_load(*world_, a, rp));
+  std::unique_ptr<CollisionWorld> roadmap_world;
+  if (roadmap_environment != nullptr) {
+    roadmap_world = std::make_unique<CollisionWorld>(robot, *roadmap_environment, params.world);
+  }
+  const CollisionWorld& build_world = roadmap_world ? *roadmap_world : *world_;
+  for (int a = 0; a < 2; ++a) roadmaps_.push_back(Roadmap::build_or_load(build_world, a, rp));
 }
 
 ManipulationPlanner::~ManipulationPlanner() = default;
@@ -270,19 +279,28 @@ struct Search {
     return path.size();
   }
 
-  /// Height of the highest top of the static environment (the table top).
-  double table_top() const {
+  /// The table top around a placement: the highest top of the static environment's boxes that
+  /// come within kSurroundings horizontally of `position` (a wall or a shelf farther away does not
+  /// count).
+  double table_top(const Eigen::Vector3d& position) const {
+    constexpr double kSurroundings = 0.3;
     double top = -std::numeric_limits<double>::infinity();
     for (const auto& box : world.environment().boxes) {
+      const Eigen::Vector3d local = box.pose.inverse() * position;
+      const Eigen::Vector3d half = 0.5 * box.size;
+      const double dx = std::max(0.0, std::abs(local.x()) - half.x());
+      const double dy = std::max(0.0, std::abs(local.y()) - half.y());
+      if (std::hypot(dx, dy) > kSurroundings) continue;
       top = std::max(top, box.pose.translation().z() + 0.5 * box.size.z());
     }
-    return top;
+    return std::isfinite(top) ? top : position.z();
   }
 
   /// Pre-place → release: the object goes straight down into the opening.
   double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) const {
-    return std::max(params.release_height, table_top() + params.preplace_clearance -
-                                               lowest_point(*geometry, placement.T_world_object));
+    return std::max(params.release_height,
+                    table_top(placement.T_world_object.translation()) + params.preplace_clearance -
+                        lowest_point(*geometry, placement.T_world_object));
   }
 };
 
@@ -420,13 +438,17 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       held.check_environment = false;
       auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, params_.support_clearance));
       if (off.empty() || !search.path_free(kLeft, off, scene0, held)) {
-        search.reject("pick: lift-off fails");
+        search.reject(off.empty() ? "pick: no straight lift-off" : "pick: lift-off collides");
         continue;
       }
       held.check_environment = true;
       auto lift = search.cartesian_line(kLeft, off.back(), raised(T_grasp, params_.lift_height));
-      if (lift.empty() || !search.path_free(kLeft, lift, scene0, held)) {
-        search.reject("pick: lift fails");
+      if (lift.empty()) {
+        search.reject("pick: no straight lift");
+        continue;
+      }
+      if (!search.path_free(kLeft, lift, scene0, held)) {
+        search.reject("pick: lift collides");
         continue;
       }
       auto to_pregrasp = search.roadmap_path(kLeft, q_left, back.front(), scene0, standing);
@@ -481,11 +503,14 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       // rest of the way, which it may only do once it is inside the opening.
       const std::size_t free = search.free_prefix(arm, insert, scene, held);
       if (free < insert.size()) {
-        insert.resize(free);
+        const auto back_off = static_cast<std::size_t>(
+            std::ceil(params_.insertion_clearance / params_.cartesian_step - 1e-9));
+        insert.resize(free > back_off ? free - back_off : 0);
         const bool deep_enough =
             insert.size() >= 2 &&
             lowest_point(*carry, robot_.tip_pose(arm, insert.back()) * T_tip_object) <=
-                search.table_top() - params_.insertion_depth;
+                search.table_top(placement.T_world_object.translation()) -
+                    params_.insertion_depth;
         if (!deep_enough) {
           search.reject("place: insertion blocked above the opening");
           continue;

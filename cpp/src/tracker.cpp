@@ -3,6 +3,7 @@
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
+#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
@@ -116,7 +117,14 @@ std::pair<Eigen::Matrix4f, bool> align(Registration& registration, const Source&
   registration.setMaximumIterations(max_iterations);
   registration.setTransformationEpsilon(1e-8);  // (0.1 mm)^2 between iterations
   typename Registration::PointCloudSource aligned;
-  registration.align(aligned);
+  {
+    // Too few correspondences is an outcome here (a lost frame, judged by fitness), not an error
+    // for PCL to print on every such frame; its console level is restored afterwards.
+    const pcl::console::VERBOSITY_LEVEL level = pcl::console::getVerbosityLevel();
+    pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
+    registration.align(aligned);
+    pcl::console::setVerbosityLevel(level);
+  }
   return {registration.getFinalTransformation(), registration.hasConverged()};
 }
 

@@ -574,7 +574,11 @@ class PlanResult:
 
 class ManipulationPlanner:
     def __init__(
-        self, robot: RobotModel, environment: Environment, params: PlannerParams = ...
+        self,
+        robot: RobotModel,
+        environment: Environment,
+        params: PlannerParams = ...,
+        roadmap_environment: Environment | None = None,
     ) -> None: ...
     @property
     def params(self) -> PlannerParams: ...

@@ -47,6 +47,9 @@ struct PlannerParams {
   /// enter the opening), the object is released once its lowest point is at least this far below
   /// the table top and drops the rest of the way; a placement that cannot reach that deep fails.
   double insertion_depth = 0.03;
+  /// A shortened insertion ends this far (along its path) above the first pose at which the arm
+  /// would collide: the executed arm lags and sways by millimetres under load.
+  double insertion_clearance = 0.01;
   /// Vacuum grasps tried (best first).
   int max_grasps = 20;
   /// Finger grasps tried per handoff pose (best first).
@@ -142,8 +145,14 @@ struct PlanResult {
 /// The planner: the collision world and one roadmap per arm, built or loaded at construction.
 class ManipulationPlanner {
  public:
+  /// `roadmap_environment` (optional): the environment the roadmaps are built in, when it is not
+  /// `environment` — typically the cell without the task's opening (a solid table), so that one
+  /// cached roadmap serves every opening. Queries check every edge they use against
+  /// `environment` itself, so any environment gives valid plans; the closer it is to
+  /// `environment`, the fewer edges a query invalidates.
   ManipulationPlanner(const RobotModel& robot, const Environment& environment,
-                      const PlannerParams& params = {});
+                      const PlannerParams& params = {},
+                      const Environment* roadmap_environment = nullptr);
   ~ManipulationPlanner();
 
   const CollisionWorld& world() const { return *world_; }

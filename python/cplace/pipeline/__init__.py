@@ -11,12 +11,33 @@ from .adaptation import (
     corrected_configuration,
     pose_error,
 )
+from .config import (
+    ExecutionConfig,
+    GraspConfig,
+    PipelineConfig,
+    PlanningConfig,
+    SensingConfig,
+    default_roadmap_cache,
+)
+from .executor import ExecutionReport, Executor
+from .proposed import ModelSnapshot, PipelineResult, ProposedPipeline
 from .tracking import InHandTracker, object_frame_points, segment_points
 
 __all__ = [
     "AdaptationDecision",
     "AdaptationThresholds",
+    "ExecutionConfig",
+    "ExecutionReport",
+    "Executor",
+    "GraspConfig",
     "InHandTracker",
+    "ModelSnapshot",
+    "PipelineConfig",
+    "PipelineResult",
+    "PlanningConfig",
+    "ProposedPipeline",
+    "SensingConfig",
+    "default_roadmap_cache",
     "adapt_to_tracking",
     "corrected_configuration",
     "object_frame_points",

@@ -10,6 +10,7 @@ from .config import (
     VacuumConfig,
     WorldConfig,
 )
+from .interface import SimulatedRobot
 from .judge import Judge, Judgement, SafetyViolation
 from .openings import Opening, admitted_approach_directions, opening_size
 from .robot import ARM_SPECS, RobotModel, resolved_urdf_path, robot_model
@@ -29,6 +30,7 @@ __all__ = [
     "RobotModel",
     "SafetyViolation",
     "SceneConfig",
+    "SimulatedRobot",
     "VacuumConfig",
     "World",
     "WorldConfig",

@@ -100,6 +100,7 @@ class WorldConfig:
     time_step: float = 1.0 / 240.0  # physics step, seconds
     speed_scale: float = 0.5  # fraction of the joint velocity limits used by trajectories
     acceleration_time: float = 0.25  # seconds to reach (and leave) a trajectory's full speed
+    corner_angle_deg: float = 10.0  # a path turning more than this stops at the corner
     object: ObjectConfig = field(default_factory=ObjectConfig)
     scene: SceneConfig = field(default_factory=SceneConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)

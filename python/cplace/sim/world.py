@@ -95,11 +95,31 @@ def _visual_mesh(filename: str) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
 
 
+def _runs_between_corners(scaled: np.ndarray, corner_angle_deg: float) -> list[slice]:
+    """Slices of knot indices between the corners of a polyline (knots scaled by the velocity
+    limits) where its direction turns by more than `corner_angle_deg`; consecutive runs share
+    their corner knot. Zero-length segments are skipped over."""
+    steps = np.diff(scaled, axis=0)
+    lengths = np.linalg.norm(steps, axis=1)
+    cos_limit = math.cos(math.radians(corner_angle_deg))
+    cuts, previous = [0], None
+    for i, (step, length) in enumerate(zip(steps, lengths, strict=True)):
+        if length <= 1e-12:
+            continue
+        direction = step / length
+        if previous is not None and float(np.dot(previous, direction)) < cos_limit:
+            cuts.append(i)
+        previous = direction
+    cuts.append(len(scaled) - 1)
+    return [slice(a, b + 1) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
+
+
 @dataclass(frozen=True)
 class ExecutionResult:
     duration: float  # simulated seconds the arm was in motion
     final_error: float  # max |q - q_goal| at the end, radians
     frames: int  # frames streamed
+    stopped: bool = False  # the guard stopped the motion before the end of the path
 
 
 @dataclass(frozen=True)
@@ -149,6 +169,11 @@ class World:
             self._joints[info[1].decode()] = j
             self._links[info[12].decode()] = j
         self._link_names = {i: n for n, i in self._links.items()}
+        # Wrist force/torque sensors: the fixed joints between each flange and its gripper.
+        self._wrist_joints = {"left": self._links["left_vacuum_tool"],
+                              "right": self._links["right_panda_hand"]}  # fmt: skip
+        for joint in self._wrist_joints.values():
+            self._pb(pb.enableJointForceTorqueSensor, self._robot, joint, 1)
         self._arm_joint_ids = {a: [self._joints[n] for n in ARM_SPECS[a].joints] for a in ARMS}
         self._finger_ids = [self._joints[n] for n in FINGER_JOINTS]
         lf, rf = (self._links["right_panda_leftfinger"], self._links["right_panda_rightfinger"])
@@ -580,6 +605,14 @@ class World:
         state = self._pb(pb.getLinkState, self._robot, link, computeForwardKinematics=1)
         return pose_matrix(state[4], state[5])
 
+    def wrist_wrench(self, arm: str) -> np.ndarray:
+        """The arm's wrist force/torque sensor (between flange and gripper): (Fx, Fy, Fz, Mx, My,
+        Mz) in newtons and newton-metres, in the gripper's frame. It carries the gripper's and the
+        held object's weight and every contact force on them."""
+        joint = self._wrist_joints[arm_spec(arm).side]
+        state = self._pb(pb.getJointState, self._robot, joint)
+        return np.array(state[2], dtype=np.float64)
+
     def link_pose(self, link: str) -> np.ndarray:
         if link not in self._links:
             raise ValueError(f"link: no robot link named {link!r}")
@@ -621,65 +654,85 @@ class World:
         path,
         on_frame: Callable[[CameraFrame], None] | None = None,
         settle_time: float = 0.3,
+        guard: Callable[[], bool] | None = None,
+        speed_scale: float | None = None,
     ) -> ExecutionResult:
         """Follows a joint path (Nx7 waypoints, linear in joint space between them) at the
-        configured fraction of the velocity limits. `on_frame` receives camera frames at the
-        configured rate (20 Hz of simulated time) while the arm moves."""
+        configured fraction of the velocity limits. The path is cut at its sharp corners (a turn
+        of more than `corner_angle_deg`); each run is followed with a trapezoidal time scaling,
+        so the arm stops at a corner instead of turning it at speed. `on_frame` receives camera
+        frames at the configured rate (20 Hz of simulated time) while the arm moves. `guard` is
+        called after every physics step; when it returns True the arm stops where it is (a
+        guarded move: the robot's own sensing, such as the wrist force, ends it). `speed_scale`
+        overrides the configured fraction of the velocity limits for this path (a slow guarded
+        move)."""
         arm = arm_spec(arm).side
         path = self._check_path(arm, path)
+        scale = self.config.speed_scale if speed_scale is None else speed_scale
+        if not 0 < scale <= 1:
+            raise ValueError(f"speed_scale: expected (0, 1], got {speed_scale}")
         _, _, vmax = self.model.limits(arm)
-        vmax = vmax * self.config.speed_scale
-        dt = self.config.time_step
-        frame_every = max(1, round(1.0 / (self.config.camera.frame_rate_hz * dt)))
-        start_time, frames, count = self.time, 0, 0
-        start = self._targets[arm].copy()
-        knots = np.vstack((start, path))
-        # Nominal knot times: each segment as fast as the scaled velocity limits allow.
-        durations = np.max(np.abs(np.diff(knots, axis=0)) / vmax, axis=1)
-        times = np.concatenate(([0.0], np.cumsum(durations)))
-        total = float(times[-1])
-        if total > 0:
-            # A trapezoidal time scaling over the whole path: ramp up and down in `ramp` seconds.
-            ramp = min(self.config.acceleration_time, total)
-            end = total + ramp
-            steps = max(1, math.ceil(end / dt))
-            for k in range(1, steps + 1):
-                t = min(end, k * dt)
-                if t < ramp:
-                    nominal, rate = t * t / (2 * ramp), t / ramp
-                elif t <= end - ramp:
-                    nominal, rate = t - 0.5 * ramp, 1.0
-                else:
-                    nominal, rate = total - (end - t) ** 2 / (2 * ramp), (end - t) / ramp
-                i = int(
-                    np.clip(
-                        np.searchsorted(times, nominal, side="right") - 1, 0, len(durations) - 1
-                    )
-                )
-                f = 0.0 if durations[i] <= 0 else (nominal - times[i]) / durations[i]
-                f = float(np.clip(f, 0.0, 1.0))
-                segment = knots[i + 1] - knots[i]
-                self._targets[arm] = knots[i] + f * segment
-                self._target_velocities[arm] = (
-                    rate * segment / durations[i] if durations[i] > 0 else np.zeros(7)
-                )
-                self.step()
-                count += 1
-                if on_frame is not None and count % frame_every == 0:
-                    on_frame(self.capture(rgb=self.config.camera.stream_rgb))
-                    frames += 1
-        current = knots[-1].copy()
+        vmax = vmax * scale
+        frame_every = max(1, round(1.0 / (self.config.camera.frame_rate_hz * self.config.time_step)))
+        start_time = self.time
+        stream = {"count": 0, "frames": 0}
+        knots = np.vstack((self._targets[arm].copy(), path))
+        stopped = False
+        for run in _runs_between_corners(knots / vmax, self.config.corner_angle_deg):
+            stopped = self._follow(arm, knots[run], vmax, on_frame, guard, frame_every, stream)
+            if stopped:
+                break
+        current = self.joint_positions(arm) if stopped else knots[-1].copy()
         self._targets[arm] = current.copy()
         self._target_velocities[arm] = np.zeros(7)
-        for _ in range(int(settle_time / dt)):
+        for _ in range(int(settle_time / self.config.time_step)):
             self.step()
-            count += 1
             if np.max(np.abs(self.joint_positions(arm) - current)) < 2e-3:
                 break
         duration = self.time - start_time
         self.move_time += duration
         error = float(np.max(np.abs(self.joint_positions(arm) - current)))
-        return ExecutionResult(duration=duration, final_error=error, frames=frames)
+        return ExecutionResult(duration, error, stream["frames"], stopped)
+
+    def _follow(self, arm, knots, vmax, on_frame, guard, frame_every, stream) -> bool:
+        """One run of knots with a trapezoidal time scaling; True when the guard stopped it."""
+        dt = self.config.time_step
+        # Nominal knot times: each segment as fast as the scaled velocity limits allow.
+        durations = np.max(np.abs(np.diff(knots, axis=0)) / vmax, axis=1)
+        times = np.concatenate(([0.0], np.cumsum(durations)))
+        total = float(times[-1])
+        if total <= 0:
+            return False
+        # Ramp up and down in `ramp` seconds.
+        ramp = min(self.config.acceleration_time, total)
+        end = total + ramp
+        steps = max(1, math.ceil(end / dt))
+        for k in range(1, steps + 1):
+            t = min(end, k * dt)
+            if t < ramp:
+                nominal, rate = t * t / (2 * ramp), t / ramp
+            elif t <= end - ramp:
+                nominal, rate = t - 0.5 * ramp, 1.0
+            else:
+                nominal, rate = total - (end - t) ** 2 / (2 * ramp), (end - t) / ramp
+            i = int(
+                np.clip(np.searchsorted(times, nominal, side="right") - 1, 0, len(durations) - 1)
+            )
+            f = 0.0 if durations[i] <= 0 else (nominal - times[i]) / durations[i]
+            f = float(np.clip(f, 0.0, 1.0))
+            segment = knots[i + 1] - knots[i]
+            self._targets[arm] = knots[i] + f * segment
+            self._target_velocities[arm] = (
+                rate * segment / durations[i] if durations[i] > 0 else np.zeros(7)
+            )
+            self.step()
+            stream["count"] += 1
+            if on_frame is not None and stream["count"] % frame_every == 0:
+                on_frame(self.capture(rgb=self.config.camera.stream_rgb))
+                stream["frames"] += 1
+            if guard is not None and guard():
+                return True
+        return False
 
     def move_to(self, arm: str, q, **kwargs) -> ExecutionResult:
         return self.execute(arm, np.asarray(q, dtype=np.float64)[None], **kwargs)

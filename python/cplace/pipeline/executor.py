@@ -1,0 +1,314 @@
+"""Executing a plan on the robot (Sec. V): the actions in order, the held object tracked on the
+camera stream, the tracked pose checked against the plan's before the handoff and before the
+insertion, and the insertion a guarded move that ends at a sensed contact.
+
+Only the robot's own sensing is used: joint positions (forward kinematics of its own model), the
+vacuum's and the hand's state, the wrist force/torque sensor and the camera.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .. import _core
+from .adaptation import AdaptationDecision, adapt_to_tracking
+from .config import ExecutionConfig
+from .tracking import InHandTracker
+
+FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
+
+
+def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002):
+    """Joint waypoints moving the arm's tool `distance` metres along its own z axis (orientation
+    fixed), by inverse kinematics seeded with the previous waypoint; None when a step fails."""
+    q = np.asarray(q0, dtype=np.float64)
+    T0 = kinematics.tip_pose(arm, q)
+    n = max(1, int(np.ceil(abs(distance) / step)))
+    params = _core.IkParams(max_attempts=1, max_solutions=1)
+    path = []
+    for i in range(1, n + 1):
+        T = T0.copy()
+        T[:3, 3] = T0[:3, 3] + T0[:3, 2] * distance * i / n
+        solutions = kinematics.inverse_kinematics(arm, T, params, q)
+        if not solutions or np.max(np.abs(solutions[0] - q)) > 0.2:
+            return None
+        q = np.asarray(solutions[0])
+        path.append(q)
+    return np.array(path)
+
+
+class ContactDetector:
+    """A guard that senses contact with the wrist force/torque sensor during a slow straight
+    move: the reading is averaged over the motion's first `ignore_time` seconds (the start-up
+    transient of the arm's acceleration) as the baseline; contact is a force more than
+    `threshold` newtons off the baseline on `samples` consecutive steps."""
+
+    def __init__(self, robot, arm: str, threshold: float, ignore_time: float = 0.1, samples=3):
+        self.robot, self.arm, self.threshold = robot, arm, float(threshold)
+        self.ignore_time, self.samples = float(ignore_time), int(samples)
+        self.start = robot.time
+        self._sum, self._count, self._over = np.zeros(3), 0, 0
+        self.sensed = False
+
+    def __call__(self) -> bool:
+        force = self.robot.wrist_wrench(self.arm)[:3]
+        if self.robot.time - self.start <= self.ignore_time or self._count == 0:
+            self._sum += force
+            self._count += 1
+            return False
+        deviation = float(np.linalg.norm(force - self._sum / self._count))
+        self._over = self._over + 1 if deviation > self.threshold else 0
+        self.sensed = self.sensed or self._over >= self.samples
+        return self.sensed
+
+
+@dataclass
+class Held:
+    """The object in a gripper: which arm, with which grasp, where the plan expects it in the
+    tool frame, and the tracker following it."""
+
+    arm: str
+    grasp: object  # cplace.Grasp
+    T_tip_object: np.ndarray
+    tracker: InHandTracker | None = None
+
+
+@dataclass
+class ExecutionReport:
+    """How far a plan got.
+
+    status: "done" (every action executed), "stopped" (`stop_after` reached), "replan" (tracking
+    saw the object off the plan's pose before a handoff or an insertion: re-plan from here),
+    "pick_failure", "handoff_failure", "tracking_failure".
+    """
+
+    status: Literal[
+        "done", "stopped", "replan", "pick_failure", "handoff_failure", "tracking_failure"
+    ]
+    actions_done: int
+    detail: str = ""
+    decision: AdaptationDecision | None = None
+    insertion_contact: bool = False
+
+
+@dataclass
+class ExecutionLog:
+    """What execution measured, across plans."""
+
+    tracking_frames: int = 0
+    tracking_seconds: float = 0.0
+    model_updates: int = 0
+    decisions: list[dict] = field(default_factory=list)
+    actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
+    wall_seconds: float = 0.0
+
+
+class Executor:
+    """Runs plans' actions on a robot interface (`cplace.sim.SimulatedRobot` or a real one).
+
+    kinematics: the robot's own `cplace.RobotModel` (tool poses from measured joints).
+    model: the object's `ObjectModel`, the tracker's registration target (grows with new views).
+    on_frame: also receives every streamed frame (recording an animation).
+    """
+
+    def __init__(
+        self,
+        robot,
+        kinematics,
+        model,
+        config: ExecutionConfig,
+        on_frame: Callable | None = None,
+    ) -> None:
+        self.robot = robot
+        self.kinematics = kinematics
+        self.model = model
+        self.config = config
+        self.on_frame = on_frame
+        self.held: Held | None = None
+        self.log = ExecutionLog()
+
+    # ------------------------------------------------------------------------------ poses
+    def tool_pose(self, arm: str) -> np.ndarray:
+        return self.kinematics.tip_pose(arm, self.robot.joint_positions(arm))
+
+    def object_pose(self) -> np.ndarray:
+        """The held object's pose: tracked when tracking, else where the grasp puts it."""
+        if self.held is None:
+            raise RuntimeError("object_pose: no object is held")
+        if self.held.tracker is not None and not self.held.tracker.lost:
+            return self.held.tracker.T_world_object
+        return self.tool_pose(self.held.arm) @ self.held.T_tip_object
+
+    # --------------------------------------------------------------------------- tracking
+    def _start_tracking(self) -> None:
+        held = self.held
+        T_tool = self.tool_pose(held.arm)
+        T_object = T_tool @ held.T_tip_object
+        if not self.config.track:
+            return
+        if held.tracker is None:
+            held.tracker = InHandTracker(self.model, T_object, T_tool)
+        else:
+            held.tracker.reset(T_object, T_tool)
+
+    def _track(self, frame) -> None:
+        held = self.held
+        if held is None or held.tracker is None:
+            return
+        start = time.perf_counter()
+        before = held.tracker.model_updates
+        held.tracker.track(frame, self.tool_pose(held.arm))
+        self.log.tracking_seconds += time.perf_counter() - start
+        self.log.tracking_frames += 1
+        self.log.model_updates += held.tracker.model_updates - before
+
+    def _stream(self, carrying: bool):
+        if not (carrying and self.held is not None and self.held.tracker is not None):
+            return self.on_frame
+
+        def on_frame(frame) -> None:
+            self._track(frame)
+            if self.on_frame is not None:
+                self.on_frame(frame)
+
+        return on_frame
+
+    def check_pose(self, where: str) -> AdaptationDecision | None:
+        """Before a risky action: a frame now, tracked, compared with the plan's expectation."""
+        held = self.held
+        if held is None or held.tracker is None:
+            return None
+        frame = self.robot.capture()
+        self._track(frame)
+        if self.on_frame is not None:
+            self.on_frame(frame)
+        decision = adapt_to_tracking(
+            self.tool_pose(held.arm),
+            held.T_tip_object,
+            held.tracker.results[-1],
+            self.config.adaptation,
+        )
+        self.log.decisions.append(
+            {
+                "before": where,
+                "kind": decision.kind,
+                "translation_error_m": decision.translation_error,
+                "rotation_error_deg": float(np.degrees(decision.rotation_error)),
+            }
+        )
+        return decision
+
+    # ------------------------------------------------------------------------- execution
+    def adopt(self, plan) -> None:
+        """A plan made with the object in the hand (plan_holding) expects it where it was
+        tracked when planning: that becomes the expectation the tracker is checked against."""
+        if self.held is not None:
+            side = plan.T_left_tip_object if self.held.arm == "left" else plan.T_right_tip_object
+            self.held.T_tip_object = np.asarray(side)
+
+    def run(self, plan, stop_after: str | None = None, accept_corrections: bool = False):
+        """Executes `plan`'s actions in order; with `stop_after`, stops after the first action
+        of that label (the pick of a plan over S ends at "lift"). A tracked pose off the plan's
+        stops it for a re-plan ("replan"), unless the error is small enough to correct and
+        `accept_corrections` is set (no re-plans left): then it goes on."""
+        start = time.perf_counter()
+        try:
+            return self._run(plan, stop_after, accept_corrections)
+        finally:
+            self.log.wall_seconds += time.perf_counter() - start
+
+    def _run(self, plan, stop_after: str | None, accept_corrections: bool) -> ExecutionReport:
+        contact = False
+        for i, action in enumerate(plan.actions):
+            kind, arm = action.type, action.arm
+            risky = kind == "insert" or (
+                kind == "move" and action.label == "approach" and self.held is not None
+            )
+            if risky and self.held is not None:
+                decision = self.check_pose(action.label)
+                if decision is not None and decision.kind == "tracking_failure":
+                    return ExecutionReport("tracking_failure", i, "lost the object", decision)
+                tolerated = ("keep", "correct") if accept_corrections else ("keep",)
+                if decision is not None and decision.kind not in tolerated:
+                    return ExecutionReport("replan", i, action.label, decision)
+            self.log.actions.append(
+                {"label": action.label, "type": kind, "arm": arm, "start": self.robot.time}
+            )
+            if kind == "move":
+                self.robot.execute(arm, action.path, on_frame=self._stream(action.carrying))
+            elif kind == "insert":
+                contact = self._insert(arm, action.path)
+            elif kind == "attach":
+                if not self.robot.suction(True) and not self._press(arm):
+                    self.robot.suction(False)
+                    return ExecutionReport("pick_failure", i, "the vacuum did not seal")
+                self.held = Held(arm, action.grasp, np.asarray(plan.T_left_tip_object))
+                self._start_tracking()
+            elif kind == "handoff":
+                if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:
+                    self.robot.open_fingers()
+                    return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
+                self.robot.suction(False)
+                tracker = self.held.tracker if self.held is not None else None
+                self.held = Held(arm, action.grasp, np.asarray(plan.T_right_tip_object), tracker)
+                self._start_tracking()
+            elif kind == "detach":
+                if arm == "left":
+                    self.robot.suction(False)
+                else:
+                    self.robot.open_fingers()
+                self.held = None
+            else:
+                raise ValueError(f"plan: unknown action type {kind!r}")
+            self.log.actions[-1]["end"] = self.robot.time
+            if kind in ("move", "attach") and self.held is not None and self.held.arm == "left":
+                if not self.robot.vacuum_holding:
+                    return ExecutionReport("pick_failure", i + 1, "the vacuum lost the object")
+            if stop_after is not None and action.label == stop_after:
+                return ExecutionReport("stopped", i + 1, insertion_contact=contact)
+        if self.held is None:  # released: let the object come to rest before anyone looks
+            self.robot.wait(self.config.settle_time)
+        return ExecutionReport("done", len(plan.actions), insertion_contact=contact)
+
+    def _press(self, arm: str) -> bool:
+        """The vacuum on, the cup pressed on along its axis until it seals or the wrist senses
+        the push (the grasp pose is only as exact as the voxels); whether it holds."""
+        path = straight_line(
+            self.kinematics, arm, self.robot.joint_positions(arm), self.config.press_distance
+        )
+        if path is None:
+            return False
+        contact = ContactDetector(self.robot, arm, self.config.contact_force)
+
+        def guard() -> bool:
+            return self.robot.vacuum_holding or contact()
+
+        self.robot.execute(arm, path, guard=guard, speed_scale=self._guarded_scale(arm, path))
+        return self.robot.vacuum_holding
+
+    def _insert(self, arm: str, path) -> bool:
+        """Straight down along the planned insertion until its end (the joint limit or the
+        deepest collision-free pose) or a contact sensed by the wrist force/torque sensor."""
+        contact = ContactDetector(self.robot, arm, self.config.contact_force)
+        self.robot.execute(
+            arm, path, on_frame=self._stream(True), guard=contact,
+            speed_scale=self._guarded_scale(arm, path),
+        )  # fmt: skip
+        return contact.sensed
+
+    def _guarded_scale(self, arm: str, path) -> float:
+        """The fraction of the velocity limits at which the tool moves along `path` no faster
+        than the guarded speed (a contact is felt before it is a collision)."""
+        path = np.vstack((self.robot.joint_positions(arm), np.asarray(path)))
+        vmax = np.asarray(self.kinematics.velocity_limits(arm))
+        at_full_speed = float(np.sum(np.max(np.abs(np.diff(path, axis=0)) / vmax, axis=1)))
+        tips = np.array([self.kinematics.tip_pose(arm, q)[:3, 3] for q in path])
+        length = float(np.sum(np.linalg.norm(np.diff(tips, axis=0), axis=1)))
+        if length <= 0 or at_full_speed <= 0:
+            return 1.0
+        return float(np.clip(at_full_speed * self.config.guarded_speed / length, 1e-3, 1.0))

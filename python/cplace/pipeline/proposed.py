@@ -1,0 +1,392 @@
+"""The proposed pipeline (paper Sec. IV-V, the loop of its pipeline figure).
+
+1. The first view gives the object model: S (observed) and U (unobserved). Grasps and placements
+   over S ∪ U; a plan over S ∪ U is safe whatever the hidden part is: execute it ("place",
+   "hoff-place").
+2. Else plan over S (every action after the pick over S; the pick over S ∪ U). No placement
+   fits S: the task cannot be done ("not_solvable"), and nothing moves. A plan over S fixes the
+   pick.
+3. Execute the pick; show the object to the camera from the next-best view among pre-defined
+   viewpoints reachable by the holding arm (one sensing action); update the model at the tracked
+   pose; grasps and placements over S ∪ U again; plan from the object in the hand. Repeat up to
+   the configured number of sensing actions ("sense-place", "sense-hoff-place").
+4. Execution tracks the held object and checks its pose before the handoff and the insertion;
+   the insertion stops at a sensed contact.
+
+The pipeline talks to a robot interface (`cplace.sim.SimulatedRobot` in simulation) that gives
+camera frames, the target's mask, the table's height, the opening, the cell and the robot's own
+state; nothing here reads the simulator's ground truth.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .. import _core
+from .config import PipelineConfig
+from .executor import ExecutionReport, Executor
+
+Status = Literal[
+    "executed",
+    "no_solution",
+    "not_solvable",
+    "pick_failure",
+    "handoff_failure",
+    "tracking_failure",
+]
+
+
+@dataclass
+class ModelSnapshot:
+    """S and U of the model at one moment, world frame (pictures, records)."""
+
+    observed: np.ndarray
+    unobserved: np.ndarray
+    T_world_object: np.ndarray
+    box_pose: np.ndarray  # B_O, the box enclosing S ∪ U, world frame
+    box_extents: np.ndarray
+
+    @staticmethod
+    def of(model) -> ModelSnapshot:
+        box = model.enclosing_box(True, "world")
+        return ModelSnapshot(
+            model.observed_points("world"),
+            model.unobserved_points("world"),
+            np.array(model.T_world_object),
+            np.array(box.pose),
+            np.array(box.extents),
+        )
+
+
+@dataclass
+class PlanCall:
+    """One call of the planner, for the record."""
+
+    kind: str  # "over S u U", "over S", "from the hand", "to a viewpoint", "re-plan"
+    status: str
+    mode: str
+    seconds: float
+    grasps_tried: int
+    rejections: dict[str, int]
+
+    def as_dict(self) -> dict:
+        return {
+            "kind": self.kind,
+            "status": self.status,
+            "mode": self.mode,
+            "seconds": self.seconds,
+            "grasps_tried": self.grasps_tried,
+            "rejections": dict(self.rejections),
+        }
+
+
+@dataclass
+class PipelineResult:
+    """What the pipeline did (its own account; the judge gives the outcome)."""
+
+    status: Status
+    mode: str | None = None
+    sensing_actions: int = 0
+    detail: str = ""
+    planning_time_s: float = 0.0
+    stage_seconds: dict[str, float] = field(default_factory=dict)
+    plan_calls: list[PlanCall] = field(default_factory=list)
+    insertion_contact: bool = False
+    # For pictures: the first view and the model then, the grasps considered, the plans executed.
+    first_frame: object = None
+    first_model: ModelSnapshot | None = None
+    vacuum_grasps: list = field(default_factory=list)
+    finger_grasps: list = field(default_factory=list)
+    executed_plans: list = field(default_factory=list)
+    views: list[np.ndarray] = field(default_factory=list)  # object poses shown to the camera
+    final_model: ModelSnapshot | None = None
+    execution: dict = field(default_factory=dict)
+
+
+class ProposedPipeline:
+    """The task-driven loop of perception and manipulation planning."""
+
+    name = "proposed"
+
+    def __init__(self, config: PipelineConfig | None = None, seed: int = 0) -> None:
+        self.config = config if config is not None else PipelineConfig()
+        if not isinstance(self.config, PipelineConfig):
+            raise TypeError(f"config: expected a PipelineConfig, got {type(config).__name__}")
+        self.seed = int(seed)
+
+    # --------------------------------------------------------------------------- helpers
+    @contextmanager
+    def _stage(self, result: PipelineResult, name: str) -> Iterator[None]:
+        start = time.perf_counter()
+        try:
+            yield
+        finally:
+            elapsed = time.perf_counter() - start
+            result.stage_seconds[name] = result.stage_seconds.get(name, 0.0) + elapsed
+
+    def planner(self, robot, kinematics):
+        """The planner over the robot's cell; roadmaps built once and cached."""
+        p = self.config.planning
+        params = _core.PlannerParams(
+            roadmap_nodes=p.roadmap_nodes,
+            cache_dir="" if p.roadmap_cache is None else str(p.roadmap_cache),
+            seed=p.seed,
+            time_limit=p.time_limit,
+            max_grasps=p.max_grasps,
+            max_finger_grasps=p.max_finger_grasps,
+            handoff_samples=p.handoff_samples,
+        )
+        # One cached roadmap per arm serves every opening: it is built in the cell without it.
+        return _core.ManipulationPlanner(
+            kinematics, robot.environment(), params, robot.environment(with_opening=False)
+        )
+
+    def _samplers(self):
+        g = self.config.grasps
+        vacuum = _core.VacuumGraspSampler(_core.VacuumGraspParams(num_samples=g.vacuum_samples))
+        fingers = _core.FingerGraspSampler(_core.FingerGraspParams(num_samples=g.finger_samples))
+        return vacuum, fingers
+
+    def _record(self, result: PipelineResult, kind: str, planned) -> None:
+        s = planned.stats
+        result.plan_calls.append(
+            PlanCall(kind, planned.status, planned.plan.mode, s.planning_time, s.grasps_tried,
+                     dict(s.rejections))  # fmt: skip
+        )
+
+    # ------------------------------------------------------------------------------ run
+    def run(self, robot, on_frame: Callable | None = None, kinematics=None) -> PipelineResult:
+        """One task on `robot` (a robot interface). `on_frame` sees every frame streamed during
+        execution (recording). `kinematics`: the robot's `cplace.RobotModel` (read from the
+        robot's URDF when None)."""
+        result = PipelineResult("no_solution")
+        wall = time.perf_counter()
+        try:
+            self._run(robot, on_frame, kinematics, result)
+        finally:
+            result.stage_seconds["total"] = time.perf_counter() - wall
+        return result
+
+    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
+        cfg = self.config
+        with self._stage(result, "setup"):
+            if kinematics is None:
+                kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
+            self._kinematics = kinematics
+            planner = self.planner(robot, kinematics)
+            opening = robot.opening
+            vacuum_sampler, finger_sampler = self._samplers()
+            placements = _core.PlacementGenerator()
+
+        # 1. The first view.
+        with self._stage(result, "perception"):
+            frame = robot.capture(rgb=on_frame is not None)
+            model = _core.ObjectModel.from_view(
+                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
+                robot.table_height,
+            )  # fmt: skip
+        result.first_frame = frame
+        result.first_model = ModelSnapshot.of(model)
+        executor = Executor(robot, kinematics, model, cfg.execution, on_frame=on_frame)
+        q = self._q(robot)
+
+        planning_start = time.perf_counter()
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = vacuum_sampler.sample(model, True, self.seed)
+            fingers = finger_sampler.sample(model, True, self.seed)
+            targets = placements.generate(model, opening, True)
+        result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
+        with self._stage(result, "planning"):
+            planned = planner.plan(model, vacuum, fingers, targets, *q, True)
+        self._record(result, "over S u U", planned)
+        if planned.status == "solved":
+            result.planning_time_s += time.perf_counter() - planning_start
+            self._execute(planned.plan, planner, model, executor, result, "")
+            return
+
+        # 2. Over S: is the task solvable at all, and which pick is safe?
+        with self._stage(result, "grasps_and_placements"):
+            targets_s = placements.generate(model, opening, False)
+            fingers_s = finger_sampler.sample(model, False, self.seed) if targets_s else []
+        if not targets_s:
+            result.planning_time_s += time.perf_counter() - planning_start
+            result.status = "not_solvable"
+            result.detail = "no placement of the observed part S fits the opening"
+            return
+        with self._stage(result, "planning"):
+            planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
+        self._record(result, "over S", planned_s)
+        result.planning_time_s += time.perf_counter() - planning_start
+        if planned_s.status != "solved":
+            result.status = "no_solution"
+            result.detail = "no plan over S"
+            return
+
+        # 3. The pick of the plan over S, then sensing actions until a plan over S ∪ U.
+        report = executor.run(planned_s.plan, stop_after="lift")
+        result.executed_plans.append(planned_s.plan)
+        if report.status != "stopped":
+            self._finish(result, report, executor, model)
+            return
+        held_grasp = planned_s.plan.vacuum_grasp
+        tool = vacuum_sampler.tool_points(held_grasp)
+        for _ in range(cfg.sensing.max_actions):
+            planning_start = time.perf_counter()
+            view = self._next_view(model, executor, planner, robot, held_grasp, result)
+            result.planning_time_s += time.perf_counter() - planning_start
+            if view is None:
+                result.detail = "no reachable viewpoint shows unobserved voxels"
+                break
+            T_view, view_plan = view
+            executor.adopt(view_plan)
+            report = executor.run(view_plan)
+            result.executed_plans.append(view_plan)
+            if report.status not in ("done", "stopped"):
+                self._finish(result, report, executor, model)
+                return
+            result.sensing_actions += 1
+            result.views.append(T_view)
+            with self._stage(result, "perception"):
+                self._sense(robot, executor, model)
+            planning_start = time.perf_counter()
+            with self._stage(result, "grasps_and_placements"):
+                fingers = finger_sampler.sample(model, True, self.seed, tool)
+                targets = placements.generate(model, opening, True)
+            with self._stage(result, "planning"):
+                planned = planner.plan_holding(
+                    model, held_grasp, fingers, targets, *self._q(robot), True
+                )
+            self._record(result, "from the hand", planned)
+            result.planning_time_s += time.perf_counter() - planning_start
+            if planned.status == "solved":
+                self._execute(planned.plan, planner, model, executor, result, "sense-")
+                return
+            if not placements.generate(model, opening, False):
+                result.status = "not_solvable"
+                result.detail = "after sensing, no placement of S fits the opening"
+                return
+        result.status = "no_solution"
+        result.detail = result.detail or "no plan over S u U within the sensing actions"
+        self._finish(result, None, executor, model)
+
+    def _q(self, robot) -> list[np.ndarray]:
+        """The measured joint positions, clipped to the limits (a controller at a limit
+        overshoots it by a hair)."""
+        k = self._kinematics
+        return [
+            np.clip(robot.joint_positions(arm), k.lower_limits(arm), k.upper_limits(arm))
+            for arm in ("left", "right")
+        ]
+
+    def _sense(self, robot, executor: Executor, model) -> None:
+        """A frame at the viewpoint updates S and U at the tracked pose (the robot's pixels never
+        carve); the model's pose becomes the tracked one."""
+        frame = robot.capture()
+        T = executor.object_pose()
+        held = executor.held
+        if held is not None and held.tracker is not None:
+            held.tracker.update_model(frame, T)
+        else:
+            model.update(
+                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
+                occluder_mask=frame.robot_mask,
+            )  # fmt: skip
+        model.T_world_object = T
+
+    def view_candidates(self, T_world_object: np.ndarray) -> list[np.ndarray]:
+        """The pre-defined viewpoints: each position with each turn of the current orientation."""
+        s = self.config.sensing
+        out = []
+        for position in s.positions:
+            for rotvec in s.rotations_deg:
+                T = np.eye(4)
+                R = Rotation.from_rotvec(np.radians(rotvec)).as_matrix()
+                T[:3, :3] = R @ T_world_object[:3, :3]
+                T[:3, 3] = position
+                out.append(T)
+        return out
+
+    def _next_view(self, model, executor, planner, robot, held_grasp, result):
+        """The reachable viewpoint that exposes the most U (Sec. IV), with its motion."""
+        T_now = executor.object_pose()
+        model.T_world_object = T_now
+        candidates = self.view_candidates(T_now)
+        T_camera_world = np.linalg.inv(robot.T_world_camera)
+        with self._stage(result, "next_best_view"):
+            scores = _core.next_best_view_scores(
+                model, np.stack([T_camera_world @ T for T in candidates]), robot.camera_intrinsics
+            )
+        for i in np.argsort(-np.asarray(scores), kind="stable"):
+            if scores[i] < self.config.sensing.min_score:
+                break
+            with self._stage(result, "planning"):
+                planned = planner.plan_move_holding(
+                    model, held_grasp, candidates[i], *self._q(robot)
+                )
+            self._record(result, "to a viewpoint", planned)
+            if planned.status == "solved":
+                return candidates[i], planned.plan
+        return None
+
+    def _execute(self, plan, planner, model, executor: Executor, result, prefix: str) -> None:
+        """Executes a complete plan; re-plans from the hand when tracking says the object is not
+        where the plan expects it."""
+        replans = 0
+        finger_sampler = self._samplers()[1]
+        while True:
+            executor.adopt(plan)
+            last_chance = replans >= self.config.execution.max_replans
+            report = executor.run(plan, accept_corrections=last_chance)
+            result.executed_plans.append(plan)
+            if report.status == "replan" and replans < self.config.execution.max_replans:
+                replans += 1
+                held = executor.held
+                model.T_world_object = executor.object_pose()
+                start = time.perf_counter()
+                with self._stage(result, "planning"):
+                    fingers = (
+                        finger_sampler.sample(model, True, self.seed) if held.arm == "left" else []
+                    )
+                    targets = _core.PlacementGenerator().generate(model, executor.robot.opening)
+                    planned = planner.plan_holding(
+                        model, held.grasp, fingers, targets, *self._q(executor.robot), True
+                    )
+                result.planning_time_s += time.perf_counter() - start
+                self._record(result, "re-plan", planned)
+                if planned.status != "solved":
+                    result.status = "no_solution"
+                    result.detail = f"re-plan after tracking ({report.detail}) found nothing"
+                    self._finish(result, None, executor, model)
+                    return
+                plan = planned.plan
+                continue
+            if report.status == "replan":
+                report = ExecutionReport("tracking_failure", report.actions_done,
+                                         "the object kept moving in the hand")  # fmt: skip
+            result.mode = prefix + plan.mode if report.status == "done" else None
+            self._finish(result, report, executor, model)
+            return
+
+    def _finish(self, result, report: ExecutionReport | None, executor: Executor, model) -> None:
+        if report is not None:
+            result.status = "executed" if report.status == "done" else report.status
+            result.insertion_contact = report.insertion_contact
+            if report.detail:
+                result.detail = report.detail
+        log = executor.log
+        result.execution = {
+            "tracking_frames": log.tracking_frames,
+            "tracking_seconds": log.tracking_seconds,
+            "model_updates": log.model_updates,
+            "decisions": list(log.decisions),
+            "actions": list(log.actions),
+            "wall_seconds": log.wall_seconds,
+        }
+        result.final_model = ModelSnapshot.of(model)

@@ -1,0 +1,133 @@
+"""The wall between the simulator and the pipeline: what a real robot would give it.
+
+`SimulatedRobot` wraps a `World` and passes on only the robot's own state and commands (joint
+positions, trajectories, grippers, the wrist force/torque sensor), the camera and the task as a
+real cell would state it (the table's height and extent, the opening, the lab's wall). It has no
+path to the judge, the true object's shape or its true pose: a pipeline handed a
+`SimulatedRobot` cannot see what a real robot could not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .. import _core
+from .camera import CameraFrame
+from .robot import resolved_urdf_path
+from .world import TABLE_THICKNESS, ExecutionResult, World
+
+
+class SimulatedRobot:
+    """The pipeline's robot: the dual-arm robot, its sensor and its task, in simulation."""
+
+    def __init__(self, world: World) -> None:
+        if not isinstance(world, World):
+            raise TypeError(f"world: expected a cplace.sim.World, got {type(world).__name__}")
+        self.__world = world  # name-mangled: not part of the interface
+
+    # ---------------------------------------------------------------------------- the task
+    @property
+    def table_height(self) -> float:
+        return self.__world.table_height
+
+    @property
+    def opening(self) -> _core.Opening:
+        """The placement region: the opening's pose, (length, width) and depth."""
+        o = self.__world.opening
+        return _core.Opening(o.T_world_opening, np.array([o.length, o.width]), o.depth)
+
+    def environment(self, with_opening: bool = True) -> _core.Environment:
+        """The cell's static geometry as the robot knows it: the table with the task's opening
+        and the receptacle below, and the wall behind the robot. `with_opening=False`: the cell
+        without the task (a solid table), which is the same for every opening."""
+        scene = self.__world.config.scene
+        (x0, x1), (y0, y1) = scene.table_x, scene.table_y
+        T_top = np.eye(4)
+        T_top[:3, 3] = (0.5 * (x0 + x1), 0.5 * (y0 + y1), self.table_height)
+        size = (x1 - x0, y1 - y0)
+        if with_opening:
+            env = _core.Environment.table_with_opening(T_top, size, TABLE_THICKNESS, self.opening)
+        else:
+            env = _core.Environment()
+            T_slab = T_top.copy()
+            T_slab[2, 3] -= 0.5 * TABLE_THICKNESS
+            env.add_box("table", T_slab, (*size, TABLE_THICKNESS))
+        for i, box in enumerate(self.__world.backdrop):
+            T = np.eye(4)
+            T[:3, 3] = box.centre
+            env.add_box(f"wall_{i}", T, box.size)
+        return env
+
+    def urdf_path(self) -> str:
+        """The robot's own description (the URDF the simulator loaded)."""
+        return str(resolved_urdf_path())
+
+    # ----------------------------------------------------------------------------- sensing
+    def capture(self, rgb: bool = False) -> CameraFrame:
+        return self.__world.capture(rgb=rgb)
+
+    @property
+    def camera_intrinsics(self) -> _core.CameraIntrinsics:
+        return self.__world.camera_intrinsics
+
+    @property
+    def T_world_camera(self) -> np.ndarray:
+        return self.__world.T_world_camera.copy()
+
+    def wrist_wrench(self, arm: str) -> np.ndarray:
+        return self.__world.wrist_wrench(arm)
+
+    # ------------------------------------------------------------------------ robot state
+    def joint_positions(self, arm: str) -> np.ndarray:
+        return self.__world.joint_positions(arm)
+
+    @property
+    def time(self) -> float:
+        """The robot's clock (simulated seconds)."""
+        return self.__world.time
+
+    @property
+    def move_time(self) -> float:
+        """Seconds the arms have been in motion."""
+        return self.__world.move_time
+
+    # ---------------------------------------------------------------------------- commands
+    def execute(
+        self,
+        arm: str,
+        path,
+        on_frame: Callable[[CameraFrame], None] | None = None,
+        guard: Callable[[], bool] | None = None,
+        speed_scale: float | None = None,
+    ) -> ExecutionResult:
+        """Follows a joint path; `guard` ends it early, `speed_scale` (a fraction of the
+        velocity limits) slows it down."""
+        return self.__world.execute(
+            arm, path, on_frame=on_frame, guard=guard, speed_scale=speed_scale
+        )
+
+    def suction(self, on: bool) -> bool:
+        """Vacuum on or off; whether the cup holds something afterwards (its pressure sensor)."""
+        return self.__world.suction(on)
+
+    @property
+    def vacuum_holding(self) -> bool:
+        return self.__world.vacuum_holding
+
+    def close_fingers(self) -> float:
+        """Closes the hand; returns the width between the pads (about 0: nothing grasped)."""
+        return self.__world.close_fingers()
+
+    def open_fingers(self) -> float:
+        return self.__world.open_fingers()
+
+    def finger_width(self) -> float:
+        return self.__world.finger_width()
+
+    def wait(self, seconds: float) -> None:
+        """Lets time pass with the arms holding still (the object settles after a release)."""
+        if not 0 <= seconds <= 10:
+            raise ValueError(f"seconds: expected 0 to 10, got {seconds}")
+        self.__world.step(int(round(seconds / self.__world.config.time_step)))
