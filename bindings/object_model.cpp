@@ -94,8 +94,7 @@ void bind_object_model(py::module_& m) {
            "resolution"_a = defaults.resolution, "max_dim"_a = defaults.max_dim,
            "correspondence_threshold"_a = defaults.correspondence_threshold,
            "table_margin"_a = defaults.table_margin, "depth_margin"_a = defaults.depth_margin,
-           "carve_footprint"_a = defaults.carve_footprint,
-           "dropout_fill"_a = defaults.dropout_fill)
+           "carve_footprint"_a = defaults.carve_footprint, "dropout_fill"_a = defaults.dropout_fill)
       .def_readwrite("resolution", &ObjectModelParams::resolution, "edge length of a voxel")
       .def_readwrite("max_dim", &ObjectModelParams::max_dim,
                      "D_max: no voxel of the model lies this far from the origin")

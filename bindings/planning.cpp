@@ -26,7 +26,8 @@ std::string params_repr(const PlannerParams& p) {
     << "', seed=" << p.seed << ", time_limit=" << p.time_limit
     << ", approach_distance=" << p.approach_distance << ", lift_height=" << p.lift_height
     << ", max_grasps=" << p.max_grasps << ", max_finger_grasps=" << p.max_finger_grasps
-    << ", handoff_samples=" << p.handoff_samples << ", acm_samples=" << p.world.acm_samples << ")";
+    << ", handoff_samples=" << p.handoff_samples << ", acm_samples=" << p.world.acm_samples
+    << ", mesh_padding=" << p.world.mesh_padding << ")";
   return t.str();
 }
 
@@ -46,7 +47,7 @@ void bind_planning(py::module_& m) {
       .def(py::init([](int roadmap_nodes, std::string cache_dir, std::uint64_t seed,
                        double time_limit, double approach_distance, double lift_height,
                        int max_grasps, int max_finger_grasps, int handoff_samples, int acm_samples,
-                       const IkParams& ik) {
+                       const IkParams& ik, double mesh_padding) {
              PlannerParams p;
              p.roadmap_nodes = roadmap_nodes;
              p.cache_dir = std::move(cache_dir);
@@ -60,6 +61,7 @@ void bind_planning(py::module_& m) {
              p.world.acm_samples = acm_samples;
              p.world.seed = seed;
              p.ik = ik;
+             p.world.mesh_padding = mesh_padding;
              p.validate();
              return p;
            }),
@@ -67,11 +69,14 @@ void bind_planning(py::module_& m) {
            "time_limit"_a = d.time_limit, "approach_distance"_a = d.approach_distance,
            "lift_height"_a = d.lift_height, "max_grasps"_a = d.max_grasps,
            "max_finger_grasps"_a = d.max_finger_grasps, "handoff_samples"_a = d.handoff_samples,
-           "acm_samples"_a = d.world.acm_samples, "ik"_a = d.ik)
+           "acm_samples"_a = d.world.acm_samples, "ik"_a = d.ik,
+           "mesh_padding"_a = d.world.mesh_padding)
       .def_readonly("roadmap_nodes", &PlannerParams::roadmap_nodes)
       .def_readonly("cache_dir", &PlannerParams::cache_dir)
       .def_readonly("seed", &PlannerParams::seed)
       .def_readonly("time_limit", &PlannerParams::time_limit)
+      .def_property_readonly("mesh_padding",
+                             [](const PlannerParams& p) { return p.world.mesh_padding; })
       .def("__repr__", &params_repr);
 
   py::class_<PlanningObject>(m, "PlanningObject",
@@ -233,6 +238,34 @@ void bind_planning(py::module_& m) {
           "max_cartesian_step"_a = MotionCheckParams().max_cartesian_step, "held_by"_a = py::none(),
           "Re-checks every path densely with the object attached; '' when collision-free. "
           "held_by: the arm holding the object at the start (plans of plan_holding).")
+      .def(
+          "colliding_pairs",
+          [](const ManipulationPlanner& p, const py::object& q_left, const py::object& q_right,
+             const py::object& model, const py::object& attached_to, bool conservative,
+             bool check_environment) {
+            const RobotModel& robot = p.world().robot();
+            std::vector<Eigen::VectorXd> q{arm_configuration(robot, 0, q_left, "q_left"),
+                                           arm_configuration(robot, 1, q_right, "q_right")};
+            ObjectState state;
+            if (!model.is_none()) {
+              const PlanningObject object = planning_object(model);
+              state.geometry = conservative ? object.conservative : object.optimistic;
+              state.pose = object.T_world_object;
+              state.check_environment = check_environment;
+              if (!attached_to.is_none()) {
+                state.attached_arm = arm_from(robot, attached_to, "attached_to");
+                state.pose = robot.tip_pose(state.attached_arm, q[state.attached_arm]).inverse() *
+                             object.T_world_object;
+              }
+            }
+            py::gil_scoped_release release;
+            return p.world().colliding_pairs(q, state);
+          },
+          "q_left"_a, "q_right"_a, "model"_a = py::none(), "attached_to"_a = py::none(),
+          "conservative"_a = true, "check_environment"_a = true,
+          "The checked pairs in collision at (q_left, q_right), with the object (S | U, or S) "
+          "standing at its pose or carried by `attached_to` (where it is now): why a candidate "
+          "was rejected.")
       .def(
           "roadmap_nodes",
           [](const ManipulationPlanner& p, const py::object& arm) {

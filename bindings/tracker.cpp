@@ -38,7 +38,8 @@ void bind_tracker(py::module_& m) {
       .def(py::init([](const py::object& roi_min, const py::object& roi_max, double robot_clearance,
                        double downsample_leaf, double frame_icp_max_distance,
                        double refine_icp_max_distance, int icp_max_iterations, bool point_to_plane,
-                       int min_segment_points, double min_fitness, double max_inlier_rmse) {
+                       int min_segment_points, double min_fitness, double max_inlier_rmse,
+                       double max_jump_translation, double max_jump_rotation) {
              TrackerParams p;
              p.roi_min = vector3_from(roi_min, "roi_min");
              p.roi_max = vector3_from(roi_max, "roi_max");
@@ -51,6 +52,8 @@ void bind_tracker(py::module_& m) {
              p.min_segment_points = min_segment_points;
              p.min_fitness = min_fitness;
              p.max_inlier_rmse = max_inlier_rmse;
+             p.max_jump_translation = max_jump_translation;
+             p.max_jump_rotation = max_jump_rotation;
              p.validate();
              return p;
            }),
@@ -60,7 +63,9 @@ void bind_tracker(py::module_& m) {
            "refine_icp_max_distance"_a = d.refine_icp_max_distance,
            "icp_max_iterations"_a = d.icp_max_iterations, "point_to_plane"_a = d.point_to_plane,
            "min_segment_points"_a = d.min_segment_points, "min_fitness"_a = d.min_fitness,
-           "max_inlier_rmse"_a = d.max_inlier_rmse)
+           "max_inlier_rmse"_a = d.max_inlier_rmse,
+           "max_jump_translation"_a = d.max_jump_translation,
+           "max_jump_rotation"_a = d.max_jump_rotation)
       .def_readonly("roi_min", &TrackerParams::roi_min, "ROI box corner in the tool frame")
       .def_readonly("roi_max", &TrackerParams::roi_max, "ROI box corner in the tool frame")
       .def_readonly("robot_clearance", &TrackerParams::robot_clearance)
@@ -72,6 +77,8 @@ void bind_tracker(py::module_& m) {
       .def_readonly("min_segment_points", &TrackerParams::min_segment_points)
       .def_readonly("min_fitness", &TrackerParams::min_fitness)
       .def_readonly("max_inlier_rmse", &TrackerParams::max_inlier_rmse)
+      .def_readonly("max_jump_translation", &TrackerParams::max_jump_translation)
+      .def_readonly("max_jump_rotation", &TrackerParams::max_jump_rotation)
       .def("__repr__", [](const TrackerParams& p) {
         std::ostringstream s;
         s << "TrackerParams(downsample_leaf=" << p.downsample_leaf

@@ -1,11 +1,13 @@
 #include "cplace/manipulation_planner.h"
 
 #include <fcl/geometry/collision_geometry.h>
+#include <fcl/geometry/octree/octree.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -34,7 +36,8 @@ Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
 }
 
 /// The lowest world z of the local bounding box of `geometry` at pose `T` (computeLocalAABB done).
-double lowest_point(const fcl::CollisionGeometry<double>& geometry, const Eigen::Isometry3d& T) {
+double lowest_box_point(const fcl::CollisionGeometry<double>& geometry,
+                        const Eigen::Isometry3d& T) {
   const auto& box = geometry.aabb_local;
   double lowest = std::numeric_limits<double>::infinity();
   for (int corner = 0; corner < 8; ++corner) {
@@ -45,6 +48,48 @@ double lowest_point(const fcl::CollisionGeometry<double>& geometry, const Eigen:
   }
   return lowest;
 }
+
+/// The occupied voxels of an octree geometry (centres and half sizes), for exact lowest points:
+/// the bounding box of a voxel set turned by the object's pose reaches far below its voxels.
+struct VoxelBoxes {
+  Eigen::Matrix3Xd centres;
+  Eigen::VectorXd half_sizes;
+
+  explicit VoxelBoxes(const fcl::OcTree<double>& tree) {
+    const auto boxes = tree.toBoxes();
+    centres.resize(3, static_cast<Eigen::Index>(boxes.size()));
+    half_sizes.resize(static_cast<Eigen::Index>(boxes.size()));
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const auto& b = boxes[i];
+      centres.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(b[0], b[1], b[2]);
+      half_sizes[static_cast<Eigen::Index>(i)] = 0.5 * b[3];
+    }
+  }
+
+  /// The lowest world z of any voxel's corner at pose `T`.
+  double lowest(const Eigen::Isometry3d& T) const {
+    if (centres.cols() == 0) return std::numeric_limits<double>::infinity();
+    const Eigen::RowVector3d up = T.linear().row(2);
+    const double reach = up.cwiseAbs().sum();
+    return ((up * centres).array() - reach * half_sizes.transpose().array()).minCoeff() +
+           T.translation().z();
+  }
+};
+
+/// Lowest points of collision geometries, exact for voxel sets (cached per geometry).
+class LowestPoints {
+ public:
+  double operator()(const CollisionGeometryPtr& geometry, const Eigen::Isometry3d& T) {
+    const auto* tree = dynamic_cast<const fcl::OcTree<double>*>(geometry.get());
+    if (tree == nullptr) return lowest_box_point(*geometry, T);
+    auto it = voxels_.find(geometry.get());
+    if (it == voxels_.end()) it = voxels_.emplace(geometry.get(), VoxelBoxes(*tree)).first;
+    return it->second.lowest(T);
+  }
+
+ private:
+  std::map<const void*, VoxelBoxes> voxels_;
+};
 
 std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
   std::vector<const Grasp*> out;
@@ -181,6 +226,7 @@ struct Search {
   PlanStats stats;
   std::mt19937_64 rng;
   std::uint64_t checks_before = world.collision_checks();
+  LowestPoints lowest_point;
 
   /// `result` with `status` and the statistics of the search so far.
   PlanResult finish(PlanResult& result, const std::string& status) const {
@@ -297,10 +343,10 @@ struct Search {
   }
 
   /// Pre-place → release: the object goes straight down into the opening.
-  double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) const {
-    return std::max(params.release_height,
-                    table_top(placement.T_world_object.translation()) + params.preplace_clearance -
-                        lowest_point(*geometry, placement.T_world_object));
+  double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) {
+    return std::max(params.release_height, table_top(placement.T_world_object.translation()) +
+                                               params.preplace_clearance -
+                                               lowest_point(geometry, placement.T_world_object));
   }
 };
 
@@ -407,6 +453,12 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   standing.geometry = object.conservative;
   standing.pose = object.T_world_object;
 
+  // Lift-off: straight up until the lowest voxel of S ∪ U (whose rotated voxels may reach a few
+  // millimetres into the table, with the sensor's noise) is support_clearance above the table.
+  const double lift_off =
+      std::max(0.0, search.table_top(object.T_world_object.translation()) -
+                        search.lowest_point(object.conservative, object.T_world_object)) +
+      params_.support_clearance;
   // The pick of grasp g by the left arm: to pre-grasp, approach, attach, lift (all over S ∪ U).
   const auto pick = [&](const Grasp& g) -> std::optional<Pick> {
     const Eigen::Isometry3d T_grasp = object.T_world_object * g.T_object_tool;
@@ -436,13 +488,15 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       held.attached_arm = kLeft;
       held.pose = robot_.tip_pose(kLeft, q_grasp).inverse() * object.T_world_object;
       held.check_environment = false;
-      auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, params_.support_clearance));
+      auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, lift_off));
       if (off.empty() || !search.path_free(kLeft, off, scene0, held)) {
         search.reject(off.empty() ? "pick: no straight lift-off" : "pick: lift-off collides");
         continue;
       }
       held.check_environment = true;
-      auto lift = search.cartesian_line(kLeft, off.back(), raised(T_grasp, params_.lift_height));
+      auto lift = search.cartesian_line(
+          kLeft, off.back(),
+          raised(T_grasp, std::max(params_.lift_height, lift_off + params_.support_clearance)));
       if (lift.empty()) {
         search.reject("pick: no straight lift");
         continue;
@@ -508,9 +562,8 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         insert.resize(free > back_off ? free - back_off : 0);
         const bool deep_enough =
             insert.size() >= 2 &&
-            lowest_point(*carry, robot_.tip_pose(arm, insert.back()) * T_tip_object) <=
-                search.table_top(placement.T_world_object.translation()) -
-                    params_.insertion_depth;
+            search.lowest_point(carry, robot_.tip_pose(arm, insert.back()) * T_tip_object) <=
+                search.table_top(placement.T_world_object.translation()) - params_.insertion_depth;
         if (!deep_enough) {
           search.reject("place: insertion blocked above the opening");
           continue;
@@ -724,8 +777,7 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
   carried.geometry = object.conservative;
   carried.attached_arm = arm;
   carried.pose = robot_.tip_pose(arm, scene[arm]).inverse() * object.T_world_object;
-  const auto solutions =
-      search.ik(arm, T_world_object_goal * carried.pose.inverse(), &scene[arm]);
+  const auto solutions = search.ik(arm, T_world_object_goal * carried.pose.inverse(), &scene[arm]);
   if (solutions.empty()) search.reject("view: no IK at the viewpoint");
   for (const auto& q_goal : solutions) {
     if (search.out_of_time()) break;

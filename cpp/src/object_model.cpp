@@ -106,7 +106,8 @@ class Carver {
       }
     }
     if (dropouts && params.dropout_fill > 0) {
-      fill_dropouts(depth, occluder_mask, params.dropout_fill, static_cast<float>(params.resolution));
+      fill_dropouts(depth, occluder_mask, params.dropout_fill,
+                    static_cast<float>(params.resolution));
     }
     if (footprint <= 0 || r1 < 0) return;
     // Around the target: the minimum over the (2·footprint + 1)² square of the target's depths and
@@ -518,7 +519,12 @@ OrientedBox ObjectModel::enclosing_box(bool conservative, Frame frame) const {
   for (std::size_t n = 0; n < candidates.size(); ++n) {
     centres.row(static_cast<Eigen::Index>(n)) = candidates[n].transpose();
   }
-  OrientedBox box = minimum_volume_box(centres, 0.5 * params_.resolution);
+  // S ∪ U: the voxels' whole cubes (it must contain the object). S, the optimistic estimate:
+  // the voxel centres, each within half a voxel of an observed surface point; whole cubes would
+  // add up to a voxel and a half per dimension at the turn between voxel grid and object, and
+  // "no placement fits S" must not be said of an object that fits.
+  const double half_edge = conservative ? 0.5 * params_.resolution : 0.0;
+  OrientedBox box = minimum_volume_box(centres, half_edge);
   if (frame == Frame::kWorld) box.pose = T_world_object_ * box.pose;
   return box;
 }

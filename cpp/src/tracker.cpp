@@ -1,9 +1,9 @@
 #include "cplace/tracker.h"
 
+#include <pcl/console/print.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/console/print.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
@@ -176,6 +176,9 @@ void TrackerParams::validate() const {
   require(min_segment_points >= 3, "min_segment_points", ">= 3");
   require(min_fitness >= 0 && min_fitness <= 1, "min_fitness", "a value in [0, 1]");
   require(std::isfinite(max_inlier_rmse) && max_inlier_rmse > 0, "max_inlier_rmse", "> 0");
+  require(std::isfinite(max_jump_translation) && max_jump_translation > 0, "max_jump_translation",
+          "> 0");
+  require(std::isfinite(max_jump_rotation) && max_jump_rotation > 0, "max_jump_rotation", "> 0");
 }
 
 struct Tracker::Impl {
@@ -326,7 +329,10 @@ TrackingResult Tracker::track(const Eigen::Ref<const Points>& scene_points,
   const auto [fitness, rmse] = s.fit(*current, pose);
   result.fitness = fitness;
   result.inlier_rmse = rmse;
-  result.lost = fitness < p.min_fitness || rmse > p.max_inlier_rmse;
+  const Eigen::Isometry3d jump = predicted.inverse() * pose;
+  const bool implausible = jump.translation().norm() > p.max_jump_translation ||
+                           Eigen::AngleAxisd(jump.linear()).angle() > p.max_jump_rotation;
+  result.lost = fitness < p.min_fitness || rmse > p.max_inlier_rmse || implausible;
   s.previous_segment = current;
   s.T_world_object = result.lost ? predicted : pose;
   result.T_world_object = s.T_world_object;

@@ -180,6 +180,8 @@ class TrackerParams:
         min_segment_points: int = 30,
         min_fitness: float = 0.6,
         max_inlier_rmse: float = 0.004,
+        max_jump_translation: float = 0.02,
+        max_jump_rotation: float = 0.2617993877991494,
     ) -> None: ...
     roi_min: npt.NDArray[np.float64]
     roi_max: npt.NDArray[np.float64]
@@ -192,6 +194,8 @@ class TrackerParams:
     min_segment_points: int
     min_fitness: float
     max_inlier_rmse: float
+    max_jump_translation: float
+    max_jump_rotation: float
 
 class TrackingResult:
     @property
@@ -506,6 +510,7 @@ class PlannerParams:
         handoff_samples: int = 12,
         acm_samples: int = 1000,
         ik: IkParams = ...,
+        mesh_padding: float = 0.001,
     ) -> None: ...
     @property
     def roadmap_nodes(self) -> int: ...
@@ -515,6 +520,8 @@ class PlannerParams:
     def seed(self) -> int: ...
     @property
     def time_limit(self) -> float: ...
+    @property
+    def mesh_padding(self) -> float: ...
 
 class Action:
     @property
@@ -621,6 +628,15 @@ class ManipulationPlanner:
         max_cartesian_step: float = ...,
         held_by: str | int | None = None,
     ) -> str: ...
+    def colliding_pairs(
+        self,
+        q_left: npt.ArrayLike,
+        q_right: npt.ArrayLike,
+        model: ObjectModel | PlanningObject | None = None,
+        attached_to: str | int | None = None,
+        conservative: bool = True,
+        check_environment: bool = True,
+    ) -> list[tuple[str, str]]: ...
     def roadmap_nodes(self, arm: str | int) -> npt.NDArray[np.float64]: ...
     def roadmap_edges(self, arm: str | int) -> list[tuple[int, int]]: ...
     def roadmap_loaded(self, arm: str | int) -> bool: ...

@@ -88,13 +88,33 @@ def _cmd_scene(args: argparse.Namespace) -> int:
     return _render_scene(args)
 
 
+def _trial_config(args: argparse.Namespace):
+    from cplace.bench import TrialConfig
+    from cplace.config import from_dict, load_yaml, to_dict
+
+    base = load_yaml(TrialConfig, args.trial_config) if args.trial_config else TrialConfig()
+    data = to_dict(base)
+    data["world"] = to_dict(_world_config(args))
+    if args.roadmap_nodes is not None:
+        data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
+    return from_dict(TrialConfig, data)
+
+
 def _cmd_demo(args: argparse.Namespace) -> int:
-    # Until the pipeline lands, the demo renders the default scene and reports on it.
-    _print_info()
-    return _render_scene(args)
+    from cplace.bench.demo import summary_lines, write_demo
+
+    config = _trial_config(args)
+    record, paths = write_demo(config, args.out, animate=not args.no_animation)
+    for line in summary_lines(record):
+        print(line)
+    for name, path in paths.items():
+        print(f"  {name:<16} {path}")
+    return 0
 
 
-def _add_scene_arguments(parser: argparse.ArgumentParser, out: str) -> None:
+def _add_scene_arguments(
+    parser: argparse.ArgumentParser, out: str, opening: str = "wide", out_help: str = "picture"
+) -> None:
     from cplace.objects import BUILTIN_OBJECTS
 
     parser.add_argument(
@@ -108,12 +128,14 @@ def _add_scene_arguments(parser: argparse.ArgumentParser, out: str) -> None:
         "--object-size", type=float, default=None, help="largest extent of --object-mesh, metres"
     )
     parser.add_argument("--object-mass", type=float, default=None, help="object mass, kg")
-    parser.add_argument("--opening", default="wide", choices=["wide", "narrow"])
+    parser.add_argument(
+        "--opening", default=opening, choices=["wide", "narrow"], help=f"default: {opening}"
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--config", default=None, help="a WorldConfig YAML file")
-    parser.add_argument("--out", default=out, help=f"picture to write (default: {out})")
+    parser.add_argument("--out", default=out, help=f"{out_help} (default: {out})")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -125,14 +147,22 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cplace {cplace.__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.add_parser("info", help="print the version and the libraries the core was built with")
-    _add_scene_arguments(
-        sub.add_parser("demo", help="run the main demonstration"), "runs/demo/scene.png"
+    demo = sub.add_parser(
+        "demo",
+        help="one trial of the proposed pipeline: outcome, times, record and pictures",
     )
+    _add_scene_arguments(demo, "runs/demo", opening="narrow", out_help="folder to write")
+    demo.add_argument("--trial-config", default=None, help="a TrialConfig YAML file")
+    demo.add_argument(
+        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+    )
+    demo.add_argument("--no-animation", action="store_true", help="skip execution.gif")
     _add_scene_arguments(
         sub.add_parser(
             "scene", help="render a scene: RGB and depth side by side, the opening outlined"
         ),
         "scene.png",
+        out_help="picture to write",
     )
     return parser
 

@@ -148,8 +148,9 @@ class ObjectModel {
   /// that have an empty face neighbour, i.e. the boundary of the conservative estimate.
   Points surface_points(Frame frame = Frame::kObject) const;
 
-  /// Minimum-volume box enclosing the voxel cubes of S ∪ U (conservative) or of S, in the object
-  /// or world frame. Throws std::invalid_argument when the chosen set is empty.
+  /// Minimum-volume box enclosing the voxel cubes of S ∪ U (conservative) or the voxel centres
+  /// of S (optimistic: within half a voxel of observed surface points), in the object or world
+  /// frame. Throws std::invalid_argument when the chosen set is empty.
   OrientedBox enclosing_box(bool conservative = true, Frame frame = Frame::kObject) const;
 
   /// Collision geometry of the voxel cubes of S ∪ U (conservative) or of S, in the object frame:

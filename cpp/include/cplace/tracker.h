@@ -41,6 +41,10 @@ struct TrackerParams {
   double min_fitness = 0.6;
   /// Inlier RMSE above which the object is lost.
   double max_inlier_rmse = 0.004;
+  /// A registration that moves the object farther than this from the gripper's prediction in one
+  /// frame is implausible for a held object (a wrong fit, e.g. a flipped face): the frame is lost.
+  double max_jump_translation = 0.02;
+  double max_jump_rotation = 0.2617993877991494;  // 15°, radians
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;

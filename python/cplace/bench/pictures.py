@@ -61,9 +61,9 @@ def grasps_picture(frame, snapshot, vacuum_grasps, finger_grasps, length: float 
             pixels, inside = _project(frame, np.stack([tail, tip]))
             if not inside.all():
                 continue
-            fade = 1.0 if rank < 10 else 0.45
-            draw.line([tuple(pixels[0]), tuple(pixels[1])],
-                      fill=tuple(int(c * fade) for c in colour), width=2 if rank < 10 else 1)  # fmt: skip
+            best = rank < 10
+            fill = tuple(int(c * (1.0 if best else 0.45)) for c in colour)
+            draw.line([tuple(pixels[0]), tuple(pixels[1])], fill=fill, width=2 if best else 1)
     draw.text((8, 36), f"vacuum grasps: {len(vacuum_grasps)} (blue)", fill=VACUUM_COLOUR)
     draw.text((8, 50), f"finger grasps: {len(finger_grasps)} (orange)", fill=FINGER_COLOUR)
     return picture
@@ -119,7 +119,5 @@ def save_animation(frames: list[np.ndarray], path: str | Path, fps: float = 4.0)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     images = [Image.fromarray(f) for f in frames]
-    images[0].save(
-        path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
-    )
+    images[0].save(path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0)
     return path

@@ -81,28 +81,49 @@ class TrialRecord:
         return self.outcome in ("success", "marginal_success")
 
 
+def _opening_name(scene) -> str:
+    if scene.opening_size is None:
+        return scene.opening
+    width, length = scene.opening_size
+    return f"{width * 1000:.0f}x{length * 1000:.0f}mm"
+
+
 def make_pipeline(config: TrialConfig):
     if config.method == "proposed":
         return ProposedPipeline(config.pipeline, seed=config.world.seed)
     raise ValueError(f"method: no pipeline named {config.method!r}")
 
 
-def run_trial(config: TrialConfig | dict | None = None, on_frame=None, on_world=None):
-    """Runs one trial; returns (TrialRecord, the pipeline's PipelineResult).
+class TrialObserver:
+    """Watches a trial from the simulator's side (pictures, animations); every hook optional.
+    It is handed the simulator, so it must never feed anything back to the pipeline."""
 
-    on_frame: sees every frame streamed during execution (recording an animation).
-    on_world: called with the World once the pipeline is done, before it is closed (final
-    pictures); it is handed the simulator, so it must not feed anything back to the pipeline.
-    """
+    def on_start(self, world) -> None:
+        """The world is built; nothing has moved."""
+
+    def on_frame(self, frame) -> None:
+        """A frame streamed during execution (20 Hz of simulated time)."""
+
+    def on_end(self, world) -> None:
+        """The pipeline is done and the outcome judged; the world is still open."""
+
+
+def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver | None = None):
+    """Runs one trial; returns (TrialRecord, the pipeline's PipelineResult)."""
     if config is None:
         config = TrialConfig()
     elif isinstance(config, dict):
         config = from_dict(TrialConfig, config)
     if not isinstance(config, TrialConfig):
         raise TypeError(f"config: expected a TrialConfig or a mapping, got {type(config).__name__}")
+    if observer is not None and not isinstance(observer, TrialObserver):
+        raise TypeError(f"observer: expected a TrialObserver, got {type(observer).__name__}")
     start = time.perf_counter()
     pipeline = make_pipeline(config)
     with World(config.world) as world:
+        if observer is not None:
+            observer.on_start(world)
+        on_frame = observer.on_frame if observer is not None else None
         result = pipeline.run(SimulatedRobot(world), on_frame=on_frame)
         # ---- the wall: from here on, the judge's truth ----
         if result.status == "executed":
@@ -111,13 +132,15 @@ def run_trial(config: TrialConfig | dict | None = None, on_frame=None, on_world=
             outcome = result.status
         violations = [asdict(v) for v in world.judge.violations]
         move_time = world.move_time
-        if on_world is not None:
-            on_world(world)
+        if observer is not None:
+            observer.on_end(world)
     world_cfg = config.world
     record = TrialRecord(
         method=config.method,
-        object=world_cfg.object.name if world_cfg.object.mesh is None else str(world_cfg.object.mesh),
-        opening=world_cfg.scene.opening,
+        object=world_cfg.object.name
+        if world_cfg.object.mesh is None
+        else str(world_cfg.object.mesh),
+        opening=_opening_name(world_cfg.scene),
         seed=world_cfg.seed,
         outcome=outcome,
         mode=result.mode if outcome not in ("no_solution", "not_solvable") else None,

@@ -19,6 +19,20 @@ def default_roadmap_cache() -> Path:
 
 
 @dataclass(frozen=True)
+class PerceptionConfig:
+    """The object model (Sec. IV)."""
+
+    # Voxel edge, metres: at 5 mm the box around S | U grows past the opening's 2 cm tolerance.
+    resolution: float = 0.004
+    max_dim: float = 0.30  # D_max: no voxel farther than this from the origin, metres
+
+    def params(self):
+        from .. import _core
+
+        return _core.ObjectModelParams(resolution=self.resolution, max_dim=self.max_dim)
+
+
+@dataclass(frozen=True)
 class PlanningConfig:
     """The manipulation planner (Sec. V)."""
 
@@ -31,6 +45,9 @@ class PlanningConfig:
     max_grasps: int = 100  # vacuum grasps tried, best first (a pick is cheap to reject)
     max_finger_grasps: int = 10  # finger grasps tried per handoff pose
     handoff_samples: int = 12  # object poses sampled for handoffs per vacuum grasp
+    # The robot's meshes grow by this much in planning: the executed arm lags its path by a few
+    # milliradians, millimetres at the links (1 mm lets the arms graze each other).
+    mesh_padding: float = 0.004
 
 
 @dataclass(frozen=True)
@@ -38,7 +55,7 @@ class GraspConfig:
     """Grasp sampling over the object model (Sec. V)."""
 
     vacuum_samples: int = 400  # surface points of S tried as vacuum grasps
-    finger_samples: int = 40  # surface points of S ∪ U at which finger-grasp frames are sampled
+    finger_samples: int = 40  # surface points of S | U at which finger-grasp frames are sampled
 
 
 @dataclass(frozen=True)
@@ -72,13 +89,25 @@ class ExecutionConfig:
     """Executing plans on the robot: tracking, adaptation and the guarded insertion."""
 
     track: bool = True  # track the held object on the camera stream while it is carried
-    # Below 4 mm and 2 degrees the plan holds: the tracker's own noise is about 2 mm, and the
-    # opening's tolerance is 1 cm a side.
+    # Below 4 mm and 2 degrees the plan holds (the tracker's own noise is about 2 mm, and the
+    # opening's tolerance is 1 cm a side); up to 2 cm and 5 degrees the plan is re-made from the
+    # tracked pose; beyond, a fit of a partial model is less likely than a slip of a firm grasp.
     adaptation: AdaptationThresholds = field(
         default_factory=lambda: AdaptationThresholds(
-            ignore_translation=0.004, ignore_rotation=math.radians(2.0)
+            ignore_translation=0.004,
+            ignore_rotation=math.radians(2.0),
+            correct_translation=0.02,
+            correct_rotation=math.radians(5.0),
         )
     )
+    # The tracker loses the object below this fraction of segment points near S: while S is
+    # incomplete, faces never seen before can be half of the segment of a good fit.
+    tracker_min_fitness: float = 0.3
+    # While the object is carried, a frame that shows it turned by this much since the model last
+    # grew updates the model (new viewpoints during manipulation; 0: only at sensing actions).
+    update_model_every_deg: float = 30.0
+    checkpoint_frames: int = 3  # frames tried at a check before a handoff or an insertion
+    track_window_frames: int = 40  # a good fit among this many last frames vouches for the pose
     max_replans: int = 2  # re-plans after tracking saw the object move in the hand
     contact_force: float = 5.0  # wrist force change that ends a guarded move, newtons
     guarded_speed: float = 0.04  # tool speed of guarded moves (insertion, pressing), m/s
@@ -88,14 +117,16 @@ class ExecutionConfig:
 
 @dataclass(frozen=True)
 class PipelineConfig:
-    """The proposed pipeline: the first view, plans over S ∪ U or S, sensing actions, execution."""
+    """The proposed pipeline: the first view, plans over S | U or S, sensing actions, execution."""
 
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     planning: PlanningConfig = field(default_factory=PlanningConfig)
     grasps: GraspConfig = field(default_factory=GraspConfig)
     sensing: SensingConfig = field(default_factory=SensingConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
 
     def __post_init__(self) -> None:
+        self.perception.params()  # validates resolution and max_dim (names the bad one)
         p = self.planning
         if p.roadmap_nodes < 10:
             raise ValueError(f"planning.roadmap_nodes: expected >= 10, got {p.roadmap_nodes}")
@@ -112,8 +143,18 @@ class PipelineConfig:
         if not e.contact_force > 0:
             raise ValueError(f"execution.contact_force: expected > 0 N, got {e.contact_force}")
         if not 0 <= e.press_distance <= 0.05:
-            raise ValueError(f"execution.press_distance: expected 0 to 0.05 m, got {e.press_distance}")
+            raise ValueError(
+                f"execution.press_distance: expected 0 to 0.05 m, got {e.press_distance}"
+            )
         if not 0 < e.guarded_speed <= 0.5:
-            raise ValueError(f"execution.guarded_speed: expected (0, 0.5] m/s, got {e.guarded_speed}")
+            raise ValueError(
+                f"execution.guarded_speed: expected (0, 0.5] m/s, got {e.guarded_speed}"
+            )
+        if not 0 <= e.tracker_min_fitness <= 1:
+            raise ValueError(
+                f"execution.tracker_min_fitness: expected [0, 1], got {e.tracker_min_fitness}"
+            )
+        if e.checkpoint_frames < 1 or e.track_window_frames < 1:
+            raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
         if e.max_replans < 0:
             raise ValueError(f"execution.max_replans: expected >= 0, got {e.max_replans}")

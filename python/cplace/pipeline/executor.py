@@ -8,6 +8,7 @@ vacuum's and the hand's state, the wrist force/torque sensor and the camera.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,11 +17,13 @@ from typing import Literal
 import numpy as np
 
 from .. import _core
-from .adaptation import AdaptationDecision, adapt_to_tracking
+from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error
 from .config import ExecutionConfig
 from .tracking import InHandTracker
 
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
+FRAME_PERIOD = 0.05  # seconds between frames of the 20 Hz stream
+MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update the model
 
 
 def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002):
@@ -103,6 +106,7 @@ class ExecutionLog:
     tracking_frames: int = 0
     tracking_seconds: float = 0.0
     model_updates: int = 0
+    model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
     wall_seconds: float = 0.0
@@ -137,12 +141,13 @@ class Executor:
         return self.kinematics.tip_pose(arm, self.robot.joint_positions(arm))
 
     def object_pose(self) -> np.ndarray:
-        """The held object's pose: tracked when tracking, else where the grasp puts it."""
+        """The held object's pose: the grasp's prediction while the gripper holds firmly, else
+        the tracked pose (see trusted_pose)."""
         if self.held is None:
             raise RuntimeError("object_pose: no object is held")
-        if self.held.tracker is not None and not self.held.tracker.lost:
-            return self.held.tracker.T_world_object
-        return self.tool_pose(self.held.arm) @ self.held.T_tip_object
+        tracker = self.held.tracker
+        pose = self.trusted_pose(tracker.results[-1] if tracker and tracker.results else None)
+        return pose if pose is not None else self.tool_pose(self.held.arm) @ self.held.T_tip_object
 
     # --------------------------------------------------------------------------- tracking
     def _start_tracking(self) -> None:
@@ -151,21 +156,41 @@ class Executor:
         T_object = T_tool @ held.T_tip_object
         if not self.config.track:
             return
+        self._last_update_pose = T_object
         if held.tracker is None:
-            held.tracker = InHandTracker(self.model, T_object, T_tool)
+            params = _core.TrackerParams(min_fitness=self.config.tracker_min_fitness)
+            # The executor, not the tracker, decides when the model grows, and at which pose
+            # (trusted_pose): a pose that is off would write wrong voxels into S.
+            held.tracker = InHandTracker(
+                self.model, T_object, T_tool, params, update_model_every=math.inf
+            )
         else:
             held.tracker.reset(T_object, T_tool)
 
-    def _track(self, frame) -> None:
+    def _track(self, frame, update: bool = True) -> None:
+        """Tracks the held object on `frame`; when it has turned far enough since the model last
+        grew (a new viewpoint during the motion), the frame updates the model at a trusted
+        pose."""
         held = self.held
         if held is None or held.tracker is None:
             return
         start = time.perf_counter()
-        before = held.tracker.model_updates
-        held.tracker.track(frame, self.tool_pose(held.arm))
+        result = held.tracker.track(frame, self.tool_pose(held.arm))
         self.log.tracking_seconds += time.perf_counter() - start
         self.log.tracking_frames += 1
-        self.log.model_updates += held.tracker.model_updates - before
+        if not update or self.config.update_model_every_deg <= 0:
+            return
+        T_predicted = self.tool_pose(held.arm) @ held.T_tip_object
+        turned = pose_error(T_predicted, self._last_update_pose)[1]
+        visible = int(np.count_nonzero(frame.target_mask)) >= MIN_VIEW_PIXELS
+        if visible and turned >= math.radians(self.config.update_model_every_deg):
+            T = self.trusted_pose(result)
+            if T is not None:
+                start = time.perf_counter()
+                held.tracker.update_model(frame, T)
+                self.log.model_seconds += time.perf_counter() - start
+                self.log.model_updates += 1
+                self._last_update_pose = T_predicted
 
     def _stream(self, carrying: bool):
         if not (carrying and self.held is not None and self.held.tracker is not None):
@@ -179,29 +204,88 @@ class Executor:
         return on_frame
 
     def check_pose(self, where: str) -> AdaptationDecision | None:
-        """Before a risky action: a frame now, tracked, compared with the plan's expectation."""
+        """Before a risky action: frames now (the arm is still), tracked, and the pose compared
+        with the plan's expectation. When no frame fits (the arm hides the object, say) but the
+        track was good during the motion that brought it here, the gripper's prediction from
+        the last good fit stands in ("keep", logged as predicted); a track lost for the whole
+        motion is a tracking failure."""
         held = self.held
         if held is None or held.tracker is None:
             return None
-        frame = self.robot.capture()
-        self._track(frame)
-        if self.on_frame is not None:
-            self.on_frame(frame)
-        decision = adapt_to_tracking(
-            self.tool_pose(held.arm),
-            held.T_tip_object,
-            held.tracker.results[-1],
-            self.config.adaptation,
-        )
+        tracker = held.tracker
+        recent = len(tracker.results)
+        result = None
+        for attempt in range(self.config.checkpoint_frames):
+            if attempt > 0:
+                self.robot.wait(FRAME_PERIOD)  # the next frame of the stream, the arm still
+            frame = self.robot.capture()
+            self._track(frame)
+            if self.on_frame is not None:
+                self.on_frame(frame)
+            if not tracker.results[-1].lost:
+                result = tracker.results[-1]
+                break
+        predicted = False
+        if result is None:
+            window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
+            if any(not r.lost for r in window):
+                predicted = True
+                decision = AdaptationDecision("keep", float("nan"), float("nan"))
+            else:
+                decision = adapt_to_tracking(self.tool_pose(held.arm), held.T_tip_object, None)
+        else:
+            decision = adapt_to_tracking(
+                self.tool_pose(held.arm), held.T_tip_object, result, self.config.adaptation
+            )
+            if decision.kind == "replan" and self._gripper_holds():
+                # A fit beyond any correction while the gripper reports a firm hold: the rigid
+                # grasp is the better estimate (a partial model fits new faces badly).
+                predicted = True
+                decision = AdaptationDecision(
+                    "keep", decision.translation_error, decision.rotation_error
+                )
         self.log.decisions.append(
             {
                 "before": where,
                 "kind": decision.kind,
+                "predicted": predicted,
                 "translation_error_m": decision.translation_error,
                 "rotation_error_deg": float(np.degrees(decision.rotation_error)),
             }
         )
         return decision
+
+    def trusted_pose(self, result):
+        """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
+        true object out of U): while the gripper reports a firm hold, the grasp's prediction
+        (the tool's pose and the grasp measured at the attach, exact for a rigid hold), which
+        is better than a fit to a partial model; else the tracked pose if its fit is good; else
+        None."""
+        held = self.held
+        if self._gripper_holds():
+            return self.tool_pose(held.arm) @ held.T_tip_object
+        if result is not None and not result.lost:
+            return result.T_world_object
+        return None
+
+    def sensing_pose(self, frame):
+        """The pose for updating the model from `frame` (tracked on it first; see trusted_pose)."""
+        held = self.held
+        if np.count_nonzero(frame.target_mask) < MIN_VIEW_PIXELS:
+            return None
+        if held.tracker is None:
+            return self.tool_pose(held.arm) @ held.T_tip_object
+        self._track(frame, update=False)
+        return self.trusted_pose(held.tracker.results[-1])
+
+    def _gripper_holds(self) -> bool:
+        """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
+        nothing."""
+        if self.held is None:
+            return False
+        if self.held.arm == "left":
+            return bool(self.robot.vacuum_holding)
+        return self.robot.finger_width() >= FINGERS_EMPTY_WIDTH
 
     # ------------------------------------------------------------------------- execution
     def adopt(self, plan) -> None:
@@ -247,7 +331,11 @@ class Executor:
                 if not self.robot.suction(True) and not self._press(arm):
                     self.robot.suction(False)
                     return ExecutionReport("pick_failure", i, "the vacuum did not seal")
-                self.held = Held(arm, action.grasp, np.asarray(plan.T_left_tip_object))
+                # The grasp as made: the object stood still at the model's pose while the cup
+                # sealed, so the measured tool pose gives it exactly (the plan's is the pose
+                # the arm was sent to).
+                T_tip_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
+                self.held = Held(arm, action.grasp, T_tip_object)
                 self._start_tracking()
             elif kind == "handoff":
                 if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:

@@ -1,14 +1,14 @@
 """The proposed pipeline (paper Sec. IV-V, the loop of its pipeline figure).
 
 1. The first view gives the object model: S (observed) and U (unobserved). Grasps and placements
-   over S ∪ U; a plan over S ∪ U is safe whatever the hidden part is: execute it ("place",
+   over S | U; a plan over S | U is safe whatever the hidden part is: execute it ("place",
    "hoff-place").
-2. Else plan over S (every action after the pick over S; the pick over S ∪ U). No placement
+2. Else plan over S (every action after the pick over S; the pick over S | U). No placement
    fits S: the task cannot be done ("not_solvable"), and nothing moves. A plan over S fixes the
    pick.
 3. Execute the pick; show the object to the camera from the next-best view among pre-defined
    viewpoints reachable by the holding arm (one sensing action); update the model at the tracked
-   pose; grasps and placements over S ∪ U again; plan from the object in the hand. Repeat up to
+   pose; grasps and placements over S | U again; plan from the object in the hand. Repeat up to
    the configured number of sensing actions ("sense-place", "sense-hoff-place").
 4. Execution tracks the held object and checks its pose before the handoff and the insertion;
    the insertion stops at a sensed contact.
@@ -50,7 +50,7 @@ class ModelSnapshot:
     observed: np.ndarray
     unobserved: np.ndarray
     T_world_object: np.ndarray
-    box_pose: np.ndarray  # B_O, the box enclosing S ∪ U, world frame
+    box_pose: np.ndarray  # B_O, the box enclosing S | U, world frame
     box_extents: np.ndarray
 
     @staticmethod
@@ -142,6 +142,7 @@ class ProposedPipeline:
             max_grasps=p.max_grasps,
             max_finger_grasps=p.max_finger_grasps,
             handoff_samples=p.handoff_samples,
+            mesh_padding=p.mesh_padding,
         )
         # One cached roadmap per arm serves every opening: it is built in the cell without it.
         return _core.ManipulationPlanner(
@@ -157,8 +158,14 @@ class ProposedPipeline:
     def _record(self, result: PipelineResult, kind: str, planned) -> None:
         s = planned.stats
         result.plan_calls.append(
-            PlanCall(kind, planned.status, planned.plan.mode, s.planning_time, s.grasps_tried,
-                     dict(s.rejections))  # fmt: skip
+            PlanCall(
+                kind,
+                planned.status,
+                planned.plan.mode,
+                s.planning_time,
+                s.grasps_tried,
+                dict(s.rejections),
+            )
         )
 
     # ------------------------------------------------------------------------------ run
@@ -190,7 +197,7 @@ class ProposedPipeline:
             frame = robot.capture(rgb=on_frame is not None)
             model = _core.ObjectModel.from_view(
                 frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
-                robot.table_height,
+                robot.table_height, cfg.perception.params(),
             )  # fmt: skip
         result.first_frame = frame
         result.first_model = ModelSnapshot.of(model)
@@ -229,7 +236,7 @@ class ProposedPipeline:
             result.detail = "no plan over S"
             return
 
-        # 3. The pick of the plan over S, then sensing actions until a plan over S ∪ U.
+        # 3. The pick of the plan over S, then sensing actions until a plan over S | U.
         report = executor.run(planned_s.plan, stop_after="lift")
         result.executed_plans.append(planned_s.plan)
         if report.status != "stopped":
@@ -254,7 +261,11 @@ class ProposedPipeline:
             result.sensing_actions += 1
             result.views.append(T_view)
             with self._stage(result, "perception"):
-                self._sense(robot, executor, model)
+                if not self._sense(robot, executor, model):
+                    result.detail = (
+                        "at a viewpoint, the held object was hidden or its pose in doubt"
+                    )
+                    continue
             planning_start = time.perf_counter()
             with self._stage(result, "grasps_and_placements"):
                 fingers = finger_sampler.sample(model, True, self.seed, tool)
@@ -285,20 +296,23 @@ class ProposedPipeline:
             for arm in ("left", "right")
         ]
 
-    def _sense(self, robot, executor: Executor, model) -> None:
-        """A frame at the viewpoint updates S and U at the tracked pose (the robot's pixels never
-        carve); the model's pose becomes the tracked one."""
+    def _sense(self, robot, executor: Executor, model) -> bool:
+        """A frame at the viewpoint updates S and U at the held object's pose (the robot's pixels
+        never carve); the model's pose becomes it. False when the pose is in doubt (no update)."""
         frame = robot.capture()
-        T = executor.object_pose()
+        T = executor.sensing_pose(frame)
+        if T is None:
+            return False
         held = executor.held
-        if held is not None and held.tracker is not None:
-            held.tracker.update_model(frame, T)
+        if held.tracker is not None:
+            held.tracker.update_model(frame, T)  # the model, and the tracker's target with it
         else:
             model.update(
                 frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
                 occluder_mask=frame.robot_mask,
             )  # fmt: skip
         model.T_world_object = T
+        return True
 
     def view_candidates(self, T_world_object: np.ndarray) -> list[np.ndarray]:
         """The pre-defined viewpoints: each position with each turn of the current orientation."""
@@ -348,7 +362,8 @@ class ProposedPipeline:
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
                 held = executor.held
-                model.T_world_object = executor.object_pose()
+                # Re-plan from the pose tracking observed (the correction).
+                model.T_world_object = executor.tool_pose(held.arm) @ report.decision.T_tool_object
                 start = time.perf_counter()
                 with self._stage(result, "planning"):
                     fingers = (

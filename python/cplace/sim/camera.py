@@ -118,7 +118,9 @@ def linearise_depth_buffer(buffer: np.ndarray, near: float, far: float) -> np.nd
 
 class DepthNoise:
     """Gaussian noise growing with depth², quantisation, drop-outs at depth discontinuities and
-    outside the sensor's range. Draws from its own seeded generator."""
+    outside the sensor's range. A frame's noise is drawn from a generator seeded by the seed and
+    the frame's `tick` (its physics step): the same moment always gets the same noise, however
+    many other frames were captured (an observer's extra frames do not change a trial)."""
 
     def __init__(self, config: DepthNoiseConfig, seed: int) -> None:
         for name in ("sigma_base", "sigma_per_square_metre", "quantisation", "edge_threshold"):
@@ -129,12 +131,13 @@ class DepthNoise:
         if not 0 <= config.min_range < config.max_range:
             raise ValueError("camera.noise.min_range/max_range: expected 0 <= min < max")
         self.config = config
-        self.rng = np.random.default_rng(seed)
+        self.seed = int(seed)
 
-    def apply(self, depth: np.ndarray) -> np.ndarray:
+    def apply(self, depth: np.ndarray, tick: int = 0) -> np.ndarray:
         c = self.config
         if not c.enabled:
             return depth
+        rng = np.random.default_rng([self.seed, int(tick)])
         z = depth.astype(np.float64)
         valid = z > 0
         edges = np.zeros_like(valid)
@@ -145,10 +148,10 @@ class DepthNoise:
         edges[:, :-1] |= dz
         edges[:, 1:] |= dz
         sigma = c.sigma_base + c.sigma_per_square_metre * z**2
-        z = z + sigma * self.rng.standard_normal(z.shape)
+        z = z + sigma * rng.standard_normal(z.shape)
         if c.quantisation > 0:
             z = np.round(z / c.quantisation) * c.quantisation
-        drop = edges & (self.rng.random(z.shape) < c.edge_dropout_probability)
+        drop = edges & (rng.random(z.shape) < c.edge_dropout_probability)
         drop |= (z < c.min_range) | (z > c.max_range) | ~valid
         z[drop] = 0.0
         return z.astype(np.float32)

@@ -75,6 +75,9 @@ class SceneConfig:
 
     opening: Literal["wide", "narrow"] = "wide"
     opening_tolerance: float = 0.02  # added to the object's dimensions, metres
+    # (width, length) of the opening in metres, instead of the class's (a custom task, e.g. one
+    # that no orientation of the object fits).
+    opening_size: tuple[float, float] | None = None
     opening_center: tuple[float, float] = (0.52, 0.0)  # on the table, metres
     opening_yaw_deg: float = 0.0  # the opening's length along world x when 0
     receptacle_margin: float = 0.05  # receptacle depth = largest dimension + this, metres

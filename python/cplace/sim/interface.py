@@ -130,4 +130,4 @@ class SimulatedRobot:
         """Lets time pass with the arms holding still (the object settles after a release)."""
         if not 0 <= seconds <= 10:
             raise ValueError(f"seconds: expected 0 to 10, got {seconds}")
-        self.__world.step(int(round(seconds / self.__world.config.time_step)))
+        self.__world.step(round(seconds / self.__world.config.time_step))

@@ -9,6 +9,7 @@ reads; the pipeline must not touch `world.judge`.
 
 from __future__ import annotations
 
+import itertools
 import math
 import tempfile
 from collections.abc import Callable
@@ -55,6 +56,7 @@ from .robot import (
 )
 
 TABLE_THICKNESS = 0.04
+CONTACT_DISTANCE = 0.0005  # metres: closer than this, two bodies touch
 WALL_THICKNESS = 0.01
 NEAR, FAR = 0.05, 6.0
 
@@ -111,7 +113,7 @@ def _runs_between_corners(scaled: np.ndarray, corner_angle_deg: float) -> list[s
             cuts.append(i)
         previous = direction
     cuts.append(len(scaled) - 1)
-    return [slice(a, b + 1) for a, b in zip(cuts[:-1], cuts[1:], strict=True) if b > a]
+    return [slice(a, b + 1) for a, b in itertools.pairwise(cuts) if b > a]
 
 
 @dataclass(frozen=True)
@@ -141,6 +143,7 @@ class World:
         self._client = pb.connect(pb.DIRECT)
         self._tmp = tempfile.TemporaryDirectory(prefix="cplace-world-")
         self.time = 0.0
+        self._ticks = 0  # physics steps so far
         self.move_time = 0.0
         try:
             self._build(shape if shape is not None else object_from_config(config.object))
@@ -246,6 +249,12 @@ class World:
             raise ValueError(f"scene.opening_yaw_deg: expected 0 or 90, got {s.opening_yaw_deg}")
         dims = shape.canonical_dimensions
         width, length = opening_size(dims, s.opening, s.opening_tolerance)
+        if s.opening_size is not None:
+            width, length = (float(v) for v in s.opening_size)
+            if not (0 < width <= length):
+                raise ValueError(
+                    f"scene.opening_size: expected 0 < width <= length metres, got {s.opening_size}"
+                )
         depth = receptacle_depth(dims, s.receptacle_margin)
         top = TABLE_HEIGHT
         T = rotation_z(math.radians(s.opening_yaw_deg))
@@ -284,7 +293,9 @@ class World:
         backdrop = []
         if s.backdrop_x is not None:
             if s.backdrop_x > -0.3:
-                raise ValueError(f"scene.backdrop_x: expected <= -0.3 (behind the robot), got {s.backdrop_x}")
+                raise ValueError(
+                    f"scene.backdrop_x: expected <= -0.3 (behind the robot), got {s.backdrop_x}"
+                )
             backdrop = [box(s.backdrop_x - 0.05, s.backdrop_x, -1.5, 1.5, 0.0, 2.5)]
         self.backdrop = tuple(backdrop)
         self._bodies = {
@@ -469,8 +480,14 @@ class World:
         labels = np.where(labels < 0, 0, labels).astype(np.int32)
         return depth, labels
 
-    def _render_pybullet(self, with_segmentation: bool):
-        k = self.camera_intrinsics
+    def render_rgb(self, T_world_camera: np.ndarray | None = None, intrinsics=None) -> np.ndarray:
+        """An RGB picture (H x W x 3 uint8) from the sensor, or from any camera pose (OpenCV
+        convention) and intrinsics: pictures for people, not input for the pipeline."""
+        return self._render_pybullet(False, T_world_camera, intrinsics)[0]
+
+    def _render_pybullet(self, with_segmentation: bool, T_world_camera=None, intrinsics=None):
+        k = self.camera_intrinsics if intrinsics is None else intrinsics
+        T_view = self.T_world_camera if T_world_camera is None else np.asarray(T_world_camera)
         flags = (
             pb.ER_SEGMENTATION_MASK_OBJECT_AND_LINKINDEX
             if with_segmentation
@@ -480,7 +497,7 @@ class World:
             pb.getCameraImage,
             k.width,
             k.height,
-            viewMatrix=opengl_view(self.T_world_camera),
+            viewMatrix=opengl_view(T_view),
             projectionMatrix=opengl_projection(k, NEAR, FAR),
             renderer=pb.ER_TINY_RENDERER,
             flags=flags,
@@ -527,7 +544,7 @@ class World:
             time=self.time,
             intrinsics=self.camera_intrinsics,
             T_world_camera=self.T_world_camera.copy(),
-            depth=self._noise.apply(depth),
+            depth=self._noise.apply(depth, tick=self._ticks),
             labels=labels,
             rgb=image,
             gripper_labels=self.gripper_labels,
@@ -567,16 +584,24 @@ class World:
             self._apply_controls()
             self._pb(pb.stepSimulation)
             self.time += self.config.time_step
+            self._ticks += 1
             self._update_vacuum()
             self._observe()
 
     def _observe(self) -> None:
+        # PyBullet's contact manifolds keep points up to its contact threshold apart (millimetres
+        # of air); only points that touch or penetrate (distance, c[8], at most CONTACT_DISTANCE)
+        # are contacts for the judge.
         body = self._truth.body
-        object_contacts = [(c[2], c[4], c[6]) for c in self._pb(pb.getContactPoints, bodyA=body)]
+        object_contacts = [
+            (c[2], c[4], c[6])
+            for c in self._pb(pb.getContactPoints, bodyA=body)
+            if c[8] <= CONTACT_DISTANCE
+        ]
         robot_contacts = [
             (c[3], c[2], c[4])
             for c in self._pb(pb.getContactPoints, bodyA=self._robot)
-            if c[2] != body
+            if c[2] != body and c[8] <= CONTACT_DISTANCE
         ]
         self.judge.observe(object_contacts, robot_contacts, self.time)
 
@@ -673,7 +698,9 @@ class World:
             raise ValueError(f"speed_scale: expected (0, 1], got {speed_scale}")
         _, _, vmax = self.model.limits(arm)
         vmax = vmax * scale
-        frame_every = max(1, round(1.0 / (self.config.camera.frame_rate_hz * self.config.time_step)))
+        frame_every = max(
+            1, round(1.0 / (self.config.camera.frame_rate_hz * self.config.time_step))
+        )
         start_time = self.time
         stream = {"count": 0, "frames": 0}
         knots = np.vstack((self._targets[arm].copy(), path))

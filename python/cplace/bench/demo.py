@@ -1,0 +1,110 @@
+"""`cplace demo`: one trial of the proposed pipeline with everything a person wants to see.
+
+Writes under the output folder: summary.json (the trial record), first_view.png (the first view
+with S and U drawn over it), grasps.png (the grasps considered), plan.png (the chosen plans' key
+poses), final.png (the final state, from the sensor and from above the opening) and
+execution.gif (the execution, from the sensor).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from .. import _core
+from ..sim import look_at
+from . import pictures
+from .trial import TrialConfig, TrialObserver, TrialRecord, run_trial
+
+
+class Recorder(TrialObserver):
+    """Keeps every `every`-th streamed frame as an RGB picture, and the final state."""
+
+    def __init__(self, every: int = 5, animate: bool = True) -> None:
+        self.every = max(1, int(every))
+        self.animate = animate
+        self.frames: list[np.ndarray] = []
+        self.final: list[np.ndarray] = []
+        self._world = None
+        self._count = 0
+
+    def on_start(self, world) -> None:
+        self._world = world
+        if self.animate:
+            self.frames.append(world.render_rgb())
+
+    def on_frame(self, frame) -> None:
+        self._count += 1
+        if self.animate and self._count % self.every == 0:
+            self.frames.append(self._world.render_rgb())
+
+    def on_end(self, world) -> None:
+        self.final.append(world.render_rgb())
+        # From above the opening, looking down into it.
+        centre = world.opening.T_world_opening[:3, 3]
+        above = look_at(centre + np.array([-0.25, 0.0, 0.45]), centre)
+        self.final.append(world.render_rgb(above))
+        if self.animate:
+            self.frames.append(self.final[0])
+        self._world = None
+
+
+def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
+    """Runs the trial and writes its record and pictures under `out`; returns (record, paths)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    recorder = Recorder(animate=animate)
+    record, result = run_trial(config, observer=recorder)
+    paths = {"summary": record.write_json(out / "summary.json")}
+    frame, first = result.first_frame, result.first_model
+    if frame is not None and frame.rgb is not None:
+        paths["first_view"] = out / "first_view.png"
+        pictures.model_overlay(frame, first).save(paths["first_view"])
+        paths["grasps"] = out / "grasps.png"
+        pictures.grasps_picture(frame, first, result.vacuum_grasps, result.finger_grasps).save(
+            paths["grasps"]
+        )
+        if result.executed_plans and result.final_model is not None:
+            kinematics = _core.RobotModel.from_urdf(str(_urdf()))
+            poses = pictures.key_poses(kinematics, result.executed_plans)
+            paths["plan"] = out / "plan.png"
+            pictures.plan_picture(frame, first, result.final_model, poses).save(paths["plan"])
+    if recorder.final:
+        paths["final"] = out / "final.png"
+        side_by_side(recorder.final).save(paths["final"])
+    gif = pictures.save_animation(recorder.frames, out / "execution.gif")
+    if gif is not None:
+        paths["animation"] = gif
+    return record, paths
+
+
+def _urdf():
+    from ..sim import resolved_urdf_path
+
+    return resolved_urdf_path()
+
+
+def side_by_side(images: list[np.ndarray]) -> Image.Image:
+    pictures_ = [Image.fromarray(i) for i in images]
+    canvas = Image.new("RGB", (sum(p.width for p in pictures_), max(p.height for p in pictures_)))
+    x = 0
+    for p in pictures_:
+        canvas.paste(p, (x, 0))
+        x += p.width
+    return canvas
+
+
+def summary_lines(record: TrialRecord) -> list[str]:
+    return [
+        f"{record.method} pipeline, {record.object}, opening '{record.opening}', seed "
+        f"{record.seed}",
+        f"  outcome          {record.outcome}" + (f" ({record.detail})" if record.detail else ""),
+        f"  mode             {record.mode or '-'}",
+        f"  planning time    {record.planning_time_s:.2f} s",
+        f"  move time        {record.move_time_s:.1f} s (simulated)",
+        f"  sensing actions  {record.sensing_actions}",
+        f"  safety violations {record.safety_violations}",
+        f"  wall time        {record.wall_time_s:.1f} s",
+    ]

@@ -1,0 +1,67 @@
+"""Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
+descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
+
+import numpy as np
+import pytest
+from test_sim_grippers import DOWN, pose, upright
+
+import cplace
+from cplace.pipeline.executor import ContactDetector, straight_line
+from cplace.sim import SimulatedRobot, World
+from cplace.sim.world import _runs_between_corners
+
+
+def test_paths_are_cut_at_sharp_corners_only():
+    square = np.array([[0, 0], [1, 0], [2, 0], [2, 1], [2, 2], [1, 2]], dtype=float)
+    assert _runs_between_corners(square, 10.0) == [slice(0, 3), slice(2, 5), slice(4, 6)]
+    gentle = np.array([[0, 0], [1, 0], [2, 0.05], [3, 0.1]], dtype=float)
+    assert _runs_between_corners(gentle, 10.0) == [slice(0, 4)]
+    repeated = np.array([[0, 0], [0, 0], [1, 0], [1, 0], [1, 1]], dtype=float)
+    assert _runs_between_corners(repeated, 10.0) == [slice(0, 4), slice(3, 5)]
+
+
+@pytest.fixture
+def holding():
+    """The left arm holding the cracker box 10 cm above the table by the top face."""
+    with World(upright("cracker_box", [0.47, 0.33])) as world:
+        robot = SimulatedRobot(world)
+        kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
+        top = world.judge.object_pose()[:3, 3] + [0.0, 0.0, 0.105]
+        world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.05]))))
+        # The cup stops 1 cm short of the face: the seal needs the cup pressed on.
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.010])))
+        )
+        assert not robot.suction(True)
+        path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.016)
+        robot.execute("left", path, guard=lambda: robot.vacuum_holding, speed_scale=0.05)
+        assert robot.vacuum_holding
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.10])))
+        )
+        yield world, robot, kinematics
+
+
+def test_a_guarded_descent_stops_at_the_contact_with_the_table(holding):
+    world, robot, kinematics = holding
+    bottom_before = world.judge.object_pose()[2, 3] - 0.105
+    assert bottom_before > world.table_height + 0.08
+    # Straight down 15 cm: 5 cm further than the table allows.
+    path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.15)
+    contact = ContactDetector(robot, "left", threshold=5.0)
+    result = robot.execute("left", path, guard=contact, speed_scale=0.05)
+    assert result.stopped and contact.sensed
+    bottom = world.judge.object_pose()[2, 3] - 0.105
+    assert abs(bottom - world.table_height) < 0.01
+    assert robot.vacuum_holding
+    assert not [v for v in world.judge.violations if v.kind == "robot_environment"]
+
+
+def test_moving_without_contact_is_not_a_contact(holding):
+    _, robot, kinematics = holding
+    path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.05)
+    contact = ContactDetector(robot, "left", threshold=5.0)
+    result = robot.execute("left", path, guard=contact, speed_scale=0.05)
+    assert not result.stopped and not contact.sensed
+    with pytest.raises(ValueError, match="speed_scale"):
+        robot.execute("left", path, speed_scale=0.0)

@@ -1,0 +1,158 @@
+"""The integrated loop end to end in simulation (issue 8): full trials of the proposed pipeline
+judged by the simulator, the trial record, determinism, the wall between pipeline and truth,
+and `cplace demo`.
+
+Trials plan on 1500-node roadmaps cached under build/ (built once per clone, ~30 s), not the
+paper's 5000 (the benchmark's setting), to keep the suite short.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
+from cplace.config import from_dict
+from cplace.sim import SimulatedRobot, World, WorldConfig
+
+ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
+NODES = 1500
+RECORD_KEYS = {
+    "method", "object", "opening", "seed", "outcome", "mode", "planning_time_s", "move_time_s",
+    "sensing_actions", "safety_violations", "stage_seconds",
+}  # fmt: skip
+MODES = {"place", "sense-place", "hoff-place", "sense-hoff-place"}
+
+
+def trial_config(name: str, opening: str = "wide", seed: int = 0, **scene) -> TrialConfig:
+    return from_dict(
+        TrialConfig,
+        {
+            "world": {"object": {"name": name}, "scene": {"opening": opening, **scene},
+                      "seed": seed},
+            "pipeline": {"planning": {"roadmap_nodes": NODES,
+                                      "roadmap_cache": str(ROADMAP_CACHE)}},
+        },
+    )  # fmt: skip
+
+
+class Truth(TrialObserver):
+    """The object's true pose at the start and at the end (the judge's side)."""
+
+    def on_start(self, world) -> None:
+        self.start = world.judge.object_pose()
+
+    def on_end(self, world) -> None:
+        self.end = world.judge.object_pose()
+        self.judgement = world.judge.judge_placement()
+
+
+def assert_safe(record: TrialRecord) -> None:
+    """No motion hit the true object outside the active grasp, or the environment."""
+    assert record.safety_violations == 0, record.violations
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_the_sugar_box_goes_into_the_wide_opening(seed):
+    record, result = run_trial(trial_config("sugar_box", "wide", seed))
+    assert record.succeeded, (record.outcome, record.detail, record.plan_calls)
+    assert record.mode in MODES
+    assert_safe(record)
+    assert record.move_time_s > 0
+    assert record.planning_time_s > 0
+    # Every plan executed after the first view was checked against the model it was made for;
+    # the planning calls are on the record, the last one solved.
+    assert record.plan_calls[-1]["status"] == "solved"
+    assert record.sensing_actions == len(result.views)
+    if record.mode.startswith("sense-"):
+        assert record.sensing_actions >= 1
+        # Sensing shrank the unobserved part.
+        assert len(result.final_model.unobserved) < len(result.first_model.unobserved)
+
+
+def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening():
+    truth = Truth()
+    record, result = run_trial(trial_config("mustard_bottle", "narrow", 0), observer=truth)
+    # No plan over S | U from the first view: the far side is unknown.
+    assert result.plan_calls[0].kind == "over S u U"
+    assert result.plan_calls[0].status != "solved"
+    assert record.sensing_actions >= 1
+    assert record.mode in ("sense-place", "sense-hoff-place")
+    assert record.succeeded, (record.outcome, record.detail)
+    assert_safe(record)
+    assert truth.judgement.inside
+
+
+def test_an_opening_smaller_than_the_object_is_not_solvable_and_nothing_moves():
+    truth = Truth()
+    config = trial_config("sugar_box", seed=0, opening_size=[0.03, 0.05])
+    record, result = run_trial(config, observer=truth)
+    assert record.outcome == "not_solvable"
+    assert record.mode is None
+    assert record.move_time_s == 0.0
+    assert result.executed_plans == []
+    np.testing.assert_allclose(truth.end, truth.start, atol=1e-6)
+    assert_safe(record)
+
+
+def test_the_record_is_complete_json_and_the_same_seed_gives_the_same_trial(tmp_path):
+    first, _ = run_trial(trial_config("sugar_box", "wide", 0))
+    again, _ = run_trial(trial_config("sugar_box", "wide", 0))
+    path = first.write_json(tmp_path / "summary.json")
+    data = json.loads(path.read_text())
+    assert RECORD_KEYS <= set(data)
+    assert data["method"] == "proposed" and data["object"] == "sugar_box"
+    assert data["opening"] == "wide" and data["seed"] == 0
+    assert data["safety_violations"] == len(data["violations"])
+    assert {"perception", "planning", "total"} <= set(data["stage_seconds"])
+    assert from_dict(TrialConfig, data["config"]) == trial_config("sugar_box", "wide", 0)
+    for key in ("outcome", "mode", "sensing_actions", "safety_violations", "move_time_s"):
+        assert getattr(again, key) == getattr(first, key), key
+    assert [c["status"] for c in again.plan_calls] == [c["status"] for c in first.plan_calls]
+
+
+def test_the_pipeline_side_of_the_wall_has_no_truth():
+    with World(from_dict(WorldConfig, {"camera": {"width": 80, "height": 60}})) as world:
+        robot = SimulatedRobot(world)
+        public = {name for name in dir(robot) if not name.startswith("_")}
+        assert not {"judge", "world", "truth", "object_pose", "config"} & public
+        # What it does give: the task as a real cell states it.
+        assert robot.table_height == world.table_height
+        np.testing.assert_allclose(robot.opening.T_world_opening, world.opening.T_world_opening)
+        assert len(robot.environment().boxes) > len(robot.environment(with_opening=False).boxes)
+    with pytest.raises(TypeError, match="world"):
+        SimulatedRobot("not a world")
+
+
+def test_trial_input_is_checked():
+    with pytest.raises(ValueError, match="method"):
+        TrialConfig(method="oracle")
+    with pytest.raises(TypeError, match="observer"):
+        run_trial(trial_config("sugar_box"), observer=object())
+    with pytest.raises(ValueError, match="opening_size"):
+        run_trial(trial_config("sugar_box", opening_size=[0.1, 0.05]))
+    with pytest.raises(ValueError, match=r"sensing\.max_actions"):
+        from_dict(TrialConfig, {"pipeline": {"sensing": {"max_actions": -1}}})
+
+
+def test_cplace_demo_writes_the_record_and_the_pictures(tmp_path, monkeypatch, capsys):
+    from cplace.cli import main
+
+    monkeypatch.setenv("CPLACE_CACHE", str(ROADMAP_CACHE.parent))
+    out = tmp_path / "demo"
+    args = ["demo", "--object", "sugar_box", "--opening", "wide", "--seed", "0"]
+    assert main([*args, "--roadmap-nodes", str(NODES), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    for word in ("outcome", "mode", "planning time", "move time", "sensing actions"):
+        assert word in printed
+    summary = json.loads((out / "summary.json").read_text())
+    assert RECORD_KEYS <= set(summary)
+    for name in ("first_view.png", "grasps.png", "plan.png", "final.png", "execution.gif"):
+        assert (out / name).stat().st_size > 1000, name
+    from PIL import Image
+
+    with Image.open(out / "execution.gif") as gif:
+        assert gif.n_frames > 5
