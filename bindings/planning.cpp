@@ -39,6 +39,15 @@ PlanningObject planning_object(const py::object& model) {
   throw py::value_error("model: expected an ObjectModel or a PlanningObject");
 }
 
+/// (q_left, q_right) checked against the planner's robot.
+std::vector<Eigen::VectorXd> arm_configurations(const ManipulationPlanner& p,
+                                                const py::object& q_left,
+                                                const py::object& q_right) {
+  const RobotModel& robot = p.world().robot();
+  return {arm_configuration(robot, 0, q_left, "q_left"),
+          arm_configuration(robot, 1, q_right, "q_right")};
+}
+
 }  // namespace
 
 void bind_planning(py::module_& m) {
@@ -175,11 +184,10 @@ void bind_planning(py::module_& m) {
              const std::vector<Placement>& placements, const py::object& q_left,
              const py::object& q_right, bool conservative) {
             const PlanningObject object = planning_object(model);
-            const RobotModel& robot = p.world().robot();
-            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
-            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            const auto q = arm_configurations(p, q_left, q_right);
             py::gil_scoped_release release;
-            return p.plan(object, vacuum_grasps, finger_grasps, placements, ql, qr, conservative);
+            return p.plan(object, vacuum_grasps, finger_grasps, placements, q[0], q[1],
+                          conservative);
           },
           "model"_a, "vacuum_grasps"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
           "conservative"_a = true)
@@ -189,16 +197,16 @@ void bind_planning(py::module_& m) {
              const std::vector<Grasp>& finger_grasps, const std::vector<Placement>& placements,
              const py::object& q_left, const py::object& q_right, bool conservative) {
             const PlanningObject object = planning_object(model);
-            const RobotModel& robot = p.world().robot();
-            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
-            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            const auto q = arm_configurations(p, q_left, q_right);
             py::gil_scoped_release release;
-            return p.plan_holding(object, held, finger_grasps, placements, ql, qr, conservative);
+            return p.plan_holding(object, held, finger_grasps, placements, q[0], q[1],
+                                  conservative);
           },
           "model"_a, "held"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
           "conservative"_a = true,
-          "Plans the rest of the task with the object held by the left arm's vacuum grasp "
-          "`held` (the model's pose is the object's pose in the hand now).")
+          "Plans the rest of the task with the object held with `held` (a vacuum grasp: the left "
+          "arm places or hands off; a finger grasp: the right arm places); the model's pose is "
+          "the object's pose in the hand now.")
       .def(
           "plan_move_holding",
           [](const ManipulationPlanner& p, const py::object& model, const Grasp& held,
@@ -207,11 +215,9 @@ void bind_planning(py::module_& m) {
             const PlanningObject object = planning_object(model);
             const Eigen::Isometry3d goal =
                 pose_from_array(T_world_object_goal, "T_world_object_goal");
-            const RobotModel& robot = p.world().robot();
-            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
-            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            const auto q = arm_configurations(p, q_left, q_right);
             py::gil_scoped_release release;
-            return p.plan_move_holding(object, held, goal, ql, qr);
+            return p.plan_move_holding(object, held, goal, q[0], q[1]);
           },
           "model"_a, "held"_a, "T_world_object_goal"_a, "q_left"_a, "q_right"_a,
           "A roadmap motion of the arm holding the object with `held` that brings it to "
@@ -222,16 +228,14 @@ void bind_planning(py::module_& m) {
              const py::object& q_left, const py::object& q_right, bool conservative,
              double max_joint_step, double max_cartesian_step, const py::object& held_by) {
             const PlanningObject object = planning_object(model);
-            const RobotModel& robot = p.world().robot();
-            const Eigen::VectorXd ql = arm_configuration(robot, 0, q_left, "q_left");
-            const Eigen::VectorXd qr = arm_configuration(robot, 1, q_right, "q_right");
+            const auto q = arm_configurations(p, q_left, q_right);
             MotionCheckParams check;
             check.max_joint_step = max_joint_step;
             check.max_cartesian_step = max_cartesian_step;
             const bool held = !held_by.is_none();
-            const int held_arm = held ? arm_from(robot, held_by, "held_by") : 0;
+            const int held_arm = held ? arm_from(p.world().robot(), held_by, "held_by") : 0;
             py::gil_scoped_release release;
-            return p.verify(plan, object, ql, qr, conservative, check, held, held_arm);
+            return p.verify(plan, object, q[0], q[1], conservative, check, held, held_arm);
           },
           "plan"_a, "model"_a, "q_left"_a, "q_right"_a, "conservative"_a = true,
           "max_joint_step"_a = MotionCheckParams().max_joint_step,
@@ -244,8 +248,7 @@ void bind_planning(py::module_& m) {
              const py::object& model, const py::object& attached_to, bool conservative,
              bool check_environment) {
             const RobotModel& robot = p.world().robot();
-            std::vector<Eigen::VectorXd> q{arm_configuration(robot, 0, q_left, "q_left"),
-                                           arm_configuration(robot, 1, q_right, "q_right")};
+            const auto q = arm_configurations(p, q_left, q_right);
             ObjectState state;
             if (!model.is_none()) {
               const PlanningObject object = planning_object(model);

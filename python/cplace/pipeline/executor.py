@@ -206,9 +206,9 @@ class Executor:
     def check_pose(self, where: str) -> AdaptationDecision | None:
         """Before a risky action: frames now (the arm is still), tracked, and the pose compared
         with the plan's expectation. When no frame fits (the arm hides the object, say) but the
-        track was good during the motion that brought it here, the gripper's prediction from
-        the last good fit stands in ("keep", logged as predicted); a track lost for the whole
-        motion is a tracking failure."""
+        track was good during the motion that brought it here, or the vacuum's seal holds (a
+        rigid grasp), the gripper's prediction stands in ("keep", logged as predicted); a track
+        lost for the whole motion of a hand grasp is a tracking failure."""
         held = self.held
         if held is None or held.tracker is None:
             return None
@@ -228,7 +228,8 @@ class Executor:
         predicted = False
         if result is None:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            if any(not r.lost for r in window):
+            sealed = held.arm == "left" and self._gripper_holds()  # a rigid, sealed vacuum grasp
+            if sealed or any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:

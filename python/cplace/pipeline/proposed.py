@@ -282,6 +282,7 @@ class ProposedPipeline:
             if not placements.generate(model, opening, False):
                 result.status = "not_solvable"
                 result.detail = "after sensing, no placement of S fits the opening"
+                self._finish(result, None, executor, model)
                 return
         result.status = "no_solution"
         result.detail = result.detail or "no plan over S u U within the sensing actions"
