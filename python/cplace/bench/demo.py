@@ -44,7 +44,7 @@ class Recorder(TrialObserver):
         self.final.append(world.render_rgb())
         # From above the opening, looking down into it.
         centre = world.opening.T_world_opening[:3, 3]
-        above = look_at(centre + np.array([-0.25, 0.0, 0.45]), centre)
+        above = look_at(centre + np.array([0.30, -0.30, 0.45]), centre)
         self.final.append(world.render_rgb(above))
         if self.animate:
             self.frames.append(self.final[0])

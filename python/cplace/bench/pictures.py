@@ -79,11 +79,12 @@ def box_corners(pose: np.ndarray, extents: np.ndarray) -> np.ndarray:
     return local @ pose[:3, :3].T + pose[:3, 3]
 
 
-def key_poses(kinematics, plans) -> list[tuple[str, np.ndarray]]:
-    """The object's pose at the end of each carrying motion of the plans, in order (world)."""
+def key_poses(kinematics, executed) -> list[tuple[str, np.ndarray]]:
+    """The object's pose at the end of each carrying motion executed, in order (world).
+    executed: (plan, number of its actions executed) pairs."""
     out = []
-    for plan in plans:
-        for action in plan.actions:
+    for plan, done in executed:
+        for action in plan.actions[:done]:
             if not action.carrying or action.type not in ("move", "insert"):
                 continue
             T_tip_object = (

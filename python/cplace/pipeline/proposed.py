@@ -104,7 +104,8 @@ class PipelineResult:
     first_model: ModelSnapshot | None = None
     vacuum_grasps: list = field(default_factory=list)
     finger_grasps: list = field(default_factory=list)
-    executed_plans: list = field(default_factory=list)
+    # (plan, how many of its actions were executed), in order
+    executed_plans: list[tuple[object, int]] = field(default_factory=list)
     views: list[np.ndarray] = field(default_factory=list)  # object poses shown to the camera
     final_model: ModelSnapshot | None = None
     execution: dict = field(default_factory=dict)
@@ -238,7 +239,7 @@ class ProposedPipeline:
 
         # 3. The pick of the plan over S, then sensing actions until a plan over S | U.
         report = executor.run(planned_s.plan, stop_after="lift")
-        result.executed_plans.append(planned_s.plan)
+        result.executed_plans.append((planned_s.plan, report.actions_done))
         if report.status != "stopped":
             self._finish(result, report, executor, model)
             return
@@ -254,7 +255,7 @@ class ProposedPipeline:
             T_view, view_plan = view
             executor.adopt(view_plan)
             report = executor.run(view_plan)
-            result.executed_plans.append(view_plan)
+            result.executed_plans.append((view_plan, report.actions_done))
             if report.status not in ("done", "stopped"):
                 self._finish(result, report, executor, model)
                 return
@@ -359,7 +360,7 @@ class ProposedPipeline:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
             report = executor.run(plan, accept_corrections=last_chance)
-            result.executed_plans.append(plan)
+            result.executed_plans.append((plan, report.actions_done))
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
                 held = executor.held
