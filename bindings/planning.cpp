@@ -96,7 +96,8 @@ void bind_planning(py::module_& m) {
             return PlanningObject::box(size, pose_from_array(T_world_object, "T_world_object"));
           },
           "size"_a, "T_world_object"_a, "A box of full sides `size`, completely known.")
-      .def_static("from_model", &PlanningObject::from_model, "model"_a)
+      .def_static("from_model", &PlanningObject::from_model, "model"_a, "observed_only"_a = false,
+                  "The model's geometry; observed_only: S stands for the whole object (no U).")
       .def_property_readonly("T_world_object", [](const PlanningObject& o) {
         return pose_to_array(o.T_world_object);
       });
@@ -207,6 +208,19 @@ void bind_planning(py::module_& m) {
           "Plans the rest of the task with the object held with `held` (a vacuum grasp: the left "
           "arm places or hands off; a finger grasp: the right arm places); the model's pose is "
           "the object's pose in the hand now.")
+      .def(
+          "plan_pick",
+          [](const ManipulationPlanner& p, const py::object& model,
+             const std::vector<Grasp>& vacuum_grasps, const py::object& q_left,
+             const py::object& q_right) {
+            const PlanningObject object = planning_object(model);
+            const auto q = arm_configurations(p, q_left, q_right);
+            py::gil_scoped_release release;
+            return p.plan_pick(object, vacuum_grasps, q[0], q[1]);
+          },
+          "model"_a, "vacuum_grasps"_a, "q_left"_a, "q_right"_a,
+          "A task-agnostic pick: the first vacuum grasp (best first) the left arm can reach, "
+          "approach, attach and lift, with no regard for the placement (mode 'pick').")
       .def(
           "plan_move_holding",
           [](const ManipulationPlanner& p, const py::object& model, const Grasp& held,

@@ -178,8 +178,18 @@ void bound_voxels(fcl::CollisionGeometry<double>& geometry, const Points& centre
 
 }  // namespace
 
-PlanningObject PlanningObject::from_model(const ObjectModel& model) {
+PlanningObject PlanningObject::from_model(const ObjectModel& model, bool observed_only) {
+  if (observed_only && model.num_observed() == 0) {
+    throw std::invalid_argument("model: no observed voxels (S is empty)");
+  }
   PlanningObject object;
+  object.T_world_object = model.T_world_object();
+  if (observed_only) {
+    object.conservative = model.collision_geometry(false);
+    bound_voxels(*object.conservative, model.observed_points(), model.resolution());
+    object.optimistic = object.conservative;
+    return object;
+  }
   object.conservative = model.collision_geometry(true);
   bound_voxels(*object.conservative, model.conservative_points(), model.resolution());
   if (model.num_observed() > 0) {
@@ -417,7 +427,7 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
   check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
   check_placements(placements);
   return search(object, vacuum_grasps, nullptr, finger_grasps, placements, q_left, q_right,
-                conservative);
+                conservative, false);
 }
 
 PlanResult ManipulationPlanner::plan_holding(const PlanningObject& object, const Grasp& held,
@@ -432,7 +442,18 @@ PlanResult ManipulationPlanner::plan_holding(const PlanningObject& object, const
   check_rigid_transform(held.T_object_tool, "held.T_object_tool");
   check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
   check_placements(placements);
-  return search(object, {}, &held, finger_grasps, placements, q_left, q_right, conservative);
+  return search(object, {}, &held, finger_grasps, placements, q_left, q_right, conservative, false);
+}
+
+PlanResult ManipulationPlanner::plan_pick(const PlanningObject& object,
+                                          const std::vector<Grasp>& vacuum_grasps,
+                                          const Eigen::VectorXd& q_left,
+                                          const Eigen::VectorXd& q_right) const {
+  check_planning_object(object);
+  robot_.check_configuration(kLeft, q_left, "q_left");
+  robot_.check_configuration(kRight, q_right, "q_right");
+  check_grasps(vacuum_grasps, GripperKind::kVacuum, "vacuum_grasps");
+  return search(object, vacuum_grasps, nullptr, {}, {}, q_left, q_right, true, true);
 }
 
 PlanResult ManipulationPlanner::search(const PlanningObject& object,
@@ -440,12 +461,13 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
                                        const std::vector<Grasp>& finger_grasps,
                                        const std::vector<Placement>& placements,
                                        const Eigen::VectorXd& q_left,
-                                       const Eigen::VectorXd& q_right, bool conservative) const {
+                                       const Eigen::VectorXd& q_right, bool conservative,
+                                       bool pick_only) const {
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
   PlanResult result;
   const auto finish = [&](const std::string& status) { return search.finish(result, status); };
-  if (placements.empty()) return finish("not_solvable");
+  if (placements.empty() && !pick_only) return finish("not_solvable");
 
   const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
   const std::vector<Eigen::VectorXd> scene0{q_left, q_right};
@@ -646,6 +668,13 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     auto p = pick(*g);
     if (!p) continue;
     picks.emplace_back(g, *p);
+    if (pick_only) {
+      result.plan.mode = "pick";
+      result.plan.actions = p->actions;
+      result.plan.vacuum_grasp = *g;
+      result.plan.T_left_tip_object = p->T_tip_object;
+      return finish("solved");
+    }
     if (place_directly(g, *p)) return finish("solved");
     if (search.out_of_time()) return finish("no_solution");
   }

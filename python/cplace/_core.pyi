@@ -492,7 +492,7 @@ class PlanningObject:
     @staticmethod
     def box(size: npt.ArrayLike, T_world_object: npt.ArrayLike) -> PlanningObject: ...
     @staticmethod
-    def from_model(model: ObjectModel) -> PlanningObject: ...
+    def from_model(model: ObjectModel, observed_only: bool = False) -> PlanningObject: ...
     @property
     def T_world_object(self) -> npt.NDArray[np.float64]: ...
 
@@ -608,6 +608,13 @@ class ManipulationPlanner:
         q_left: npt.ArrayLike,
         q_right: npt.ArrayLike,
         conservative: bool = True,
+    ) -> PlanResult: ...
+    def plan_pick(
+        self,
+        model: ObjectModel | PlanningObject,
+        vacuum_grasps: list[Grasp],
+        q_left: npt.ArrayLike,
+        q_right: npt.ArrayLike,
     ) -> PlanResult: ...
     def plan_move_holding(
         self,

@@ -282,3 +282,17 @@ def test_rejections_say_why_no_plan_was_found(setup):
     result = planner.plan(far, [top_vacuum_grasp()], [], placements(False), q_left, q_right)
     assert result.status == "no_solution"
     assert dict(result.stats.rejections) == {"pick: no IK at the grasp": 1}
+
+
+def test_a_task_agnostic_pick_ends_with_the_object_lifted(setup):
+    robot, planner, _ = setup
+    q_left, q_right = home(robot)
+    result = planner.plan_pick(box_standing(), [top_vacuum_grasp()], q_left, q_right)
+    assert result.status == "solved" and result.plan.mode == "pick"
+    labels = [a.label for a in result.plan.actions]
+    assert labels == ["to_pregrasp", "approach", "attach", "lift_off", "lift"]
+    assert planner.verify(result.plan, box_standing(), q_left, q_right) == ""
+    _, T_lifted = lifted(robot, result)
+    assert T_lifted[2, 3] > box_standing().T_world_object[2, 3] + 0.09
+    with pytest.raises(ValueError, match="vacuum_grasps"):
+        planner.plan_pick(box_standing(), bottom_finger_grasps(), q_left, q_right)

@@ -16,6 +16,7 @@ import pytest
 
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
 from cplace.config import from_dict
+from cplace.config import to_dict as to_plain
 from cplace.sim import SimulatedRobot, World, WorldConfig
 
 ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
@@ -156,3 +157,28 @@ def test_cplace_demo_writes_the_record_and_the_pictures(tmp_path, monkeypatch, c
 
     with Image.open(out / "execution.gif") as gif:
         assert gif.n_frames > 5
+
+
+@pytest.mark.parametrize("method", ["baseline", "handoff"])
+def test_the_baselines_pick_without_the_task_then_take_four_views_about_world_z(method):
+    config = from_dict(TrialConfig, {**to_plain(trial_config("sugar_box", "wide", 0)),
+                                     "method": method})  # fmt: skip
+    record, result = run_trial(config)
+    assert record.method == method
+    # The pick is planned with no placement in view; then the four views, then one plan over S.
+    kinds = [c["kind"] for c in record.plan_calls]
+    assert kinds[0] == "pick" and kinds[-1] == "from the hand"
+    assert kinds.count("to a viewpoint") == 4
+    assert record.sensing_actions == len(result.views) <= 4
+    turns = [np.degrees(np.arccos(np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2, -1, 1)))
+             for a, b in zip(result.views, result.views[1:], strict=False)]  # fmt: skip
+    np.testing.assert_allclose(turns, 90.0, atol=1e-6)
+    positions = np.array([T[:3, 3] for T in result.views])
+    np.testing.assert_allclose(positions, positions[:1].repeat(len(positions), axis=0))
+    if method == "baseline":
+        executed = [a for plan, done in result.executed_plans for a in plan.actions[:done]]
+        assert "handoff" not in [a.type for a in executed]
+    assert record.outcome in {
+        "success", "marginal_success", "placement_failure", "handoff_failure", "pick_failure",
+        "tracking_failure", "no_solution", "not_solvable",
+    }  # fmt: skip

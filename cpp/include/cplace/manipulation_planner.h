@@ -79,8 +79,9 @@ struct PlanningObject {
 
   /// A box of full sides `size` known completely (S ∪ U = S).
   static PlanningObject box(const Eigen::Vector3d& size, const Eigen::Isometry3d& T_world_object);
-  /// From a voxel model: its octree geometries and its pose.
-  static PlanningObject from_model(const ObjectModel& model);
+  /// From a voxel model: its octree geometries and its pose. `observed_only`: S alone stands for
+  /// the object in both roles (what a pipeline that ignores U believes; the baselines').
+  static PlanningObject from_model(const ObjectModel& model, bool observed_only = false);
 };
 
 enum class ActionType {
@@ -177,6 +178,11 @@ class ManipulationPlanner {
                           const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
                           const Eigen::VectorXd& q_right, bool conservative = true) const;
 
+  /// A task-agnostic pick (the baselines'): the first vacuum grasp, best first, that the left arm
+  /// can reach, approach, attach and lift, with no regard for any placement. Mode "pick".
+  PlanResult plan_pick(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
+                       const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right) const;
+
   /// A roadmap motion of the arm holding the object with `held` (as in plan_holding) that brings
   /// the object to `T_world_object_goal` (a sensing viewpoint), the carried object checked over
   /// S ∪ U. "solved" with one carrying move labelled "to_view", or "no_solution".
@@ -198,7 +204,7 @@ class ManipulationPlanner {
   PlanResult search(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
                     const Grasp* held, const std::vector<Grasp>& finger_grasps,
                     const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
-                    const Eigen::VectorXd& q_right, bool conservative) const;
+                    const Eigen::VectorXd& q_right, bool conservative, bool pick_only) const;
 
   RobotModel robot_;
   PlannerParams params_;

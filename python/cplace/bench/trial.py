@@ -14,7 +14,12 @@ from pathlib import Path
 from typing import Literal
 
 from ..config import from_dict, to_dict
-from ..pipeline import PipelineConfig, ProposedPipeline
+from ..pipeline import (
+    BaselinePipeline,
+    HandoffBaselinePipeline,
+    PipelineConfig,
+    ProposedPipeline,
+)
 from ..sim import SimulatedRobot, World, WorldConfig
 
 Outcome = Literal[
@@ -28,7 +33,7 @@ Outcome = Literal[
     "not_solvable",
 ]
 Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place"]
-METHODS = ("proposed",)
+METHODS = ("proposed", "baseline", "handoff")
 
 
 @dataclass(frozen=True)
@@ -89,9 +94,14 @@ def _opening_name(scene) -> str:
 
 
 def make_pipeline(config: TrialConfig):
-    if config.method == "proposed":
-        return ProposedPipeline(config.pipeline, seed=config.world.seed)
-    raise ValueError(f"method: no pipeline named {config.method!r}")
+    pipelines = {
+        "proposed": ProposedPipeline,
+        "baseline": BaselinePipeline,
+        "handoff": HandoffBaselinePipeline,
+    }
+    if config.method not in pipelines:
+        raise ValueError(f"method: no pipeline named {config.method!r}")
+    return pipelines[config.method](config.pipeline, seed=config.world.seed)
 
 
 class TrialObserver:

@@ -11,6 +11,7 @@ from .adaptation import (
     corrected_configuration,
     pose_error,
 )
+from .baselines import BaselinePipeline, HandoffBaselinePipeline
 from .config import (
     ExecutionConfig,
     GraspConfig,
@@ -27,10 +28,12 @@ from .tracking import InHandTracker, object_frame_points, segment_points
 __all__ = [
     "AdaptationDecision",
     "AdaptationThresholds",
+    "BaselinePipeline",
     "ExecutionConfig",
     "ExecutionReport",
     "Executor",
     "GraspConfig",
+    "HandoffBaselinePipeline",
     "InHandTracker",
     "ModelSnapshot",
     "PerceptionConfig",

@@ -115,6 +115,9 @@ class ProposedPipeline:
     """The task-driven loop of perception and manipulation planning."""
 
     name = "proposed"
+    # The proposed pipeline plans over S | U; a baseline that treats what it saw as the whole
+    # object sets this False (plans over S, with S standing for the object).
+    believes_unobserved = True
 
     def __init__(self, config: PipelineConfig | None = None, seed: int = 0) -> None:
         self.config = config if config is not None else PipelineConfig()
@@ -182,27 +185,46 @@ class ProposedPipeline:
             result.stage_seconds["total"] = time.perf_counter() - wall
         return result
 
+    _clock = staticmethod(time.perf_counter)
+
+    def _setup(self, robot, kinematics):
+        """The planner (roadmaps loaded or built), the opening, the samplers, the placements."""
+        if kinematics is None:
+            kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
+        self._kinematics = kinematics
+        vacuum_sampler, finger_sampler = self._samplers()
+        return (
+            self.planner(robot, kinematics),
+            robot.opening,
+            vacuum_sampler,
+            finger_sampler,
+            _core.PlacementGenerator(),
+        )
+
+    def _first_view(self, robot, on_frame, result: PipelineResult):
+        """The model from the first view, and the executor that will track it."""
+        frame = robot.capture(rgb=on_frame is not None)
+        model = _core.ObjectModel.from_view(
+            frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
+            robot.table_height, self.config.perception.params(),
+        )  # fmt: skip
+        result.first_frame = frame
+        result.first_model = ModelSnapshot.of(model)
+        executor = Executor(
+            robot, self._kinematics, model, self.config.execution, on_frame=on_frame
+        )
+        return model, executor
+
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         cfg = self.config
         with self._stage(result, "setup"):
-            if kinematics is None:
-                kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
-            self._kinematics = kinematics
-            planner = self.planner(robot, kinematics)
-            opening = robot.opening
-            vacuum_sampler, finger_sampler = self._samplers()
-            placements = _core.PlacementGenerator()
+            planner, opening, vacuum_sampler, finger_sampler, placements = self._setup(
+                robot, kinematics
+            )
 
         # 1. The first view.
         with self._stage(result, "perception"):
-            frame = robot.capture(rgb=on_frame is not None)
-            model = _core.ObjectModel.from_view(
-                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
-                robot.table_height, cfg.perception.params(),
-            )  # fmt: skip
-        result.first_frame = frame
-        result.first_model = ModelSnapshot.of(model)
-        executor = Executor(robot, kinematics, model, cfg.execution, on_frame=on_frame)
+            model, executor = self._first_view(robot, on_frame, result)
         q = self._q(robot)
 
         planning_start = time.perf_counter()
@@ -289,6 +311,12 @@ class ProposedPipeline:
         result.detail = result.detail or "no plan over S u U within the sensing actions"
         self._finish(result, None, executor, model)
 
+    handoffs = True  # the baseline without handoffs sets this False
+
+    def planning_object(self, model):
+        """What the planner is told the object is: the model (S and S | U)."""
+        return model
+
     def _q(self, robot) -> list[np.ndarray]:
         """The measured joint positions, clipped to the limits (a controller at a limit
         overshoots it by a hair)."""
@@ -368,13 +396,17 @@ class ProposedPipeline:
                 model.T_world_object = executor.tool_pose(held.arm) @ report.decision.T_tool_object
                 start = time.perf_counter()
                 with self._stage(result, "planning"):
+                    u = self.believes_unobserved
                     fingers = (
-                        finger_sampler.sample(model, True, self.seed) if held.arm == "left" else []
+                        finger_sampler.sample(model, u, self.seed)
+                        if held.arm == "left" and self.handoffs
+                        else []
                     )
-                    targets = _core.PlacementGenerator().generate(model, executor.robot.opening)
+                    targets = _core.PlacementGenerator().generate(model, executor.robot.opening, u)
                     planned = planner.plan_holding(
-                        model, held.grasp, fingers, targets, *self._q(executor.robot), True
-                    )
+                        self.planning_object(model), held.grasp, fingers, targets,
+                        *self._q(executor.robot), u,
+                    )  # fmt: skip
                 result.planning_time_s += time.perf_counter() - start
                 self._record(result, "re-plan", planned)
                 if planned.status != "solved":

@@ -1,0 +1,121 @@
+"""The paper's two baselines (Sec. VI), on the same planner, grasp samplers and executor as the
+proposed pipeline; only the paper's differences:
+
+- a task-agnostic pick: the first feasible vacuum grasp on the first view, chosen without
+  planning the placement;
+- then always 4 views: the object carried to a fixed pose in front of the camera and turned
+  about world Z by pi/2 between views, each view merged into the model;
+- what was seen is taken for the whole object (no U): grasps, placements and plans over S, with S
+  standing for the object in every collision check;
+- `baseline` (BL) places with the left arm only; `handoff` (HO) may hand the object to the right
+  arm.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _core
+from .proposed import PipelineResult, ProposedPipeline
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+class BaselinePipeline(ProposedPipeline):
+    """BL: task-agnostic pick, 4 views about world Z, merge, pick-place with the left arm."""
+
+    name = "baseline"
+    believes_unobserved = False
+    handoffs = False
+    views = 4
+
+    def planning_object(self, model):
+        """S alone stands for the object (the baseline has no notion of U)."""
+        return _core.PlanningObject.from_model(model, observed_only=True)
+
+    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
+        cfg = self.config
+        with self._stage(result, "setup"):
+            planner, opening, vacuum_sampler, finger_sampler, placements = self._setup(
+                robot, kinematics
+            )
+        with self._stage(result, "perception"):
+            model, executor = self._first_view(robot, on_frame, result)
+
+        # The task-agnostic pick over what was seen.
+        start = self._clock()
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = vacuum_sampler.sample(model, False, self.seed)
+        result.vacuum_grasps = list(vacuum)
+        with self._stage(result, "planning"):
+            picked = planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
+        self._record(result, "pick", picked)
+        result.planning_time_s += self._clock() - start
+        if picked.status != "solved":
+            result.status = "no_solution"
+            result.detail = "no feasible pick"
+            return
+        report = executor.run(picked.plan)
+        result.executed_plans.append((picked.plan, report.actions_done))
+        if report.status != "done":
+            self._finish(result, report, executor, model)
+            return
+        held = picked.plan.vacuum_grasp
+
+        # Four views about world Z at a fixed pose in front of the camera.
+        position = np.asarray(cfg.sensing.positions[0], dtype=np.float64)
+        R0 = executor.object_pose()[:3, :3]
+        for k in range(self.views):
+            T_view = np.eye(4)
+            T_view[:3, :3] = rotation_z(k * np.pi / 2) @ R0
+            T_view[:3, 3] = position
+            model.T_world_object = executor.object_pose()
+            start = self._clock()
+            with self._stage(result, "planning"):
+                moved = planner.plan_move_holding(
+                    self.planning_object(model), held, T_view, *self._q(robot)
+                )
+            self._record(result, "to a viewpoint", moved)
+            result.planning_time_s += self._clock() - start
+            if moved.status != "solved":
+                continue
+            executor.adopt(moved.plan)
+            report = executor.run(moved.plan)
+            result.executed_plans.append((moved.plan, report.actions_done))
+            if report.status != "done":
+                self._finish(result, report, executor, model)
+                return
+            result.sensing_actions += 1
+            result.views.append(T_view)
+            with self._stage(result, "perception"):
+                self._sense(robot, executor, model)
+
+        # Plan over S, S taken for the whole object.
+        start = self._clock()
+        with self._stage(result, "grasps_and_placements"):
+            tool = vacuum_sampler.tool_points(held)
+            fingers = finger_sampler.sample(model, False, self.seed, tool) if self.handoffs else []
+            targets = placements.generate(model, opening, False)
+        result.finger_grasps = list(fingers)
+        with self._stage(result, "planning"):
+            planned = planner.plan_holding(
+                self.planning_object(model), held, fingers, targets, *self._q(robot), False
+            )
+        self._record(result, "from the hand", planned)
+        result.planning_time_s += self._clock() - start
+        if planned.status != "solved":
+            result.status = "not_solvable" if not targets else "no_solution"
+            result.detail = "no placement of S fits" if not targets else "no plan over S"
+            self._finish(result, None, executor, model)
+            return
+        self._execute(planned.plan, planner, model, executor, result, "sense-")
+
+
+class HandoffBaselinePipeline(BaselinePipeline):
+    """HO: the baseline with handoffs to the right arm allowed."""
+
+    name = "handoff"
+    handoffs = True
