@@ -38,12 +38,9 @@ class BaselinePipeline(ProposedPipeline):
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         cfg = self.config
-        with self._stage(result, "setup"):
-            planner, opening, vacuum_sampler, finger_sampler, placements = self._setup(
-                robot, kinematics
-            )
-        with self._stage(result, "perception"):
-            model, executor = self._first_view(robot, on_frame, result)
+        planner, opening, vacuum_sampler, finger_sampler, placements, model, executor = self._begin(
+            robot, on_frame, kinematics, result
+        )
 
         # The task-agnostic pick over what was seen.
         start = self._clock()

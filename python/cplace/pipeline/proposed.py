@@ -215,16 +215,21 @@ class ProposedPipeline:
         )
         return model, executor
 
-    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
-        cfg = self.config
+    def _begin(self, robot, on_frame, kinematics, result: PipelineResult):
+        """Set-up (timed as "setup") and the first view (timed as "perception"): the planner,
+        the opening, the samplers, the placement generator, the model and the executor."""
         with self._stage(result, "setup"):
-            planner, opening, vacuum_sampler, finger_sampler, placements = self._setup(
-                robot, kinematics
-            )
-
-        # 1. The first view.
+            tools = self._setup(robot, kinematics)
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
+        return (*tools, model, executor)
+
+    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
+        cfg = self.config
+        # 1. The first view.
+        planner, opening, vacuum_sampler, finger_sampler, placements, model, executor = self._begin(
+            robot, on_frame, kinematics, result
+        )
         q = self._q(robot)
 
         planning_start = time.perf_counter()
