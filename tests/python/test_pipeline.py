@@ -8,6 +8,7 @@ paper's 5000 (the benchmark's setting), to keep the suite short.
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -17,6 +18,7 @@ import pytest
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
+from cplace.pipeline import pose_error
 from cplace.sim import SimulatedRobot, World, WorldConfig
 
 ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
@@ -170,15 +172,12 @@ def test_the_baselines_pick_without_the_task_then_take_four_views_about_world_z(
     assert kinds[0] == "pick" and kinds[-1] == "from the hand"
     assert kinds.count("to a viewpoint") == 4
     assert record.sensing_actions == len(result.views) <= 4
-    turns = [np.degrees(np.arccos(np.clip((np.trace(a[:3, :3].T @ b[:3, :3]) - 1) / 2, -1, 1)))
-             for a, b in zip(result.views, result.views[1:], strict=False)]  # fmt: skip
-    np.testing.assert_allclose(turns, 90.0, atol=1e-6)
+    turns = [pose_error(a, b)[1] for a, b in itertools.pairwise(result.views)]
+    np.testing.assert_allclose(turns, np.pi / 2, atol=1e-6)
     positions = np.array([T[:3, 3] for T in result.views])
     np.testing.assert_allclose(positions, positions[:1].repeat(len(positions), axis=0))
     if method == "baseline":
         executed = [a for plan, done in result.executed_plans for a in plan.actions[:done]]
         assert "handoff" not in [a.type for a in executed]
-    assert record.outcome in {
-        "success", "marginal_success", "placement_failure", "handoff_failure", "pick_failure",
-        "tracking_failure", "no_solution", "not_solvable",
-    }  # fmt: skip
+    # No plan over S | U, ever: the baselines take what they saw for the whole object.
+    assert "over S u U" not in kinds

@@ -14,7 +14,7 @@ import numpy as np
 from PIL import Image
 
 from .. import _core
-from ..sim import look_at
+from ..sim import look_at, resolved_urdf_path
 from . import pictures
 from .trial import TrialConfig, TrialObserver, TrialRecord, run_trial
 
@@ -67,7 +67,7 @@ def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
             paths["grasps"]
         )
         if result.executed_plans and result.final_model is not None:
-            kinematics = _core.RobotModel.from_urdf(str(_urdf()))
+            kinematics = _core.RobotModel.from_urdf(str(resolved_urdf_path()))
             poses = pictures.key_poses(kinematics, result.executed_plans)
             paths["plan"] = out / "plan.png"
             pictures.plan_picture(frame, first, result.final_model, poses).save(paths["plan"])
@@ -78,12 +78,6 @@ def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
     if gif is not None:
         paths["animation"] = gif
     return record, paths
-
-
-def _urdf():
-    from ..sim import resolved_urdf_path
-
-    return resolved_urdf_path()
 
 
 def side_by_side(images: list[np.ndarray]) -> Image.Image:

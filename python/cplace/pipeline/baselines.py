@@ -14,14 +14,10 @@ proposed pipeline; only the paper's differences:
 from __future__ import annotations
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .. import _core
 from .proposed import PipelineResult, ProposedPipeline
-
-
-def rotation_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 class BaselinePipeline(ProposedPipeline):
@@ -43,22 +39,17 @@ class BaselinePipeline(ProposedPipeline):
         )
 
         # The task-agnostic pick over what was seen.
-        start = self._clock()
         with self._stage(result, "grasps_and_placements"):
             vacuum = vacuum_sampler.sample(model, False, self.seed)
         result.vacuum_grasps = list(vacuum)
         with self._stage(result, "planning"):
             picked = planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
         self._record(result, "pick", picked)
-        result.planning_time_s += self._clock() - start
         if picked.status != "solved":
             result.status = "no_solution"
             result.detail = "no feasible pick"
             return
-        report = executor.run(picked.plan)
-        result.executed_plans.append((picked.plan, report.actions_done))
-        if report.status != "done":
-            self._finish(result, report, executor, model)
+        if not self._show(picked.plan, executor, model, result):
             return
         held = picked.plan.vacuum_grasp
 
@@ -67,23 +58,17 @@ class BaselinePipeline(ProposedPipeline):
         R0 = executor.object_pose()[:3, :3]
         for k in range(self.views):
             T_view = np.eye(4)
-            T_view[:3, :3] = rotation_z(k * np.pi / 2) @ R0
+            T_view[:3, :3] = Rotation.from_euler("z", k * np.pi / 2).as_matrix() @ R0
             T_view[:3, 3] = position
             model.T_world_object = executor.object_pose()
-            start = self._clock()
             with self._stage(result, "planning"):
                 moved = planner.plan_move_holding(
                     self.planning_object(model), held, T_view, *self._q(robot)
                 )
             self._record(result, "to a viewpoint", moved)
-            result.planning_time_s += self._clock() - start
             if moved.status != "solved":
                 continue
-            executor.adopt(moved.plan)
-            report = executor.run(moved.plan)
-            result.executed_plans.append((moved.plan, report.actions_done))
-            if report.status != "done":
-                self._finish(result, report, executor, model)
+            if not self._show(moved.plan, executor, model, result):
                 return
             result.sensing_actions += 1
             result.views.append(T_view)
@@ -91,7 +76,6 @@ class BaselinePipeline(ProposedPipeline):
                 self._sense(robot, executor, model)
 
         # Plan over S, S taken for the whole object.
-        start = self._clock()
         with self._stage(result, "grasps_and_placements"):
             tool = vacuum_sampler.tool_points(held)
             fingers = finger_sampler.sample(model, False, self.seed, tool) if self.handoffs else []
@@ -102,7 +86,6 @@ class BaselinePipeline(ProposedPipeline):
                 self.planning_object(model), held, fingers, targets, *self._q(robot), False
             )
         self._record(result, "from the hand", planned)
-        result.planning_time_s += self._clock() - start
         if planned.status != "solved":
             result.status = "not_solvable" if not targets else "no_solution"
             result.detail = "no placement of S fits" if not targets else "no plan over S"

@@ -174,17 +174,18 @@ class Executor:
         held = self.held
         if held is None or held.tracker is None:
             return
+        T_tool = self.tool_pose(held.arm)
         start = time.perf_counter()
-        result = held.tracker.track(frame, self.tool_pose(held.arm))
+        result = held.tracker.track(frame, T_tool)
         self.log.tracking_seconds += time.perf_counter() - start
         self.log.tracking_frames += 1
         if not update or self.config.update_model_every_deg <= 0:
             return
-        T_predicted = self.tool_pose(held.arm) @ held.T_tip_object
+        T_predicted = T_tool @ held.T_tip_object
         turned = pose_error(T_predicted, self._last_update_pose)[1]
         visible = int(np.count_nonzero(frame.target_mask)) >= MIN_VIEW_PIXELS
         if visible and turned >= math.radians(self.config.update_model_every_deg):
-            T = self.trusted_pose(result)
+            T = self.trusted_pose(result, T_tool)
             if T is not None:
                 start = time.perf_counter()
                 held.tracker.update_model(frame, T)
@@ -256,15 +257,15 @@ class Executor:
         )
         return decision
 
-    def trusted_pose(self, result):
+    def trusted_pose(self, result, T_tool=None):
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
         true object out of U): while the gripper reports a firm hold, the grasp's prediction
         (the tool's pose and the grasp measured at the attach, exact for a rigid hold), which
         is better than a fit to a partial model; else the tracked pose if its fit is good; else
-        None."""
+        None. `T_tool`: the holding tool's pose now, when the caller has it."""
         held = self.held
         if self._gripper_holds():
-            return self.tool_pose(held.arm) @ held.T_tip_object
+            return (self.tool_pose(held.arm) if T_tool is None else T_tool) @ held.T_tip_object
         if result is not None and not result.lost:
             return result.T_world_object
         return None

@@ -20,6 +20,7 @@ state; nothing here reads the simulator's ground truth.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -32,6 +33,9 @@ from scipy.spatial.transform import Rotation
 from .. import _core
 from .config import PipelineConfig
 from .executor import ExecutionReport, Executor
+
+# Planning time is the wall clock of these stages: grasps and placements, viewpoint scores, plans.
+PLANNING_STAGES = ("grasps_and_placements", "next_best_view", "planning")
 
 Status = Literal[
     "executed",
@@ -77,14 +81,7 @@ class PlanCall:
     rejections: dict[str, int]
 
     def as_dict(self) -> dict:
-        return {
-            "kind": self.kind,
-            "status": self.status,
-            "mode": self.mode,
-            "seconds": self.seconds,
-            "grasps_tried": self.grasps_tried,
-            "rejections": dict(self.rejections),
-        }
+        return dataclasses.asdict(self)
 
 
 @dataclass
@@ -95,7 +92,7 @@ class PipelineResult:
     mode: str | None = None
     sensing_actions: int = 0
     detail: str = ""
-    planning_time_s: float = 0.0
+    planning_time_s: float = 0.0  # the stages of PLANNING_STAGES together
     stage_seconds: dict[str, float] = field(default_factory=dict)
     plan_calls: list[PlanCall] = field(default_factory=list)
     insertion_contact: bool = False
@@ -183,9 +180,8 @@ class ProposedPipeline:
             self._run(robot, on_frame, kinematics, result)
         finally:
             result.stage_seconds["total"] = time.perf_counter() - wall
+            result.planning_time_s = sum(result.stage_seconds.get(s, 0.0) for s in PLANNING_STAGES)
         return result
-
-    _clock = staticmethod(time.perf_counter)
 
     def _setup(self, robot, kinematics):
         """The planner (roadmaps loaded or built), the opening, the samplers, the placements."""
@@ -232,7 +228,6 @@ class ProposedPipeline:
         )
         q = self._q(robot)
 
-        planning_start = time.perf_counter()
         with self._stage(result, "grasps_and_placements"):
             vacuum = vacuum_sampler.sample(model, True, self.seed)
             fingers = finger_sampler.sample(model, True, self.seed)
@@ -242,7 +237,6 @@ class ProposedPipeline:
             planned = planner.plan(model, vacuum, fingers, targets, *q, True)
         self._record(result, "over S u U", planned)
         if planned.status == "solved":
-            result.planning_time_s += time.perf_counter() - planning_start
             self._execute(planned.plan, planner, model, executor, result, "")
             return
 
@@ -251,14 +245,12 @@ class ProposedPipeline:
             targets_s = placements.generate(model, opening, False)
             fingers_s = finger_sampler.sample(model, False, self.seed) if targets_s else []
         if not targets_s:
-            result.planning_time_s += time.perf_counter() - planning_start
             result.status = "not_solvable"
             result.detail = "no placement of the observed part S fits the opening"
             return
         with self._stage(result, "planning"):
             planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
         self._record(result, "over S", planned_s)
-        result.planning_time_s += time.perf_counter() - planning_start
         if planned_s.status != "solved":
             result.status = "no_solution"
             result.detail = "no plan over S"
@@ -273,18 +265,12 @@ class ProposedPipeline:
         held_grasp = planned_s.plan.vacuum_grasp
         tool = vacuum_sampler.tool_points(held_grasp)
         for _ in range(cfg.sensing.max_actions):
-            planning_start = time.perf_counter()
             view = self._next_view(model, executor, planner, robot, held_grasp, result)
-            result.planning_time_s += time.perf_counter() - planning_start
             if view is None:
                 result.detail = "no reachable viewpoint shows unobserved voxels"
                 break
             T_view, view_plan = view
-            executor.adopt(view_plan)
-            report = executor.run(view_plan)
-            result.executed_plans.append((view_plan, report.actions_done))
-            if report.status not in ("done", "stopped"):
-                self._finish(result, report, executor, model)
+            if not self._show(view_plan, executor, model, result):
                 return
             result.sensing_actions += 1
             result.views.append(T_view)
@@ -294,7 +280,6 @@ class ProposedPipeline:
                         "at a viewpoint, the held object was hidden or its pose in doubt"
                     )
                     continue
-            planning_start = time.perf_counter()
             with self._stage(result, "grasps_and_placements"):
                 fingers = finger_sampler.sample(model, True, self.seed, tool)
                 targets = placements.generate(model, opening, True)
@@ -303,7 +288,6 @@ class ProposedPipeline:
                     model, held_grasp, fingers, targets, *self._q(robot), True
                 )
             self._record(result, "from the hand", planned)
-            result.planning_time_s += time.perf_counter() - planning_start
             if planned.status == "solved":
                 self._execute(planned.plan, planner, model, executor, result, "sense-")
                 return
@@ -384,6 +368,17 @@ class ProposedPipeline:
                 return candidates[i], planned.plan
         return None
 
+    def _show(self, plan, executor: Executor, model, result) -> bool:
+        """Executes a partial plan (a pick, a carry to a viewpoint); False, with the result
+        finished, when execution failed."""
+        executor.adopt(plan)
+        report = executor.run(plan)
+        result.executed_plans.append((plan, report.actions_done))
+        if report.status in ("done", "stopped"):
+            return True
+        self._finish(result, report, executor, model)
+        return False
+
     def _execute(self, plan, planner, model, executor: Executor, result, prefix: str) -> None:
         """Executes a complete plan; re-plans from the hand when tracking says the object is not
         where the plan expects it."""
@@ -399,7 +394,6 @@ class ProposedPipeline:
                 held = executor.held
                 # Re-plan from the pose tracking observed (the correction).
                 model.T_world_object = executor.tool_pose(held.arm) @ report.decision.T_tool_object
-                start = time.perf_counter()
                 with self._stage(result, "planning"):
                     u = self.believes_unobserved
                     fingers = (
@@ -412,7 +406,6 @@ class ProposedPipeline:
                         self.planning_object(model), held.grasp, fingers, targets,
                         *self._q(executor.robot), u,
                     )  # fmt: skip
-                result.planning_time_s += time.perf_counter() - start
                 self._record(result, "re-plan", planned)
                 if planned.status != "solved":
                     result.status = "no_solution"
@@ -434,13 +427,5 @@ class ProposedPipeline:
             result.insertion_contact = report.insertion_contact
             if report.detail:
                 result.detail = report.detail
-        log = executor.log
-        result.execution = {
-            "tracking_frames": log.tracking_frames,
-            "tracking_seconds": log.tracking_seconds,
-            "model_updates": log.model_updates,
-            "decisions": list(log.decisions),
-            "actions": list(log.actions),
-            "wall_seconds": log.wall_seconds,
-        }
+        result.execution = dataclasses.asdict(executor.log)
         result.final_model = ModelSnapshot.of(model)
