@@ -112,6 +112,68 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _names(text: str, allowed: list[str], argument: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if text.strip() == "all":
+        return allowed
+    unknown = [n for n in names if n not in allowed]
+    if not names or unknown:
+        raise SystemExit(f"cplace bench: {argument}: expected 'all' or names from {allowed}")
+    return names
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from cplace.bench import BenchSpec, TrialConfig, run_bench
+    from cplace.bench.runner import PAPER_OBJECTS
+    from cplace.config import from_dict, load_yaml, to_dict
+    from cplace.objects import BUILTIN_OBJECTS
+
+    base = load_yaml(TrialConfig, args.trial_config) if args.trial_config else TrialConfig()
+    if args.roadmap_nodes is not None:
+        data = to_dict(base)
+        data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
+        base = from_dict(TrialConfig, data)
+    objects = (
+        list(PAPER_OBJECTS)
+        if args.objects == "all"
+        else _names(args.objects, sorted(BUILTIN_OBJECTS), "--objects")
+    )
+    spec = BenchSpec(
+        methods=tuple(dict.fromkeys(args.method or ["proposed"])),
+        objects=tuple(objects),
+        openings=("wide", "narrow") if args.openings == "both" else (args.openings,),
+        trials=args.trials,
+        seed=args.seed,
+        base=base,
+        record=args.record,
+    )
+    run = run_bench(
+        spec,
+        args.out,
+        workers=args.workers,
+        backend=args.backend,
+        address=args.address,
+        progress=None if not args.quiet else False,
+    )
+    print(
+        f"cplace bench: ran {len(run.ran)} trials in {run.wall_time_s:.0f} s "
+        f"({len(run.skipped)} already done, {len(run.failed)} failed); {run.out}/summary.md"
+    )
+    for key, error in run.failed.items():
+        print(f"  failed: {key.name}: {error}")
+    return 1 if run.failed else 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from cplace.bench.report import write_report
+
+    paths = write_report(args.dir)
+    print(paths["summary"].read_text(encoding="utf-8"))
+    for name, path in paths.items():
+        print(f"  {name:<10} {path}")
+    return 0
+
+
 def _add_scene_arguments(
     parser: argparse.ArgumentParser, out: str, opening: str = "wide", out_help: str = "picture"
 ) -> None:
@@ -157,6 +219,35 @@ def build_parser() -> argparse.ArgumentParser:
         "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
     )
     demo.add_argument("--no-animation", action="store_true", help="skip execution.gif")
+    bench = sub.add_parser(
+        "bench",
+        help="the benchmark: trials of the methods over objects x openings x seeds, in "
+        "parallel, resumable; trials.jsonl, summary.md (Tables I-II), outcomes.png",
+    )
+    bench.add_argument(
+        "--method",
+        action="append",
+        choices=["proposed", "baseline", "handoff"],
+        help="a method to run (repeat for several; default: proposed)",
+    )
+    bench.add_argument(
+        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
+    )
+    bench.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
+    bench.add_argument("--trials", type=int, default=12, help="seeds per object and opening")
+    bench.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
+    bench.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    bench.add_argument("--out", default="runs/bench", help="folder (default runs/bench)")
+    bench.add_argument("--record", action="store_true", help="an HDF5 recording per trial")
+    bench.add_argument("--backend", default="local", choices=["local", "ray"])
+    bench.add_argument("--address", default=None, help="the Ray cluster's address")
+    bench.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
+    bench.add_argument(
+        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+    )
+    bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
+    report.add_argument("dir", help="a folder written by `cplace bench`")
     _add_scene_arguments(
         sub.add_parser(
             "scene", help="render a scene: RGB and depth side by side, the opening outlined"
@@ -167,7 +258,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-_COMMANDS = {"info": _cmd_info, "demo": _cmd_demo, "scene": _cmd_scene}
+_COMMANDS = {
+    "info": _cmd_info,
+    "demo": _cmd_demo,
+    "scene": _cmd_scene,
+    "bench": _cmd_bench,
+    "report": _cmd_report,
+}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -1,0 +1,205 @@
+"""The benchmark's tables and figure from its trial records (paper Sec. VI).
+
+- Table I: per object and overall, S % and S+MS % per method.
+- Table II: per method and solution mode, over successful trials only: instances, task planning
+  time, move time and sensing actions, as mean ± std.
+- Fig. 7 (`outcomes.png`): the split of outcomes per method and object, as stacked bars.
+
+`cplace report DIR` re-renders all of it from `DIR/trials.jsonl`.
+"""
+
+from __future__ import annotations
+
+import collections
+import statistics
+from collections.abc import Sequence
+from pathlib import Path
+
+from .trial import METHODS
+
+SUCCESS = ("success", "marginal_success")
+# Outcomes in the order they are stacked and listed, with their colours in the figure.
+OUTCOME_COLOURS = {
+    "success": "#2e7d32",
+    "marginal_success": "#9ccc65",
+    "placement_failure": "#e53935",
+    "handoff_failure": "#fb8c00",
+    "pick_failure": "#8e24aa",
+    "tracking_failure": "#5e35b1",
+    "no_solution": "#757575",
+    "not_solvable": "#bdbdbd",
+}
+MODES = ("place", "sense-place", "hoff-place", "sense-hoff-place")
+METHOD_LABELS = {"baseline": "Baseline (BL)", "handoff": "(+) Handoff (HO)", "proposed": "Proposed"}
+
+
+def _methods(records: Sequence[dict]) -> list[str]:
+    present = {r["method"] for r in records}
+    return [m for m in METHODS[1:] + METHODS[:1] if m in present]  # BL, HO, proposed
+
+
+def _objects(records: Sequence[dict]) -> list[str]:
+    return sorted({r["object"] for r in records})
+
+
+def _percent(part: int, whole: int) -> str:
+    return f"{100.0 * part / whole:.2f}" if whole else "-"
+
+
+def _mean_std(values: Sequence[float]) -> str:
+    if not values:
+        return "-"
+    std = statistics.stdev(values) if len(values) > 1 else 0.0
+    return f"{statistics.mean(values):.2f} ± {std:.2f}"
+
+
+def table_i(records: Sequence[dict]) -> list[str]:
+    """Task success per object and overall: S % and S+MS % per method (markdown lines)."""
+    methods = _methods(records)
+    head = "| Object | Trials | " + " | ".join(
+        f"{METHOD_LABELS[m]} S % | {METHOD_LABELS[m]} S+MS %" for m in methods
+    )
+    lines = [head + " |", "|---|---:|" + "---:|---:|" * len(methods)]
+    for name in [*_objects(records), None]:
+        mine = [r for r in records if name is None or r["object"] == name]
+        counts = [sum(r["method"] == m for r in mine) for m in methods]
+        trials = str(counts[0]) if len(set(counts)) == 1 else "/".join(map(str, counts))
+        cells = []
+        for m, n in zip(methods, counts, strict=True):
+            outcomes = collections.Counter(r["outcome"] for r in mine if r["method"] == m)
+            succeeded = sum(outcomes[o] for o in SUCCESS)
+            cells += [_percent(outcomes["success"], n), _percent(succeeded, n)]
+        label = "**Overall**" if name is None else name
+        lines.append(f"| {label} | {trials} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def table_ii(records: Sequence[dict]) -> list[str]:
+    """Solution quality per method and mode, successful trials only (markdown lines)."""
+    lines = [
+        "| Method | Mode | Instances | Planning time (s) | Move time (s) | Sensing actions |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for m in _methods(records):
+        ok = [r for r in records if r["method"] == m and r["outcome"] in SUCCESS]
+        modes = [mode for mode in MODES if any(r["mode"] == mode for r in ok)]
+        for mode in [*modes, None]:
+            mine = [r for r in ok if mode is None or r["mode"] == mode]
+            lines.append(
+                f"| {METHOD_LABELS[m]} | {'**overall**' if mode is None else mode} | {len(mine)} | "
+                f"{_mean_std([r['planning_time_s'] for r in mine])} | "
+                f"{_mean_std([r['move_time_s'] for r in mine])} | "
+                f"{_mean_std([float(r['sensing_actions']) for r in mine])} |"
+            )
+    return lines
+
+
+def outcome_table(records: Sequence[dict]) -> list[str]:
+    """Outcome counts per method (the numbers behind the figure), safety violations, wall time."""
+    present = [o for o in OUTCOME_COLOURS if any(r["outcome"] == o for r in records)]
+    lines = [
+        "| Method | Trials | "
+        + " | ".join(present)
+        + " | Safety violations | Wall time per trial (s) |",
+        "|---|---:|" + "---:|" * len(present) + "---:|---:|",
+    ]
+    for m in _methods(records):
+        mine = [r for r in records if r["method"] == m]
+        counts = collections.Counter(r["outcome"] for r in mine)
+        walls = [r["wall_time_s"] for r in mine]
+        lines.append(
+            f"| {METHOD_LABELS[m]} | {len(mine)} | "
+            + " | ".join(str(counts[o]) for o in present)
+            + f" | {sum(r['safety_violations'] for r in mine)} | "
+            f"median {statistics.median(walls):.1f}, max {max(walls):.1f} |"
+        )
+    return lines
+
+
+def summary_markdown(records: Sequence[dict]) -> str:
+    if not records:
+        raise ValueError("records: no trial records to summarise")
+    seeds = sorted({int(r["seed"]) for r in records})
+    openings = sorted({r["opening"] for r in records})
+    parts = [
+        "# cplace benchmark",
+        "",
+        f"{len(records)} trials: methods {', '.join(_methods(records))}; objects "
+        f"{', '.join(_objects(records))}; openings {', '.join(openings)}; world seeds "
+        f"{seeds[0]}..{seeds[-1]}. S: placed without touching the opening; MS: placed, grazing "
+        "its boundary.",
+        "",
+        "## Table I: task success",
+        "",
+        *table_i(records),
+        "",
+        "## Table II: solution quality (successful trials only)",
+        "",
+        "Planning time: wall-clock seconds of grasp, placement and motion planning. Move time: "
+        "simulated seconds the arms moved. Sensing actions: re-configurations of the object for "
+        "a new view. Mean ± std.",
+        "",
+        *table_ii(records),
+        "",
+        "## Outcomes (Fig. 7, `outcomes.png`)",
+        "",
+        *outcome_table(records),
+        "",
+    ]
+    return "\n".join(parts)
+
+
+def outcomes_figure(records: Sequence[dict], path: str | Path) -> Path:
+    """Stacked bars: for every object (and overall), one bar per method split by outcome (%)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = _methods(records)
+    groups = [*_objects(records), "overall"]
+    present = [o for o in OUTCOME_COLOURS if any(r["outcome"] == o for r in records)]
+    width = 0.8 / len(methods)
+    figure, axes = plt.subplots(figsize=(2.2 + 1.6 * len(groups), 4.2), dpi=120)
+    for j, m in enumerate(methods):
+        for i, group in enumerate(groups):
+            mine = [r for r in records if r["method"] == m and group in ("overall", r["object"])]
+            if not mine:
+                continue
+            counts = collections.Counter(r["outcome"] for r in mine)
+            x = i + (j - (len(methods) - 1) / 2) * width
+            bottom = 0.0
+            for outcome in present:
+                share = 100.0 * counts[outcome] / len(mine)
+                axes.bar(
+                    x, share, width * 0.92, bottom=bottom, color=OUTCOME_COLOURS[outcome],
+                    label=outcome if (i, j) == (0, 0) else None, edgecolor="white", linewidth=0.4,
+                )  # fmt: skip
+                bottom += share
+            axes.text(x, 101, {"baseline": "BL", "handoff": "HO", "proposed": "P"}[m],
+                      ha="center", va="bottom", fontsize=7)  # fmt: skip
+    axes.set_xticks(range(len(groups)), [g.replace("_", " ") for g in groups], fontsize=8)
+    axes.set_ylabel("trials (%)")
+    axes.set_ylim(0, 108)
+    axes.set_title("Outcomes per object and method (BL: baseline, HO: handoff, P: proposed)",
+                   fontsize=9)  # fmt: skip
+    axes.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    figure.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path)
+    plt.close(figure)
+    return path
+
+
+def write_report(out: str | Path, records: Sequence[dict] | None = None) -> dict[str, Path]:
+    """Writes `out/summary.md` and `out/outcomes.png` from `records` (default: the folder's
+    trials.jsonl); returns their paths."""
+    from .runner import read_records
+
+    out = Path(out)
+    if records is None:
+        records = read_records(out)
+    summary = out / "summary.md"
+    summary.write_text(summary_markdown(records), encoding="utf-8")
+    return {"summary": summary, "outcomes": outcomes_figure(records, out / "outcomes.png")}

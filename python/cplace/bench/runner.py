@@ -1,0 +1,356 @@
+"""`cplace bench`: many trials, in parallel, resumable, into one folder.
+
+A benchmark is methods x objects x openings x seeds (`--trials N --seed S` gives the world seeds
+S .. S+N-1 for every object and opening). Every finished trial is one line of `DIR/trials.jsonl`
+(the `TrialRecord` schema), written as soon as it finishes; a run that is interrupted continues
+where it stopped, because trials already in the file are not run again. `DIR/bench.json` keeps
+the base trial configuration, so a resumed or extended run cannot silently mix configurations.
+
+Trials run in worker processes on this machine (the default), or on a Ray cluster
+(`backend="ray"`). Either way a worker runs `run_trial` on one configuration and sends back the
+record; only the parent writes files.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ..config import from_dict, to_dict
+from ..objects import BUILTIN_OBJECTS
+from .trial import METHODS, TrialConfig, run_trial
+
+OPENINGS = ("wide", "narrow")
+BACKENDS = ("local", "ray")
+TRIALS_FILE = "trials.jsonl"
+BENCH_FILE = "bench.json"
+RECORDS_DIR = "records"
+# The objects of the paper's benchmark (Sec. VI), in its table's order.
+PAPER_OBJECTS = ("chips_can", "cracker_box", "sugar_box", "mustard_bottle", "bleach_cleanser")
+
+
+@dataclass(frozen=True, order=True)
+class TrialKey:
+    """Which trial: the method, the object, the opening class and the world seed."""
+
+    method: str
+    object: str
+    opening: str
+    seed: int
+
+    @property
+    def name(self) -> str:
+        return f"{self.method}-{self.object}-{self.opening}-{self.seed}"
+
+    @classmethod
+    def of_record(cls, record: dict) -> TrialKey:
+        return cls(record["method"], record["object"], record["opening"], int(record["seed"]))
+
+
+@dataclass(frozen=True)
+class BenchSpec:
+    """What to run: every method x object x opening, `trials` seeds from `seed` on each."""
+
+    methods: tuple[str, ...] = ("proposed",)
+    objects: tuple[str, ...] = PAPER_OBJECTS
+    openings: tuple[str, ...] = OPENINGS
+    trials: int = 12
+    seed: int = 0
+    base: TrialConfig = field(default_factory=TrialConfig)  # method/object/opening/seed replaced
+    record: bool = False  # one HDF5 recording per trial under DIR/records (see record.py)
+
+    def __post_init__(self) -> None:
+        _check_names("methods", self.methods, METHODS)
+        _check_names("objects", self.objects, sorted(BUILTIN_OBJECTS))
+        _check_names("openings", self.openings, OPENINGS)
+        if not isinstance(self.trials, int) or isinstance(self.trials, bool) or self.trials < 1:
+            raise ValueError(f"trials: expected an integer >= 1, got {self.trials!r}")
+        if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"seed: expected an integer >= 0, got {self.seed!r}")
+        if not isinstance(self.base, TrialConfig):
+            raise TypeError(f"base: expected a TrialConfig, got {type(self.base).__name__}")
+        scene = self.base.world.scene
+        if self.base.world.object.mesh is not None or scene.opening_size is not None:
+            raise ValueError(
+                "base: the benchmark runs built-in objects in the opening classes; its world "
+                "sets an object mesh or an opening size"
+            )
+
+    def keys(self) -> list[TrialKey]:
+        return [
+            TrialKey(method, name, opening, seed)
+            for method in self.methods
+            for opening in self.openings
+            for name in self.objects
+            for seed in range(self.seed, self.seed + self.trials)
+        ]
+
+    def config(self, key: TrialKey) -> dict:
+        """The trial configuration of `key` (a mapping for `run_trial`)."""
+        data = to_dict(self.base)
+        data["method"] = key.method
+        data["world"]["seed"] = key.seed
+        data["world"]["object"]["name"] = key.object
+        data["world"]["scene"]["opening"] = key.opening
+        if self.record:
+            data["world"]["camera"]["stream_rgb"] = True  # the recording keeps RGB-D frames
+        return data
+
+    def base_dict(self) -> dict:
+        """What must agree between runs that share a folder (everything but the trial keys)."""
+        return {"base": to_dict(self.base), "record": self.record}
+
+
+def _check_names(argument: str, values: Sequence[str], allowed: Sequence[str]) -> None:
+    if isinstance(values, str) or not values:
+        raise ValueError(f"{argument}: expected a non-empty sequence of names, got {values!r}")
+    unknown = [v for v in values if v not in allowed]
+    if unknown:
+        raise ValueError(f"{argument}: unknown {unknown}; expected names from {list(allowed)}")
+    if len(set(values)) != len(values):
+        raise ValueError(f"{argument}: names repeat in {list(values)}")
+
+
+# ------------------------------------------------------------------------------ the folder
+def read_records(path: str | Path) -> list[dict]:
+    """The trial records of a `trials.jsonl` (or of the folder holding one). A last line cut
+    short by an interruption is skipped; a malformed line elsewhere is an error."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / TRIALS_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f"path: no trial records at {path}")
+    lines = path.read_text(encoding="utf-8").splitlines()
+    records = []
+    for number, line in enumerate(lines, start=1):
+        if not line.strip():
+            continue
+        try:
+            records.append(json.loads(line))
+        except json.JSONDecodeError as error:
+            if number == len(lines):
+                break  # the write in progress when the run was interrupted
+            raise ValueError(f"path: {path} line {number} is not a trial record: {error}") from None
+    return records
+
+
+def _prepare_folder(out: Path, spec: BenchSpec) -> dict[TrialKey, dict]:
+    """Creates or reopens `out`; returns the records already there, by key."""
+    out.mkdir(parents=True, exist_ok=True)
+    bench_file = out / BENCH_FILE
+    mine = spec.base_dict()
+    if bench_file.exists():
+        theirs = json.loads(bench_file.read_text(encoding="utf-8"))
+        if theirs != json.loads(json.dumps(mine, default=float)):
+            raise ValueError(
+                f"out: {out} holds trials of a different configuration ({bench_file}); "
+                "resume with the same configuration or choose another folder"
+            )
+    else:
+        bench_file.write_text(json.dumps(mine, indent=2, default=float) + "\n")
+    trials = out / TRIALS_FILE
+    if not trials.exists():
+        return {}
+    records = read_records(trials)
+    # Rewrite without a line cut short, so that new records start on a line of their own.
+    trials.write_text("".join(json.dumps(r, default=float) + "\n" for r in records))
+    return {TrialKey.of_record(r): r for r in records}
+
+
+# ------------------------------------------------------------------------------ the workers
+def run_one(config: dict, record_path: str | None = None) -> dict:
+    """A worker's job: one trial from its configuration; the record as a JSON-ready dict."""
+    observer = None
+    if record_path is not None:
+        from .record import TrialRecorder
+
+        observer = TrialRecorder(record_path)
+    record, result = run_trial(config, observer)
+    if observer is not None:
+        observer.write(record, result)
+    return json.loads(json.dumps(record.as_dict(), default=float))
+
+
+def warm_roadmaps(spec: BenchSpec) -> float:
+    """Builds (or loads) the roadmaps the trials share, once, before workers start: otherwise
+    every worker would build the same ones at the same time. Returns the seconds it took."""
+    from .. import _core
+    from ..pipeline import ProposedPipeline
+    from ..sim import SimulatedRobot, World
+
+    start = time.perf_counter()
+    config = from_dict(TrialConfig, spec.config(spec.keys()[0]))
+    with World(config.world) as world:
+        robot = SimulatedRobot(world)
+        ProposedPipeline(config.pipeline).planner(
+            robot, _core.RobotModel.from_urdf(robot.urdf_path())
+        )
+    return time.perf_counter() - start
+
+
+def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None]], workers: int) -> Iterator:
+    """(key, record or exception) as trials finish, in `workers` processes (inline for 1)."""
+    if workers == 1:
+        for key, config, record_path in jobs:
+            try:
+                yield key, run_one(config, record_path)
+            except Exception as error:
+                yield key, error
+        return
+    # "spawn": a fresh interpreter per worker, nothing of the parent's simulator state inherited.
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+        pending = {pool.submit(run_one, c, r): k for k, c, r in jobs}
+        try:
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in done:
+                    key = pending.pop(future)
+                    error = future.exception()
+                    yield key, error if error is not None else future.result()
+        finally:
+            for future in pending:
+                future.cancel()
+
+
+def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None]], address: str | None) -> Iterator:
+    """(key, record or exception) as trials finish on a Ray cluster at `address`."""
+    try:
+        import ray
+    except ImportError:
+        raise RuntimeError(
+            "backend: 'ray' needs the ray package (pip install 'cplace[ray]')"
+        ) from None
+    started_here = not ray.is_initialized()
+    if started_here:
+        ray.init(address=address, log_to_driver=False, include_dashboard=False)
+    try:
+        remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
+        pending = {remote.remote(c, r): k for k, c, r in jobs}
+        while pending:
+            done, _ = ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                key = pending.pop(ref)
+                try:
+                    yield key, ray.get(ref)
+                except Exception as error:
+                    yield key, error
+    finally:
+        if started_here:
+            ray.shutdown()
+
+
+# ------------------------------------------------------------------------------ the run
+@dataclass
+class BenchRun:
+    """What a call of `run_bench` did."""
+
+    out: Path
+    records: list[dict]  # every record in the folder, this run's and earlier ones
+    ran: list[TrialKey]  # the trials this call ran
+    skipped: list[TrialKey]  # already in the folder
+    failed: dict[TrialKey, str]  # trials that raised (not written: a resume runs them again)
+    wall_time_s: float
+    roadmap_seconds: float = 0.0
+
+
+def run_bench(
+    spec: BenchSpec,
+    out: str | Path,
+    workers: int = 2,
+    backend: str = "local",
+    address: str | None = None,
+    progress: bool | None = None,
+    on_record: Callable[[dict], None] | None = None,
+) -> BenchRun:
+    """Runs the trials of `spec` that `out` does not hold yet; writes each record to
+    `out/trials.jsonl` as it finishes, then `summary.md` and `outcomes.png` (see report.py).
+
+    workers: processes on this machine (backend "local"); ignored by Ray, which uses its cluster.
+    progress: a progress bar on stderr (default: when stderr is a terminal).
+    """
+    if not isinstance(spec, BenchSpec):
+        raise TypeError(f"spec: expected a BenchSpec, got {type(spec).__name__}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend: expected one of {list(BACKENDS)}, got {backend!r}")
+    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
+        raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("address: only the 'ray' backend connects to an address")
+    start = time.perf_counter()
+    out = Path(out)
+    done = _prepare_folder(out, spec)
+    keys = spec.keys()
+    todo = [k for k in keys if k not in done]
+    skipped = [k for k in keys if k in done]
+    records_dir = out / RECORDS_DIR
+    if spec.record:
+        records_dir.mkdir(exist_ok=True)
+    jobs = [
+        (k, spec.config(k), str(records_dir / f"{k.name}.h5") if spec.record else None)
+        for k in todo
+    ]
+    roadmap_seconds = warm_roadmaps(spec) if todo and backend == "local" else 0.0
+    results = _ray_jobs(jobs, address) if backend == "ray" else _local_jobs(jobs, workers)
+    failed: dict[TrialKey, str] = {}
+    ran: list[TrialKey] = []
+    bar = _progress_bar(len(todo), progress)
+    try:
+        with open(out / TRIALS_FILE, "a", encoding="utf-8") as trials:
+            for key, result in results:
+                if isinstance(result, BaseException):
+                    failed[key] = f"{type(result).__name__}: {result}"
+                    _bar_note(bar, f"{key.name} failed: {failed[key]}")
+                else:
+                    trials.write(json.dumps(result, default=float) + "\n")
+                    trials.flush()
+                    os.fsync(trials.fileno())
+                    done[key] = result
+                    ran.append(key)
+                    if on_record is not None:
+                        on_record(result)
+                _bar_step(bar, done, ran)
+    finally:
+        if bar is not None:
+            bar.close()
+    records = read_records(out / TRIALS_FILE)
+    if records:
+        from .report import write_report
+
+        write_report(out, records)
+    return BenchRun(
+        out, records, ran, skipped, failed, time.perf_counter() - start, roadmap_seconds
+    )
+
+
+def _progress_bar(total: int, progress: bool | None):
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if not progress or total == 0:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="trial", dynamic_ncols=True, file=sys.stderr)
+
+
+def _bar_step(bar, done: dict[TrialKey, dict], ran: Iterable[TrialKey]) -> None:
+    if bar is None:
+        return
+    mine = [done[k] for k in ran]
+    ok = sum(r["outcome"] in ("success", "marginal_success") for r in mine)
+    bar.set_postfix_str(f"S+MS {ok}/{len(mine)}", refresh=False)
+    bar.update(1)
+
+
+def _bar_note(bar, text: str) -> None:
+    if bar is None:
+        print(text, file=sys.stderr)
+    else:
+        bar.write(text, file=sys.stderr)
