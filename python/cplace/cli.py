@@ -174,6 +174,15 @@ def _cmd_report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from cplace.bench.record import replay
+
+    paths = replay(args.file, args.out, pictures=args.pictures)
+    for name, path in paths.items():
+        print(f"  {name:<10} {path}")
+    return 0
+
+
 def _add_scene_arguments(
     parser: argparse.ArgumentParser, out: str, opening: str = "wide", out_help: str = "picture"
 ) -> None:
@@ -248,6 +257,12 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
     report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
     report.add_argument("dir", help="a folder written by `cplace bench`")
+    replay = sub.add_parser(
+        "replay", help="pictures and a tracked-versus-true pose plot of a recorded trial"
+    )
+    replay.add_argument("file", help="an HDF5 recording (cplace bench --record)")
+    replay.add_argument("--out", default="runs/replay", help="folder (default runs/replay)")
+    replay.add_argument("--pictures", type=int, default=12, help="frames on the sheet")
     _add_scene_arguments(
         sub.add_parser(
             "scene", help="render a scene: RGB and depth side by side, the opening outlined"
@@ -264,6 +279,7 @@ _COMMANDS = {
     "scene": _cmd_scene,
     "bench": _cmd_bench,
     "report": _cmd_report,
+    "replay": _cmd_replay,
 }
 
 

@@ -135,6 +135,9 @@ class Executor:
         self.on_frame = on_frame
         self.held: Held | None = None
         self.log = ExecutionLog()
+        # The tracker's estimate on every tracked frame: (frame time, T_world_object, fitness,
+        # lost). Kept apart from the log (it goes into recordings, not into trial records).
+        self.tracked: list[tuple[float, np.ndarray, float, bool]] = []
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -179,6 +182,9 @@ class Executor:
         result = held.tracker.track(frame, T_tool)
         self.log.tracking_seconds += time.perf_counter() - start
         self.log.tracking_frames += 1
+        self.tracked.append(
+            (frame.time, np.array(result.T_world_object), result.fitness, result.lost)
+        )
         if not update or self.config.update_model_every_deg <= 0:
             return
         T_predicted = T_tool @ held.T_tip_object

@@ -106,6 +106,8 @@ class PipelineResult:
     views: list[np.ndarray] = field(default_factory=list)  # object poses shown to the camera
     final_model: ModelSnapshot | None = None
     execution: dict = field(default_factory=dict)
+    # The tracker's estimate per tracked frame: (time, T_world_object, fitness, lost).
+    tracked: list[tuple[float, np.ndarray, float, bool]] = field(default_factory=list)
 
 
 class ProposedPipeline:
@@ -428,4 +430,5 @@ class ProposedPipeline:
             if report.detail:
                 result.detail = report.detail
         result.execution = dataclasses.asdict(executor.log)
+        result.tracked = list(executor.tracked)
         result.final_model = ModelSnapshot.of(model)

@@ -932,6 +932,11 @@ class World:
         else:
             self._vacuum_overload = 0.0
 
+    @property
+    def fingers_closed(self) -> bool:
+        """The hand was last commanded closed (it grips, or closed on nothing)."""
+        return self._fingers_closed
+
     def finger_width(self) -> float:
         """Distance between the Panda hand's finger pads, metres."""
         states = self._pb(pb.getJointStates, self._robot, self._finger_ids)

@@ -1,0 +1,256 @@
+"""The benchmark runner (issue 9): trials in worker processes and on Ray agree with each other,
+an interrupted run resumes without re-running finished trials, the tables and the figure follow
+from the records, and a recorded trial holds what its layout promises.
+
+Trials plan on the test suite's 1500-node roadmaps (see test_pipeline.py).
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from cplace import _core
+from cplace.bench import BenchSpec, TrialConfig, read_records, run_bench
+from cplace.bench.record import read_recording, replay, tracking_errors
+from cplace.bench.report import OUTCOME_COLOURS, summary_markdown, table_i, table_ii, write_report
+from cplace.cli import main
+from cplace.config import from_dict
+from cplace.sim import resolved_urdf_path
+
+ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
+BASE = from_dict(
+    TrialConfig,
+    {"pipeline": {"planning": {"roadmap_nodes": 1500, "roadmap_cache": str(ROADMAP_CACHE)}}},
+)
+# Fields of a trial that do not depend on the machine's speed.
+SAME = ("method", "object", "opening", "seed", "outcome", "mode", "sensing_actions",
+        "safety_violations", "move_time_s", "insertion_contact")  # fmt: skip
+
+
+def spec(**changes) -> BenchSpec:
+    fields = {"objects": ("sugar_box",), "openings": ("wide",), "trials": 2, "base": BASE}
+    return BenchSpec(**{**fields, **changes})
+
+
+def same(record: dict) -> tuple:
+    return tuple(record[k] for k in SAME)
+
+
+@pytest.fixture(scope="module")
+def local_run(tmp_path_factory):
+    """Two trials in two worker processes."""
+    out = tmp_path_factory.mktemp("bench") / "local"
+    return run_bench(spec(), out, workers=2, progress=False)
+
+
+# ------------------------------------------------------------------------------ the runner
+def test_worker_processes_write_one_record_per_trial(local_run):
+    assert not local_run.failed
+    records = read_records(local_run.out)
+    assert [(r["object"], r["seed"]) for r in sorted(records, key=lambda r: r["seed"])] == [
+        ("sugar_box", 0),
+        ("sugar_box", 1),
+    ]
+    for record in records:
+        assert record["method"] == "proposed" and record["opening"] == "wide"
+        # The record carries its whole configuration, which round-trips.
+        config = from_dict(TrialConfig, record["config"])
+        assert config.world.seed == record["seed"]
+        assert config.pipeline.planning.roadmap_nodes == 1500
+    assert (local_run.out / "summary.md").is_file()
+    assert (local_run.out / "outcomes.png").is_file()
+
+
+def test_an_interrupted_run_resumes_without_rerunning_finished_trials(local_run, tmp_path):
+    out = tmp_path / "resumed"
+    shutil.copytree(local_run.out, out)
+    lines = (out / "trials.jsonl").read_text().splitlines()
+    kept, lost = json.loads(lines[0]), json.loads(lines[1])
+    # Interrupted while writing the second record.
+    (out / "trials.jsonl").write_text(lines[0] + "\n" + lines[1][: len(lines[1]) // 2])
+    run = run_bench(spec(), out, workers=1, progress=False)
+    assert [k.seed for k in run.ran] == [lost["seed"]]
+    assert [k.seed for k in run.skipped] == [kept["seed"]]
+    records = read_records(out)
+    assert len(records) == 2
+    assert records[0] == kept  # untouched
+    assert same(records[1]) == same(lost)  # the same trial again, in another process
+
+    # Nothing left to do: a third call runs nothing and rewrites the same report.
+    again = run_bench(spec(), out, workers=2, progress=False)
+    assert again.ran == [] and len(again.skipped) == 2
+
+
+def test_a_folder_refuses_trials_of_another_configuration(local_run, tmp_path):
+    out = tmp_path / "other"
+    shutil.copytree(local_run.out, out)
+    other = from_dict(TrialConfig, {"pipeline": {"planning": {"roadmap_nodes": 1400}}})
+    with pytest.raises(ValueError, match="different configuration"):
+        run_bench(spec(base=other), out, progress=False)
+    assert len(read_records(out)) == 2
+
+
+def test_bad_arguments_are_refused_by_name(tmp_path):
+    with pytest.raises(ValueError, match="methods"):
+        spec(methods=("magic",))
+    with pytest.raises(ValueError, match="objects"):
+        spec(objects=("teapot",))
+    with pytest.raises(ValueError, match="openings"):
+        spec(openings=("round",))
+    with pytest.raises(ValueError, match="trials"):
+        spec(trials=0)
+    with pytest.raises(ValueError, match="seed"):
+        spec(seed=-1)
+    with pytest.raises(ValueError, match="objects"):
+        spec(objects="sugar_box")  # a string, not a sequence of names
+    with pytest.raises(ValueError, match="workers"):
+        run_bench(spec(), tmp_path, workers=0)
+    with pytest.raises(ValueError, match="backend"):
+        run_bench(spec(), tmp_path, backend="slurm")
+    with pytest.raises(ValueError, match="address"):
+        run_bench(spec(), tmp_path, address="127.0.0.1:6379")
+    with pytest.raises(SystemExit, match="--objects"):
+        main(["bench", "--objects", "teapot", "--out", str(tmp_path)])
+    with pytest.raises(FileNotFoundError, match="path"):
+        read_records(tmp_path / "nowhere")
+
+
+def test_a_malformed_line_inside_the_records_is_an_error(tmp_path):
+    path = tmp_path / "trials.jsonl"
+    path.write_text('{"seed": 0}\nnot json\n{"seed": 1}\n')
+    with pytest.raises(ValueError, match="line 2"):
+        read_records(path)
+
+
+# ------------------------------------------------------------------------------ the report
+def fake(method, name, outcome, mode=None, planning=1.0, move=10.0, sensing=0, seed=0):
+    return {
+        "method": method, "object": name, "opening": "wide", "seed": seed, "outcome": outcome,
+        "mode": mode, "planning_time_s": planning, "move_time_s": move,
+        "sensing_actions": sensing, "safety_violations": 0, "wall_time_s": 20.0,
+    }  # fmt: skip
+
+
+def test_the_tables_follow_from_the_records(tmp_path):
+    records = [
+        fake("proposed", "sugar_box", "success", "place", 1.0, 6.0, 0),
+        fake("proposed", "sugar_box", "marginal_success", "sense-place", 3.0, 8.0, 1),
+        fake("proposed", "chips_can", "success", "sense-place", 5.0, 10.0, 2),
+        fake("proposed", "chips_can", "pick_failure"),
+        fake("baseline", "sugar_box", "no_solution"),
+        fake("baseline", "sugar_box", "success", "sense-place", 2.0, 12.0, 4),
+        fake("baseline", "chips_can", "no_solution"),
+        fake("baseline", "chips_can", "placement_failure", "sense-place"),
+    ]
+    rows = {line.split("|")[1].strip(): line for line in table_i(records)[2:]}
+    # Columns: baseline S, S+MS, then proposed S, S+MS.
+    cells = lambda row: [c.strip() for c in rows[row].split("|")[3:-1]]  # noqa: E731
+    assert cells("sugar_box") == ["50.00", "50.00", "50.00", "100.00"]
+    assert cells("chips_can") == ["0.00", "0.00", "50.00", "50.00"]
+    assert cells("**Overall**") == ["25.00", "25.00", "50.00", "75.00"]
+    quality = {
+        tuple(c.strip() for c in line.split("|")[1:3]): [c.strip() for c in line.split("|")[3:-1]]
+        for line in table_ii(records)[2:]
+    }
+    # Successful trials only: the proposed pipeline's sense-place trials are sensing 1 and 2.
+    assert quality[("Proposed", "sense-place")] == [
+        "2",
+        "4.00 ± 1.41",
+        "9.00 ± 1.41",
+        "1.50 ± 0.71",
+    ]
+    assert quality[("Proposed", "**overall**")][0] == "3"
+    assert quality[("Baseline (BL)", "**overall**")] == ["1", "2.00 ± 0.00", "12.00 ± 0.00",
+                                                         "4.00 ± 0.00"]  # fmt: skip
+    paths = write_report(tmp_path, records)
+    assert paths["summary"].read_text() == summary_markdown(records)
+    with Image.open(paths["outcomes"]) as image:
+        picture = np.asarray(image.convert("RGB"))
+    for outcome in ("success", "no_solution", "pick_failure"):
+        colour = np.array([int(OUTCOME_COLOURS[outcome][i : i + 2], 16) for i in (1, 3, 5)])
+        assert np.any(np.all(np.abs(picture.astype(int) - colour) <= 2, axis=-1)), outcome
+    with pytest.raises(ValueError, match="records"):
+        summary_markdown([])
+
+
+def test_cplace_report_re_renders_the_folder(local_run, tmp_path, capsys):
+    out = tmp_path / "again"
+    shutil.copytree(local_run.out, out)
+    (out / "summary.md").unlink()
+    (out / "outcomes.png").unlink()
+    assert main(["report", str(out)]) == 0
+    assert (out / "summary.md").read_text() == (local_run.out / "summary.md").read_text()
+    assert (out / "outcomes.png").is_file()
+    assert "Table I" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------ Ray, recording
+@pytest.fixture(scope="module")
+def ray_recorded_run(tmp_path_factory):
+    """Seed 0 on a local Ray instance started here, recorded."""
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        out = tmp_path_factory.mktemp("bench") / "ray"
+        run = run_bench(spec(trials=1, record=True), out, backend="ray", progress=False)
+    finally:
+        ray.shutdown()
+    return run
+
+
+def test_ray_runs_the_same_trials_as_local_workers(local_run, ray_recorded_run):
+    assert not ray_recorded_run.failed
+    (remote,) = read_records(ray_recorded_run.out)
+    (local,) = [r for r in read_records(local_run.out) if r["seed"] == 0]
+    # Recording (RGB frames, an observer writing them) does not change the trial either.
+    assert same(remote) == same(local)
+
+
+def test_a_recording_holds_the_task_the_stream_and_the_tracker(ray_recorded_run, tmp_path):
+    (record,) = read_records(ray_recorded_run.out)
+    (path,) = sorted((ray_recorded_run.out / "records").glob("*.h5"))
+    assert path.name == "proposed-sugar_box-wide-0.h5"
+    kinematics = _core.RobotModel.from_urdf(str(resolved_urdf_path()))
+    with read_recording(path) as f:
+        assert f.attrs["outcome"] == record["outcome"]
+        assert json.loads(f.attrs["record"])["move_time_s"] == record["move_time_s"]
+        h, w = f["task/depth"].shape
+        assert f["task/rgb"].shape == (h, w, 3) and f["task/target_mask"][...].any()
+        times = f["frames/time"][...]
+        n = len(times)
+        assert n > 20 and np.all(np.diff(times) > 0)
+        # The stream runs at 20 Hz of simulated time while an arm moves.
+        assert np.median(np.diff(times)) == pytest.approx(0.05, abs=0.01)
+        assert f["frames/rgb"].shape == (n, h, w, 3) and f["frames/depth"].shape == (n, h, w)
+        # Depth in millimetres: the streamed table is where the first view saw it.
+        table = f["task/depth"][...] > 0
+        first = f["frames/depth"][0] * f["frames/depth"].attrs["scale"]
+        both = table & (first > 0)
+        assert np.median(np.abs(first[both] - f["task/depth"][...][both])) < 0.005
+        # The tool frames are the forward kinematics of the joint states.
+        for arm in ("left", "right"):
+            for i in (0, n // 2, n - 1):
+                T = kinematics.tip_pose(arm, f[f"frames/joints/{arm}"][i])
+                assert np.allclose(T, f[f"frames/tool/{arm}"][i], atol=2e-3)
+        # A seal only holds while the vacuum is on.
+        assert not np.any(f["frames/vacuum_holding"][...] & ~f["frames/vacuum_on"][...])
+        # The tracker followed the object while it was carried: against the truth, the median
+        # error of the tracked frames is a few millimetres and degrees.
+        tracked = f["tracker/tracked"][...]
+        assert tracked.sum() > 10
+        assert np.all(np.isnan(f["tracker/T_world_object"][...][~tracked]))
+        _, dt, dr = tracking_errors(f)
+        assert np.median(dt) < 0.02 and np.degrees(np.median(dr)) < 8.0
+    paths = replay(path, tmp_path / "replay", pictures=6)
+    assert set(paths) == {"task", "frames", "tracking"}
+    for picture in paths.values():
+        with Image.open(picture) as image:
+            assert image.size[0] > 300
+    with pytest.raises(ValueError, match="not a cplace trial recording"):
+        replay(ray_recorded_run.out / "bench.json", tmp_path)
