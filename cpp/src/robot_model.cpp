@@ -54,6 +54,9 @@ struct LinkNode {
   int arm = -1;        ///< arm whose joint this is (moving joints of a chain only)
   int arm_joint = -1;  ///< index of the joint within the arm
   int moved_by = -1;   ///< arm whose joints move this link
+  /// The value of a moving joint that belongs to no arm (a gripper's fingers): see from_urdf.
+  double passive_value = 0.0;
+  double passive_upper = 0.0;  ///< that joint's upper limit
   std::vector<RobotModel::CollisionShape> shapes;
 };
 
@@ -227,6 +230,11 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
       if (node.motion != LinkNode::Motion::kFixed && node.axis.norm() > 0) {
         node.axis.normalize();
       }
+      if (node.motion != LinkNode::Motion::kFixed && joint->limits) {
+        // 0 unless that lies outside the limits.
+        node.passive_value = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
+        node.passive_upper = joint->limits->upper;
+      }
     }
     for (const auto& collision : link->collision_array) {
       if (!collision || !collision->geometry) continue;
@@ -383,6 +391,17 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
       throw std::invalid_argument(arg + ": home lies outside the joint limits");
     }
   }
+  // A gripper's own joints (the fingers, moving links among the gripper links that are on no
+  // arm's chain) are modelled at their upper limit, the hand fully open: the envelope it sweeps
+  // when it opens to let go, and more than it takes when closed on an object.
+  for (const auto& chain : impl->arms) {
+    for (const auto& name : chain.info.gripper_links) {
+      LinkNode& node = impl->links[impl->link_index.at(name)];
+      if (node.arm < 0 && node.motion == LinkNode::Motion::kPrismatic) {
+        node.passive_value = node.passive_upper;
+      }
+    }
+  }
   return RobotModel(impl);
 }
 
@@ -496,8 +515,8 @@ void RobotModel::link_poses(const std::vector<Eigen::VectorXd>& q,
       continue;
     }
     Eigen::Isometry3d T = poses[node.parent] * node.T_parent_joint;
-    if (node.arm >= 0) {
-      const double v = q[node.arm][node.arm_joint];
+    if (node.motion != LinkNode::Motion::kFixed) {
+      const double v = node.arm >= 0 ? q[node.arm][node.arm_joint] : node.passive_value;
       if (node.motion == LinkNode::Motion::kRevolute) {
         T.rotate(Eigen::AngleAxisd(v, node.axis));
       } else {

@@ -6,7 +6,8 @@ import pytest
 from test_sim_grippers import DOWN, pose, upright
 
 import cplace
-from cplace.pipeline.executor import ContactDetector, straight_line
+from cplace.pipeline import ExecutionConfig
+from cplace.pipeline.executor import ContactDetector, Executor, Held, straight_line
 from cplace.sim import SimulatedRobot, World
 from cplace.sim.world import _runs_between_corners
 
@@ -32,6 +33,7 @@ def holding():
         world.execute(
             "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.010])))
         )
+        unloaded = robot.wrist_wrench("left")[:3]  # the cup off the object
         assert not robot.suction(True)
         path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.016)
         robot.execute("left", path, guard=lambda: robot.vacuum_holding, speed_scale=0.05)
@@ -39,6 +41,7 @@ def holding():
         world.execute(
             "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.10])))
         )
+        world.unloaded = unloaded
         yield world, robot, kinematics
 
 
@@ -65,3 +68,20 @@ def test_moving_without_contact_is_not_a_contact(holding):
     assert not result.stopped and not contact.sensed
     with pytest.raises(ValueError, match="speed_scale"):
         robot.execute("left", path, speed_scale=0.0)
+
+
+def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(holding):
+    world, robot, kinematics = holding
+    config = ExecutionConfig()
+    executor = Executor(robot, kinematics, None, config)
+    executor.held = Held("left", None, np.eye(4))
+    executor._unloaded = world.unloaded
+    executor._weigh("left")
+    weight = world.judge.object_shape.mass * 9.81  # the cracker box, about 4 N
+    assert executor.held.load == pytest.approx(weight, rel=0.15)
+    assert not executor.heavy() and executor._carry_scale("left", True) is None
+    heavy = Executor(robot, kinematics, None, ExecutionConfig(heavy_load=0.5 * weight))
+    heavy.held = Held("left", None, np.eye(4), load=executor.held.load)
+    assert heavy.heavy()
+    assert heavy._carry_scale("left", True) == config.heavy_carry_speed
+    assert heavy._carry_scale("left", False) is None  # moves without the object: full speed

@@ -231,3 +231,31 @@ def test_obstacles_must_be_points(box_view):
     model, _ = box_view
     with pytest.raises(ValueError, match="obstacles"):
         cplace.FingerGraspSampler().sample(model, obstacles=np.zeros((3, 2)))
+
+
+def test_the_gravity_ranking_prefers_an_upright_cup_and_keeps_the_paper_rank_otherwise(box_view):
+    from cplace.pipeline.proposed import GravityRankedVacuumSampler, cup_tilt_deg
+
+    model, _ = box_view
+    core = cplace.VacuumGraspSampler()
+    paper = core.sample(model, True, 0)
+    R = model.T_world_object[:3, :3]
+    tilt = {id(g): cup_tilt_deg(R @ g.T_object_tool[:3, 2]) for g in paper}
+    # Penalty 0: the paper's rank (distance to the centroid), unchanged.
+    unpenalised = GravityRankedVacuumSampler(core, 0.0).sample(model, True, 0)
+    assert [g.score for g in unpenalised] == [g.score for g in paper]
+    ranked = GravityRankedVacuumSampler(core, 0.15).sample(model, True, 0)
+    assert len(ranked) == len(paper)
+    scores = [g.score for g in ranked]
+    assert scores == sorted(scores, reverse=True)
+    # Each score is the paper's minus 0.15 m per unit of (1 - cos tilt).
+    by_contact = {tuple(np.round(g.contact, 6)): g for g in paper}
+    for g in ranked:
+        original = by_contact[tuple(np.round(g.contact, 6))]
+        expected = original.score - 0.15 * (1 - np.cos(np.radians(tilt[id(original)])))
+        assert g.score == pytest.approx(expected, abs=1e-9)
+    # The standing box shows its top: the best grasp now seals from above.
+    assert cup_tilt_deg(R @ ranked[0].T_object_tool[:3, 2]) < 15.0
+    assert min(tilt.values()) < 15.0 < max(tilt.values())
+    with pytest.raises(ValueError, match="tilt_penalty"):
+        GravityRankedVacuumSampler(core, -1.0)

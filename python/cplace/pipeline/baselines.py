@@ -79,7 +79,7 @@ class BaselinePipeline(ProposedPipeline):
         with self._stage(result, "grasps_and_placements"):
             tool = vacuum_sampler.tool_points(held)
             fingers = finger_sampler.sample(model, False, self.seed, tool) if self.handoffs else []
-            targets = placements.generate(model, opening, False)
+            targets = self._for_the_load(placements.generate(model, opening, False), executor, held)
         result.finger_grasps = list(fingers)
         with self._stage(result, "planning"):
             planned = planner.plan_holding(

@@ -56,6 +56,10 @@ class GraspConfig:
 
     vacuum_samples: int = 400  # surface points of S tried as vacuum grasps
     finger_samples: int = 40  # surface points of S | U at which finger-grasp frames are sampled
+    # Vacuum grasps are ranked by their distance to the model's centroid (Sec. V) plus this
+    # many metres per unit of (1 - cos tilt), the tilt of the cup's axis from straight down at
+    # the object's pose: a seal holds weight best as a pull along its axis (0: the paper's rank).
+    vacuum_tilt_penalty: float = 0.4
 
 
 @dataclass(frozen=True)
@@ -82,6 +86,10 @@ class SensingConfig:
         (0.0, -90.0, 0.0),
     )
     min_score: float = 1.0  # a viewpoint must expose at least this many U voxels
+    # A heavy load on the vacuum (ExecutionConfig.heavy_load) is shown only at viewpoints where
+    # the cup's axis is within this angle of straight down, or no more tilted than now: a tilted
+    # seal carries the weight as peel and shear.
+    heavy_max_cup_tilt_deg: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -113,6 +121,16 @@ class ExecutionConfig:
     guarded_speed: float = 0.04  # tool speed of guarded moves (insertion, pressing), m/s
     press_distance: float = 0.012  # the cup goes on along its axis at most this far to seal, m
     settle_time: float = 0.6  # wait after a release before the outcome is judged, seconds
+    # A heavy load on the vacuum: the wrist sensor weighs the object after the lift. Above this
+    # force (a quarter of the cup's rated 30 N pull-off) the seal's margin is small: the arm
+    # carries it slowly and shows it to the camera without tilting the cup further (sensing).
+    # After the planned insertion the object goes on down, guarded, until the model (S | U) is
+    # this far above the receptacle's floor or the arm would reach the cell (Executor._deepen):
+    # the object is released close to the floor instead of dropped.
+    deepen_insertion: bool = True
+    floor_margin: float = 0.01  # metres
+    heavy_load: float = 8.0  # newtons
+    heavy_carry_speed: float = 0.2  # fraction of the joint velocity limits
 
 
 @dataclass(frozen=True)

@@ -26,17 +26,20 @@ FRAME_PERIOD = 0.05  # seconds between frames of the 20 Hz stream
 MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update the model
 
 
-def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002):
-    """Joint waypoints moving the arm's tool `distance` metres along its own z axis (orientation
-    fixed), by inverse kinematics seeded with the previous waypoint; None when a step fails."""
+def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002, direction=None):
+    """Joint waypoints moving the arm's tool `distance` metres along its own z axis, or along
+    the world `direction` (orientation fixed), by inverse kinematics seeded with the previous
+    waypoint; None when a step fails."""
     q = np.asarray(q0, dtype=np.float64)
     T0 = kinematics.tip_pose(arm, q)
+    axis = T0[:3, 2] if direction is None else np.asarray(direction, dtype=np.float64)
+    axis = axis / np.linalg.norm(axis)
     n = max(1, int(np.ceil(abs(distance) / step)))
     params = _core.IkParams(max_attempts=1, max_solutions=1)
     path = []
     for i in range(1, n + 1):
         T = T0.copy()
-        T[:3, 3] = T0[:3, 3] + T0[:3, 2] * distance * i / n
+        T[:3, 3] = T0[:3, 3] + axis * distance * i / n
         solutions = kinematics.inverse_kinematics(arm, T, params, q)
         if not solutions or np.max(np.abs(solutions[0] - q)) > 0.2:
             return None
@@ -79,6 +82,7 @@ class Held:
     grasp: object  # cplace.Grasp
     T_tip_object: np.ndarray
     tracker: InHandTracker | None = None
+    load: float | None = None  # the object's weight felt by the wrist after the lift, newtons
 
 
 @dataclass
@@ -109,6 +113,7 @@ class ExecutionLog:
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
+    deepened: float = 0.0  # metres lowered past the planned insertion (see Executor._deepen)
     wall_seconds: float = 0.0
 
 
@@ -138,6 +143,10 @@ class Executor:
         # The tracker's estimate on every tracked frame: (frame time, T_world_object, fitness,
         # lost). Kept apart from the log (it goes into recordings, not into trial records).
         self.tracked: list[tuple[float, np.ndarray, float, bool]] = []
+        self._unloaded = np.zeros(3)  # the wrist force before the cup sealed
+        # (q_left, q_right) -> no robot link in collision with the cell or the other arm; set by
+        # the pipeline from its planner (lowering on past a planned insertion, see _deepen).
+        self.robot_clear: Callable | None = None
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -332,10 +341,15 @@ class Executor:
                 {"label": action.label, "type": kind, "arm": arm, "start": self.robot.time}
             )
             if kind == "move":
-                self.robot.execute(arm, action.path, on_frame=self._stream(action.carrying))
+                self.robot.execute(
+                    arm, action.path, on_frame=self._stream(action.carrying),
+                    speed_scale=self._carry_scale(arm, action.carrying),
+                )  # fmt: skip
+                self._weigh(arm)
             elif kind == "insert":
-                contact = self._insert(arm, action.path)
+                contact = self._insert(arm, action.path) or self._deepen(arm)
             elif kind == "attach":
+                unloaded = self.robot.wrist_wrench(arm)[:3]
                 if not self.robot.suction(True) and not self._press(arm):
                     self.robot.suction(False)
                     return ExecutionReport("pick_failure", i, "the vacuum did not seal")
@@ -344,6 +358,7 @@ class Executor:
                 # the arm was sent to).
                 T_tip_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
                 self.held = Held(arm, action.grasp, T_tip_object)
+                self._unloaded = unloaded
                 self._start_tracking()
             elif kind == "handoff":
                 if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:
@@ -371,6 +386,32 @@ class Executor:
             self.robot.wait(self.config.settle_time)
         return ExecutionReport("done", len(plan.actions), insertion_contact=contact)
 
+    def heavy(self) -> bool:
+        """The vacuum holds a load above `heavy_load` (as weighed after the lift)."""
+        held = self.held
+        return (
+            held is not None
+            and held.arm == "left"
+            and held.load is not None
+            and held.load >= self.config.heavy_load
+        )
+
+    def _weigh(self, arm: str) -> None:
+        """After the first motion with the object in the cup (the lift, still now): its weight
+        is the change of the wrist force since before the seal."""
+        held = self.held
+        if held is not None and held.arm == arm == "left" and held.load is None:
+            held.load = float(np.linalg.norm(self.robot.wrist_wrench(arm)[:3] - self._unloaded))
+
+    def _carry_scale(self, arm: str, carrying: bool) -> float | None:
+        """On the vacuum, a load not weighed yet (the lift) and a heavy load are carried slowly;
+        otherwise the robot's own speed."""
+        held = self.held
+        if carrying and arm == "left" and held is not None and held.arm == "left":
+            if held.load is None or self.heavy():
+                return self.config.heavy_carry_speed
+        return None
+
     def _press(self, arm: str) -> bool:
         """The vacuum on, the cup pressed on along its axis until it seals or the wrist senses
         the push (the grasp pose is only as exact as the voxels); whether it holds."""
@@ -395,6 +436,53 @@ class Executor:
             arm, path, on_frame=self._stream(True), guard=contact,
             speed_scale=self._guarded_scale(arm, path),
         )  # fmt: skip
+        return contact.sensed
+
+    def _deepen(self, arm: str) -> bool:
+        """The paper lowers the object until a joint limit or a collision before it lets go; a
+        planned insertion ends at its placement's release depth. From there: on down, straight
+        and guarded, until the model (S and U: the object is inside it) is `floor_margin` above
+        the receptacle's floor, the robot's links would reach the cell (`robot_clear`, set by
+        the pipeline) or its tool tip would go below the table's surface, or the wrist feels a
+        contact. Straight down, the object stays inside the opening's footprint, as the planned
+        insertion verified. The object is then released closer to the floor instead of dropped.
+        Returns whether a contact was sensed."""
+        cfg = self.config
+        if not cfg.deepen_insertion or self.robot_clear is None or self.held is None:
+            return False
+        opening = self.robot.opening
+        floor = opening.T_world_opening[2, 3] - opening.depth
+        T = self.object_pose()
+        points = [self.model.observed_points(), self.model.unobserved_points()]
+        lowest = min(float(np.min(p @ T[2, :3] + T[2, 3])) for p in points if len(p))
+        distance = lowest - floor - cfg.floor_margin
+        # The gripper itself stays out of the hole: its tip no lower than the margin above the
+        # table (the planner's model of the tool is not the last millimetre of the real one).
+        table_top = opening.T_world_opening[2, 3]
+        distance = min(distance, self.tool_pose(arm)[2, 3] - table_top - cfg.floor_margin)
+        if distance < 0.005:
+            return False
+        q = self.robot.joint_positions(arm)
+        path = straight_line(self.kinematics, arm, q, distance, direction=(0.0, 0.0, -1.0))
+        if path is None:
+            return False
+        other = self.robot.joint_positions("right" if arm == "left" else "left")
+        free = 0
+        for q in path:
+            q_left, q_right = (q, other) if arm == "left" else (other, q)
+            if not self.robot_clear(q_left, q_right):
+                break
+            free += 1
+        if free < 3:
+            return False
+        contact = ContactDetector(self.robot, arm, cfg.contact_force)
+        self.robot.execute(
+            arm, path[:free], on_frame=self._stream(True), guard=contact,
+            speed_scale=self._guarded_scale(arm, path[:free]),
+        )  # fmt: skip
+        self.log.deepened = float(np.linalg.norm(
+            self.tool_pose(arm)[:3, 3] - self.kinematics.tip_pose(arm, path[0])[:3, 3]
+        ))  # fmt: skip
         return contact.sensed
 
     def _guarded_scale(self, arm: str, path) -> float:

@@ -21,6 +21,7 @@ state; nothing here reads the simulator's ground truth.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -110,6 +111,38 @@ class PipelineResult:
     tracked: list[tuple[float, np.ndarray, float, bool]] = field(default_factory=list)
 
 
+def cup_tilt_deg(axis_world: np.ndarray) -> float:
+    """The angle between a vacuum cup's axis (pointing into the object) and straight down."""
+    axis = np.asarray(axis_world, dtype=np.float64)
+    return math.degrees(math.acos(np.clip(-axis[2] / np.linalg.norm(axis), -1.0, 1.0)))
+
+
+class GravityRankedVacuumSampler:
+    """A `VacuumGraspSampler` whose ranking also weighs the cup's tilt from straight down at the
+    model's pose (GraspConfig.vacuum_tilt_penalty); the grasps come back best first."""
+
+    def __init__(self, sampler, tilt_penalty: float) -> None:
+        if not tilt_penalty >= 0:
+            raise ValueError(f"tilt_penalty: expected >= 0 metres, got {tilt_penalty!r}")
+        self.sampler = sampler
+        self.tilt_penalty = float(tilt_penalty)
+
+    def sample(self, model, include_unobserved: bool, seed: int) -> list:
+        grasps = self.sampler.sample(model, include_unobserved, seed)
+        if self.tilt_penalty == 0:
+            return list(grasps)
+        R = np.asarray(model.T_world_object)[:3, :3]
+        ranked = []
+        for g in grasps:
+            down = -(R @ np.asarray(g.T_object_tool)[:3, 2])[2]  # cos of the cup's tilt
+            score = g.score - self.tilt_penalty * (1.0 - down)
+            ranked.append(_core.Grasp(g.gripper, g.T_object_tool, score, g.width, g.contact))
+        return sorted(ranked, key=lambda g: -g.score)
+
+    def tool_points(self, grasp):
+        return self.sampler.tool_points(grasp)
+
+
 class ProposedPipeline:
     """The task-driven loop of perception and manipulation planning."""
 
@@ -154,7 +187,10 @@ class ProposedPipeline:
 
     def _samplers(self):
         g = self.config.grasps
-        vacuum = _core.VacuumGraspSampler(_core.VacuumGraspParams(num_samples=g.vacuum_samples))
+        vacuum = GravityRankedVacuumSampler(
+            _core.VacuumGraspSampler(_core.VacuumGraspParams(num_samples=g.vacuum_samples)),
+            g.vacuum_tilt_penalty,
+        )
         fingers = _core.FingerGraspSampler(_core.FingerGraspParams(num_samples=g.finger_samples))
         return vacuum, fingers
 
@@ -220,6 +256,8 @@ class ProposedPipeline:
             tools = self._setup(robot, kinematics)
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
+        planner = tools[0]
+        executor.robot_clear = lambda q_left, q_right: not planner.colliding_pairs(q_left, q_right)
         return (*tools, model, executor)
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
@@ -284,7 +322,9 @@ class ProposedPipeline:
                     continue
             with self._stage(result, "grasps_and_placements"):
                 fingers = finger_sampler.sample(model, True, self.seed, tool)
-                targets = placements.generate(model, opening, True)
+                targets = self._for_the_load(
+                    placements.generate(model, opening, True), executor, held_grasp
+                )
             with self._stage(result, "planning"):
                 planned = planner.plan_holding(
                     model, held_grasp, fingers, targets, *self._q(robot), True
@@ -358,6 +398,16 @@ class ProposedPipeline:
             scores = _core.next_best_view_scores(
                 model, np.stack([T_camera_world @ T for T in candidates]), robot.camera_intrinsics
             )
+        if executor.heavy():
+            # Only viewpoints that do not tilt a heavy load's seal (see SensingConfig).
+            axis = held_grasp.T_object_tool[:3, 2]
+            tilt = [cup_tilt_deg(T[:3, :3] @ axis) for T in candidates]
+            limit = max(
+                self.config.sensing.heavy_max_cup_tilt_deg, cup_tilt_deg(T_now[:3, :3] @ axis)
+            )
+            scores = [
+                s if t <= limit + 1.0 else -math.inf for s, t in zip(scores, tilt, strict=True)
+            ]
         for i in np.argsort(-np.asarray(scores), kind="stable"):
             if scores[i] < self.config.sensing.min_score:
                 break
@@ -369,6 +419,16 @@ class ProposedPipeline:
             if planned.status == "solved":
                 return candidates[i], planned.plan
         return None
+
+    @staticmethod
+    def _for_the_load(targets, executor: Executor, held_grasp) -> list:
+        """The placements in the order the planner tries them: for a heavy load on the vacuum
+        (Executor.heavy), those that keep the cup's axis nearest straight down first (a
+        tilted seal carries the weight as peel and shear); else as generated."""
+        if not executor.heavy():
+            return list(targets)
+        axis = np.asarray(held_grasp.T_object_tool)[:3, 2]
+        return sorted(targets, key=lambda t: cup_tilt_deg(t.T_world_object[:3, :3] @ axis))
 
     def _show(self, plan, executor: Executor, model, result) -> bool:
         """Executes a partial plan (a pick, a carry to a viewpoint); False, with the result

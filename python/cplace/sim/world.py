@@ -210,6 +210,9 @@ class World:
         self._vacuum_constraint: int | None = None
         self._vacuum_overload = 0.0
         self.vacuum_drops = 0
+        # A seal broken by an overload leaks: the cup seals again only when the vacuum is
+        # switched on anew (else it would re-seal at once while the object still touches it).
+        self._vacuum_broken = False
         self.judge = Judge(self, self._truth)
         self._build_camera(shape)
         self._apply_controls()
@@ -647,6 +650,14 @@ class World:
         state = self._pb(pb.getLinkState, self._robot, index, computeForwardKinematics=1)
         return pose_matrix(state[4], state[5])
 
+    def _link_inertial_pose(self, link: str) -> np.ndarray:
+        """T_world of the link's centre-of-mass frame: PyBullet's constraint frames are given
+        relative to it, not to the URDF link frame of `link_pose`."""
+        state = self._pb(
+            pb.getLinkState, self._robot, self._links[link], computeForwardKinematics=1
+        )
+        return pose_matrix(state[0], state[1])
+
     @property
     def table_height(self) -> float:
         return TABLE_HEIGHT
@@ -795,6 +806,7 @@ class World:
         if not isinstance(on, bool):
             raise TypeError(f"on: expected a bool, got {type(on).__name__}")
         self.vacuum_on = on
+        self._vacuum_broken = False
         if not on:
             self._release_vacuum()
         else:
@@ -835,7 +847,7 @@ class World:
             or np.linalg.norm(offset - np.dot(offset, axis) * axis) > 0.012
         ):
             return
-        T_world_cup = self.link_pose("left_suction_cup")
+        T_world_cup = self._link_inertial_pose("left_suction_cup")
         T_world_obj_inertial = pose_matrix(
             *self._pb(pb.getBasePositionAndOrientation, self._truth.body)
         )
@@ -877,12 +889,9 @@ class World:
         self._set_object_pose(moved)
         # Re-seal with the cup where it is now relative to the object (the seal itself is kept:
         # this is a slip, not a release).
-        T_inertial_cup = (
-            np.linalg.inv(
-                pose_matrix(*self._pb(pb.getBasePositionAndOrientation, self._truth.body))
-            )
-            @ T_world_cup
-        )
+        T_inertial_cup = np.linalg.inv(
+            pose_matrix(*self._pb(pb.getBasePositionAndOrientation, self._truth.body))
+        ) @ self._link_inertial_pose("left_suction_cup")
         position, quaternion = matrix_to_pose(T_inertial_cup)
         self._vacuum_constraint = self._pb(
             pb.createConstraint,
@@ -907,7 +916,8 @@ class World:
         if not self.vacuum_on:
             return
         if self._vacuum_constraint is None:
-            self._try_attach()
+            if not self._vacuum_broken:
+                self._try_attach()
             return
         v = self.config.vacuum
         state = np.asarray(self._pb(pb.getConstraintState, self._vacuum_constraint))
@@ -928,6 +938,7 @@ class World:
             self._vacuum_overload += self.config.time_step
             if self._vacuum_overload >= v.overload_time:
                 self._release_vacuum()
+                self._vacuum_broken = True
                 self.vacuum_drops += 1
         else:
             self._vacuum_overload = 0.0
