@@ -1,81 +1,50 @@
-"""Full trials of the proposed pipeline: outcomes, modes and the wall time of one trial (target
-<= 60 s on one core) over objects x openings x seeds, with the paper's 5,000-node roadmaps
-(built once, cached). Writes one JSON record per trial.
+"""Wall time of the benchmark: full trials of a method over objects x openings x seeds in worker
+processes (`cplace.bench.run_bench`), with the paper's 5,000-node roadmaps (built once, cached).
+Targets: one trial <= 60 s on one core; the 120 trials of a method <= 1 hour with 2 workers.
 
-Run: .venv/bin/python benchmarks/bench_trials.py [--seeds 5] [--nodes 5000] [--out trials.jsonl]
-     [--objects cracker_box sugar_box ...] [--openings wide narrow]   (or `make bench`)
+Run: .venv/bin/python benchmarks/bench_trials.py [--method proposed] [--trials 2] [--workers 2]
+     [--nodes 5000] [--objects chips_can sugar_box ...] [--openings wide narrow] [--out DIR]
+     (or `make bench`). The folder gets trials.jsonl, summary.md and outcomes.png.
 """
 
 import argparse
-import collections
-import json
 import statistics
-import time
+import tempfile
 
-from cplace.bench import run_trial
-
-OBJECTS = ["cracker_box", "sugar_box", "mustard_bottle", "bleach_cleanser", "chips_can"]
+from cplace.bench import BenchSpec, TrialConfig, run_bench
+from cplace.bench.runner import OPENINGS, PAPER_OBJECTS
+from cplace.config import from_dict
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--method", default="proposed")
+    parser.add_argument("--trials", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--nodes", type=int, default=5000)
-    parser.add_argument("--objects", nargs="+", default=OBJECTS)
-    parser.add_argument("--openings", nargs="+", default=["wide", "narrow"])
-    parser.add_argument("--out", default="trials.jsonl")
+    parser.add_argument("--objects", nargs="+", default=list(PAPER_OBJECTS))
+    parser.add_argument("--openings", nargs="+", default=list(OPENINGS))
+    parser.add_argument("--out", default=None, help="folder (default: a temporary one)")
     args = parser.parse_args()
 
-    records = []
-    start = time.perf_counter()
-    with open(args.out, "w", encoding="utf-8") as out:
-        for opening in args.openings:
-            for name in args.objects:
-                for seed in range(args.seeds):
-                    config = {
-                        "world": {"object": {"name": name}, "scene": {"opening": opening},
-                                  "seed": seed},
-                        "pipeline": {"planning": {"roadmap_nodes": args.nodes}},
-                    }  # fmt: skip
-                    record, _ = run_trial(config)
-                    records.append(record)
-                    data = record.as_dict()
-                    data.pop("config")
-                    out.write(json.dumps(data, default=float) + "\n")
-                    out.flush()
-                    print(
-                        f"{name:16s} {opening:6s} seed {seed}: {record.outcome:17s} "
-                        f"{record.mode or '-':17s} sensing {record.sensing_actions} "
-                        f"violations {record.safety_violations} wall {record.wall_time_s:5.1f} s "
-                        f"{record.detail}",
-                        flush=True,
-                    )
-    total = time.perf_counter() - start
-
-    print(f"\n{len(records)} trials in {total:.0f} s")
-    outcomes = collections.Counter(r.outcome for r in records)
-    for outcome, count in outcomes.most_common():
-        print(f"  {outcome:17s} {count:3d}  ({100 * count / len(records):.0f} %)")
-    succeeded = [r for r in records if r.succeeded]
-    print(f"  S + MS: {len(succeeded)} of {len(records)}")
-    print("  modes of the successes:", dict(collections.Counter(r.mode for r in succeeded)))
-    print("  safety violations:", sum(r.safety_violations for r in records))
-    # The first trial also builds the roadmaps when the cache is cold: its setup is left out.
-    walls = [r.wall_time_s - r.stage_seconds.get("setup", 0.0) for r in records]
+    base = from_dict(TrialConfig, {"pipeline": {"planning": {"roadmap_nodes": args.nodes}}})
+    spec = BenchSpec((args.method,), tuple(args.objects), tuple(args.openings), args.trials,
+                     base=base)  # fmt: skip
+    out = args.out or tempfile.mkdtemp(prefix="cplace-bench-")
+    run = run_bench(spec, out, workers=args.workers, progress=True)
+    records = [r for r in run.records if r["method"] == args.method]
+    walls = [r["wall_time_s"] - r["stage_seconds"].get("setup", 0.0) for r in records]
+    ok = sum(r["outcome"] in ("success", "marginal_success") for r in records)
+    per_trial = run.wall_time_s / max(1, len(run.ran))
     print(
-        f"  wall time per trial (without roadmap setup): median {statistics.median(walls):.1f} s, "
-        f"max {max(walls):.1f} s"
+        f"{len(run.ran)} trials in {run.wall_time_s:.0f} s with {args.workers} workers (roadmaps "
+        f"{run.roadmap_seconds:.0f} s): {3600 / per_trial:.0f} trials/hour; 120 trials would "
+        f"take {120 * per_trial / 60:.0f} min"
     )
-    if succeeded:
-        print(
-            f"  successes: planning {statistics.mean(r.planning_time_s for r in succeeded):.2f} s,"
-            f" move {statistics.mean(r.move_time_s for r in succeeded):.1f} s, sensing actions "
-            f"{statistics.mean(r.sensing_actions for r in succeeded):.2f} (means)"
-        )
-    for name in args.objects:
-        mine = [r for r in records if r.object == name]
-        ok = sum(r.succeeded for r in mine)
-        print(f"  {name:16s} {ok}/{len(mine)}")
+    print(
+        f"  per trial (without roadmap set-up): median {statistics.median(walls):.1f} s, "
+        f"max {max(walls):.1f} s; S+MS {ok} of {len(records)}; summary: {out}/summary.md"
+    )
 
 
 if __name__ == "__main__":

@@ -8,7 +8,8 @@ the base trial configuration, so a resumed or extended run cannot silently mix c
 
 Trials run in worker processes on this machine (the default), or on a Ray cluster
 (`backend="ray"`). Either way a worker runs `run_trial` on one configuration and sends back the
-record; only the parent writes files.
+record; only the parent writes `trials.jsonl`. Recordings (`record=True`) are written by the
+worker at `DIR/records/...`: on a cluster, give `DIR` on a file system all machines share.
 """
 
 from __future__ import annotations
@@ -206,18 +207,18 @@ def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None]], workers: int) -> 
         return
     # "spawn": a fresh interpreter per worker, nothing of the parent's simulator state inherited.
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
+    try:
         pending = {pool.submit(run_one, c, r): k for k, c, r in jobs}
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    key = pending.pop(future)
-                    error = future.exception()
-                    yield key, error if error is not None else future.result()
-        finally:
-            for future in pending:
-                future.cancel()
+        while pending:
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                key = pending.pop(future)
+                error = future.exception()
+                yield key, error if error is not None else future.result()
+    finally:
+        # Interrupted: trials not started are dropped (a resume runs them), running ones end.
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None]], address: str | None) -> Iterator:
