@@ -94,6 +94,10 @@ def test_a_folder_refuses_trials_of_another_configuration(local_run, tmp_path):
     with pytest.raises(ValueError, match="different configuration"):
         run_bench(spec(base=other), out, progress=False)
     assert len(read_records(out)) == 2
+    # Where the roadmaps are cached is not part of the configuration (another machine's cache).
+    elsewhere = from_dict(TrialConfig, {"pipeline": {"planning": {
+        "roadmap_nodes": 1500, "roadmap_cache": str(tmp_path / "cache")}}})  # fmt: skip
+    assert run_bench(spec(base=elsewhere), out, progress=False).ran == []
 
 
 def test_bad_arguments_are_refused_by_name(tmp_path):

@@ -105,8 +105,11 @@ class BenchSpec:
         return data
 
     def base_dict(self) -> dict:
-        """What must agree between runs that share a folder (everything but the trial keys)."""
-        return {"base": to_dict(self.base), "record": self.record}
+        """What must agree between runs that share a folder: everything but the trial keys and
+        where the roadmaps are cached (another machine resumes with its own cache)."""
+        base = to_dict(self.base)
+        base["pipeline"]["planning"].pop("roadmap_cache", None)
+        return {"base": base, "record": self.record}
 
 
 def _check_names(argument: str, values: Sequence[str], allowed: Sequence[str]) -> None:
