@@ -88,13 +88,16 @@ def _cmd_scene(args: argparse.Namespace) -> int:
     return _render_scene(args)
 
 
-def _trial_config(args: argparse.Namespace):
+def _trial_config(args: argparse.Namespace, world: bool = True):
+    """The TrialConfig of --trial-config (or the default) with --roadmap-nodes and, for a single
+    trial (`world`), the scene arguments applied."""
     from cplace.bench import TrialConfig
     from cplace.config import from_dict, load_yaml, to_dict
 
     base = load_yaml(TrialConfig, args.trial_config) if args.trial_config else TrialConfig()
     data = to_dict(base)
-    data["world"] = to_dict(_world_config(args))
+    if world:
+        data["world"] = to_dict(_world_config(args))
     if args.roadmap_nodes is not None:
         data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
     return from_dict(TrialConfig, data)
@@ -112,10 +115,11 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _names(text: str, allowed: list[str], argument: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
+def _names(text: str, every: list[str], allowed: list[str], argument: str) -> list[str]:
+    """'all' (`every`) or a comma-separated list of names from `allowed`."""
     if text.strip() == "all":
-        return allowed
+        return every
+    names = [n.strip() for n in text.split(",") if n.strip()]
     unknown = [n for n in names if n not in allowed]
     if not names or unknown:
         raise SystemExit(f"cplace bench: {argument}: expected 'all' or names from {allowed}")
@@ -123,28 +127,18 @@ def _names(text: str, allowed: list[str], argument: str) -> list[str]:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from cplace.bench import BenchSpec, TrialConfig, run_bench
+    from cplace.bench import BenchSpec, run_bench
     from cplace.bench.runner import PAPER_OBJECTS
-    from cplace.config import from_dict, load_yaml, to_dict
     from cplace.objects import BUILTIN_OBJECTS
 
-    base = load_yaml(TrialConfig, args.trial_config) if args.trial_config else TrialConfig()
-    if args.roadmap_nodes is not None:
-        data = to_dict(base)
-        data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
-        base = from_dict(TrialConfig, data)
-    objects = (
-        list(PAPER_OBJECTS)
-        if args.objects == "all"
-        else _names(args.objects, sorted(BUILTIN_OBJECTS), "--objects")
-    )
+    objects = _names(args.objects, list(PAPER_OBJECTS), sorted(BUILTIN_OBJECTS), "--objects")
     spec = BenchSpec(
         methods=tuple(dict.fromkeys(args.method or ["proposed"])),
         objects=tuple(objects),
         openings=("wide", "narrow") if args.openings == "both" else (args.openings,),
         trials=args.trials,
         seed=args.seed,
-        base=base,
+        base=_trial_config(args, world=False),
         record=args.record,
     )
     run = run_bench(

@@ -240,7 +240,11 @@ def test_the_gravity_ranking_prefers_an_upright_cup_and_keeps_the_paper_rank_oth
     core = cplace.VacuumGraspSampler()
     paper = core.sample(model, True, 0)
     R = model.T_world_object[:3, :3]
-    tilt = {id(g): cup_tilt_deg(R @ g.T_object_tool[:3, 2]) for g in paper}
+    # The cup's tilt from straight down, computed here on its own.
+    tilt = {
+        id(g): np.degrees(np.arccos(np.clip(-(R @ g.T_object_tool[:3, 2])[2], -1, 1)))
+        for g in paper
+    }
     # Penalty 0: the paper's rank (distance to the centroid), unchanged.
     unpenalised = GravityRankedVacuumSampler(core, 0.0).sample(model, True, 0)
     assert [g.score for g in unpenalised] == [g.score for g in paper]
@@ -255,7 +259,7 @@ def test_the_gravity_ranking_prefers_an_upright_cup_and_keeps_the_paper_rank_oth
         expected = original.score - 0.15 * (1 - np.cos(np.radians(tilt[id(original)])))
         assert g.score == pytest.approx(expected, abs=1e-9)
     # The standing box shows its top: the best grasp now seals from above.
-    assert cup_tilt_deg(R @ ranked[0].T_object_tool[:3, 2]) < 15.0
+    assert cup_tilt_deg(ranked[0], model.T_world_object) < 15.0
     assert min(tilt.values()) < 15.0 < max(tilt.values())
     with pytest.raises(ValueError, match="tilt_penalty"):
         GravityRankedVacuumSampler(core, -1.0)

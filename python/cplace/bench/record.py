@@ -211,18 +211,24 @@ def read_recording(path: str | Path):
     return f
 
 
-def tracking_errors(f) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(times, translation errors in metres, rotation errors in radians) of the tracked frames:
-    the tracker's pose against the true pose carried into the model's frame. The model's frame
-    sits on the object where the first view put it: T_object_model = T_true^-1 T_model there."""
-    tracked = f["tracker/tracked"][...]
+def true_model_poses(f) -> np.ndarray:
+    """N x 4 x 4: per frame, where the tracker's pose should be, the true object pose carried
+    into the model's frame. That frame sits on the object where the first view put it:
+    T_object_model = T_true^-1 T_model there."""
     T_object_model = (
         np.linalg.inv(f["truth/T_world_object_first_view"][...])
         @ f["tracker/T_world_model_first_view"][...]
     )
+    return f["truth/T_world_object"][...] @ T_object_model
+
+
+def tracking_errors(f) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(times, translation errors in metres, rotation errors in radians) of the tracked frames:
+    the tracker's pose against `true_model_poses`."""
+    tracked = f["tracker/tracked"][...]
     times = f["frames/time"][...][tracked]
     estimates = f["tracker/T_world_object"][...][tracked]
-    truths = f["truth/T_world_object"][...][tracked] @ T_object_model
+    truths = true_model_poses(f)[tracked]
     dt = np.linalg.norm(estimates[:, :3, 3] - truths[:, :3, 3], axis=1)
     relative = np.einsum("nji,njk->nik", truths[:, :3, :3], estimates[:, :3, :3])
     cos = (np.trace(relative, axis1=1, axis2=2) - 1.0) / 2.0
@@ -299,11 +305,7 @@ def _tracking_plot(f, path: Path) -> Path:
         f"{f.attrs['seed']}: {f.attrs['outcome']}"
     )
     if tracked.any():
-        T_object_model = (
-            np.linalg.inv(f["truth/T_world_object_first_view"][...])
-            @ f["tracker/T_world_model_first_view"][...]
-        )
-        truth = f["truth/T_world_object"][...] @ T_object_model
+        truth = true_model_poses(f)
         estimate = f["tracker/T_world_object"][...]
         for k, (axis, colour) in enumerate(zip("xyz", ("tab:red", "tab:green", "tab:blue"),
                                                strict=True)):  # fmt: skip

@@ -15,8 +15,6 @@ import statistics
 from collections.abc import Sequence
 from pathlib import Path
 
-from .trial import METHODS
-
 SUCCESS = ("success", "marginal_success")
 # Outcomes in the order they are stacked and listed, with their colours in the figure.
 OUTCOME_COLOURS = {
@@ -35,7 +33,7 @@ METHOD_LABELS = {"baseline": "Baseline (BL)", "handoff": "(+) Handoff (HO)", "pr
 
 def _methods(records: Sequence[dict]) -> list[str]:
     present = {r["method"] for r in records}
-    return [m for m in METHODS[1:] + METHODS[:1] if m in present]  # BL, HO, proposed
+    return [m for m in METHOD_LABELS if m in present]  # the paper's order: BL, HO, proposed
 
 
 def _objects(records: Sequence[dict]) -> list[str]:

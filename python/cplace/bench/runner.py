@@ -163,8 +163,11 @@ def _prepare_folder(out: Path, spec: BenchSpec) -> dict[TrialKey, dict]:
     if not trials.exists():
         return {}
     records = read_records(trials)
-    # Rewrite without a line cut short, so that new records start on a line of their own.
-    trials.write_text("".join(json.dumps(r, default=float) + "\n" for r in records))
+    text = trials.read_text(encoding="utf-8")
+    lines = [line for line in text.splitlines() if line.strip()]
+    if len(lines) != len(records) or (text and not text.endswith("\n")):
+        # Rewrite without a line cut short, so that new records start on a line of their own.
+        trials.write_text("".join(json.dumps(r, default=float) + "\n" for r in records))
     return {TrialKey.of_record(r): r for r in records}
 
 
@@ -324,7 +327,7 @@ def run_bench(
     finally:
         if bar is not None:
             bar.close()
-    records = read_records(out / TRIALS_FILE)
+    records = list(done.values())  # the file's order: earlier records, then this run's
     if records:
         from .report import write_report
 

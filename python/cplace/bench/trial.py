@@ -33,7 +33,12 @@ Outcome = Literal[
     "not_solvable",
 ]
 Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place"]
-METHODS = ("proposed", "baseline", "handoff")
+PIPELINES = {
+    "proposed": ProposedPipeline,
+    "baseline": BaselinePipeline,
+    "handoff": HandoffBaselinePipeline,
+}
+METHODS = tuple(PIPELINES)
 
 
 @dataclass(frozen=True)
@@ -94,14 +99,9 @@ def _opening_name(scene) -> str:
 
 
 def make_pipeline(config: TrialConfig):
-    pipelines = {
-        "proposed": ProposedPipeline,
-        "baseline": BaselinePipeline,
-        "handoff": HandoffBaselinePipeline,
-    }
-    if config.method not in pipelines:
+    if config.method not in PIPELINES:
         raise ValueError(f"method: no pipeline named {config.method!r}")
-    return pipelines[config.method](config.pipeline, seed=config.world.seed)
+    return PIPELINES[config.method](config.pipeline, seed=config.world.seed)
 
 
 class TrialObserver:

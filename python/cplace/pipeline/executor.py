@@ -453,8 +453,7 @@ class Executor:
         opening = self.robot.opening
         floor = opening.T_world_opening[2, 3] - opening.depth
         T = self.object_pose()
-        points = [self.model.observed_points(), self.model.unobserved_points()]
-        lowest = min(float(np.min(p @ T[2, :3] + T[2, 3])) for p in points if len(p))
+        lowest = float(np.min(self.model.conservative_points() @ T[2, :3] + T[2, 3]))
         distance = lowest - floor - cfg.floor_margin
         # The gripper itself stays out of the hole: its tip no lower than the margin above the
         # table (the planner's model of the tool is not the last millimetre of the real one).
@@ -475,15 +474,10 @@ class Executor:
             free += 1
         if free < 3:
             return False
-        contact = ContactDetector(self.robot, arm, cfg.contact_force)
-        self.robot.execute(
-            arm, path[:free], on_frame=self._stream(True), guard=contact,
-            speed_scale=self._guarded_scale(arm, path[:free]),
-        )  # fmt: skip
-        self.log.deepened = float(np.linalg.norm(
-            self.tool_pose(arm)[:3, 3] - self.kinematics.tip_pose(arm, path[0])[:3, 3]
-        ))  # fmt: skip
-        return contact.sensed
+        start = self.tool_pose(arm)[:3, 3]
+        contact = self._insert(arm, path[:free])
+        self.log.deepened = float(np.linalg.norm(self.tool_pose(arm)[:3, 3] - start))
+        return contact
 
     def _guarded_scale(self, arm: str, path) -> float:
         """The fraction of the velocity limits at which the tool moves along `path` no faster

@@ -111,9 +111,10 @@ class PipelineResult:
     tracked: list[tuple[float, np.ndarray, float, bool]] = field(default_factory=list)
 
 
-def cup_tilt_deg(axis_world: np.ndarray) -> float:
-    """The angle between a vacuum cup's axis (pointing into the object) and straight down."""
-    axis = np.asarray(axis_world, dtype=np.float64)
+def cup_tilt_deg(grasp, T_world_object: np.ndarray) -> float:
+    """The angle between a vacuum grasp's cup axis (the tool's z, into the object) and straight
+    down, with the object at `T_world_object`."""
+    axis = np.asarray(T_world_object)[:3, :3] @ np.asarray(grasp.T_object_tool)[:3, 2]
     return math.degrees(math.acos(np.clip(-axis[2] / np.linalg.norm(axis), -1.0, 1.0)))
 
 
@@ -131,11 +132,10 @@ class GravityRankedVacuumSampler:
         grasps = self.sampler.sample(model, include_unobserved, seed)
         if self.tilt_penalty == 0:
             return list(grasps)
-        R = np.asarray(model.T_world_object)[:3, :3]
+        T = model.T_world_object
         ranked = []
         for g in grasps:
-            down = -(R @ np.asarray(g.T_object_tool)[:3, 2])[2]  # cos of the cup's tilt
-            score = g.score - self.tilt_penalty * (1.0 - down)
+            score = g.score - self.tilt_penalty * (1.0 - math.cos(math.radians(cup_tilt_deg(g, T))))
             ranked.append(_core.Grasp(g.gripper, g.T_object_tool, score, g.width, g.contact))
         return sorted(ranked, key=lambda g: -g.score)
 
@@ -400,11 +400,8 @@ class ProposedPipeline:
             )
         if executor.heavy():
             # Only viewpoints that do not tilt a heavy load's seal (see SensingConfig).
-            axis = held_grasp.T_object_tool[:3, 2]
-            tilt = [cup_tilt_deg(T[:3, :3] @ axis) for T in candidates]
-            limit = max(
-                self.config.sensing.heavy_max_cup_tilt_deg, cup_tilt_deg(T_now[:3, :3] @ axis)
-            )
+            tilt = [cup_tilt_deg(held_grasp, T) for T in candidates]
+            limit = max(self.config.sensing.heavy_max_cup_tilt_deg, cup_tilt_deg(held_grasp, T_now))
             scores = [
                 s if t <= limit + 1.0 else -math.inf for s, t in zip(scores, tilt, strict=True)
             ]
@@ -427,8 +424,7 @@ class ProposedPipeline:
         tilted seal carries the weight as peel and shear); else as generated."""
         if not executor.heavy():
             return list(targets)
-        axis = np.asarray(held_grasp.T_object_tool)[:3, 2]
-        return sorted(targets, key=lambda t: cup_tilt_deg(t.T_world_object[:3, :3] @ axis))
+        return sorted(targets, key=lambda t: cup_tilt_deg(held_grasp, t.T_world_object))
 
     def _show(self, plan, executor: Executor, model, result) -> bool:
         """Executes a partial plan (a pick, a carry to a viewpoint); False, with the result
@@ -463,7 +459,10 @@ class ProposedPipeline:
                         if held.arm == "left" and self.handoffs
                         else []
                     )
-                    targets = _core.PlacementGenerator().generate(model, executor.robot.opening, u)
+                    targets = self._for_the_load(
+                        _core.PlacementGenerator().generate(model, executor.robot.opening, u),
+                        executor, held.grasp,
+                    )  # fmt: skip
                     planned = planner.plan_holding(
                         self.planning_object(model), held.grasp, fingers, targets,
                         *self._q(executor.robot), u,
