@@ -19,7 +19,7 @@ CORE_SOURCES := CMakeLists.txt pyproject.toml $(shell find cpp bindings cmake -t
 CPP_FORMATTED := $(shell find cpp bindings tests/cpp benchmarks examples -name '*.h' -o -name '*.cpp' 2>/dev/null)
 
 .PHONY: all demo test system-deps venv install cpp-build cpp-test asan-test pytest lint \
-        format-check format bench clean
+        format-check format stubs bench clean
 
 all: install cpp-build
 
@@ -88,6 +88,11 @@ format-check:
 format:
 	clang-format -i $(CPP_FORMATTED)
 	$(BIN)/ruff format python tests benchmarks examples
+
+# The typing stub of the compiled module, generated from it (tests/python/test_package.py checks
+# that the committed one is current).
+stubs: install
+	$(BIN)/python tools/generate_stubs.py python/cplace/_core.pyi
 
 bench: install cpp-build
 	$(CMAKE) -S . -B $(RELEASE_DIR) -DCPLACE_BUILD_BENCHMARKS=ON

@@ -54,8 +54,9 @@ def main():
     )
     for name in ["chips_can", "cracker_box", "sugar_box", "mustard_bottle", "bleach_cleanser"]:
         model = single_view(name)
-        tv, (gv, sv) = best_of(lambda m=model: vacuum.sample_with_stats(m))
-        tf, (gf, sf) = best_of(lambda m=model: fingers.sample_with_stats(m))
+        tv, rv = best_of(lambda m=model: vacuum.sample_with_stats(m))
+        tf, rf = best_of(lambda m=model: fingers.sample_with_stats(m))
+        (gv, sv), (gf, sf) = (rv.grasps, rv.stats), (rf.grasps, rf.stats)
         ov, of = len(vacuum.sample(model, False)), len(fingers.sample(model, False))
         print(
             f"{name:<16}{model.num_observed:>6}{model.num_unobserved:>8}  {tv * 1e3:>9.1f}"

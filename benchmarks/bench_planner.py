@@ -144,16 +144,17 @@ def main():
                         conservative=conservative,
                     )
                     t += result.stats.planning_time
-                    if result.status != "not_solvable":
+                    if result.status != cplace.PlanStatus.NOT_SOLVABLE:
                         break
                 dense = ""
-                if result.status == "solved":
+                if result.solved:
                     q = (robot.home("left"), robot.home("right"))
                     dense = warm.verify(result.plan, model, *q, conservative=conservative)
                 times.append(t)
-                rows.append((result.status, result.plan.mode, dense))
+                rows.append((str(result.status), result.plan.mode, dense))
                 print(
-                    f"{name:<16}{views:>5} {'S+U' if conservative else 'S':>4} {result.status:>12}"
+                    f"{name:<16}{views:>5} {'S+U' if conservative else 'S':>4}"
+                    f" {result.status!s:>12}"
                     f" {result.plan.mode or '-':>11}"
                     f" {t:>7.3f} {result.stats.grasps_tried:>6} {'ok' if not dense else 'FAIL':>6}"
                 )
@@ -171,9 +172,9 @@ def main():
         ]
         q = (robot.home("left"), robot.home("right"))
         result = warm.plan(box, vacuum_grasps, finger_grasps, placements, *q)
-        dense = warm.verify(result.plan, box, *q) if result.status == "solved" else ""
+        dense = warm.verify(result.plan, box, *q) if result.solved else ""
         times.append(result.stats.planning_time)
-        rows.append((result.status, result.plan.mode, dense))
+        rows.append((str(result.status), result.plan.mode, dense))
     summary("scripted box", times, rows)
 
 

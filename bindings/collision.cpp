@@ -10,6 +10,7 @@
 #include "bindings.h"
 #include "conversions.h"
 #include "cplace/collision_world.h"
+#include "params.h"
 #include "robot_conversions.h"
 
 namespace py = pybind11;
@@ -52,38 +53,30 @@ void bind_collision(py::module_& m) {
           "wall_thickness"_a = 0.01,
           "A table top (centre of its top surface at T_world_table_top) with the opening cut out\n"
           "as four slabs, and a receptacle (walls and floor) under the opening.")
+      .def_static(
+          "table",
+          [](const py::object& T_world_table_top, const Eigen::Vector2d& table_size,
+             double thickness) {
+            return Environment::table(pose_from_array(T_world_table_top, "T_world_table_top"),
+                                      table_size, thickness);
+          },
+          "T_world_table_top"_a, "table_size"_a, "thickness"_a,
+          "A solid table (one box, 'table'): the cell without an opening.")
       .def_readonly("boxes", &Environment::boxes)
       .def("__len__", [](const Environment& e) { return e.boxes.size(); })
       .def("__repr__", [](const Environment& e) {
         return "Environment(" + std::to_string(e.boxes.size()) + " boxes)";
       });
 
-  const CollisionWorldParams defaults;
-  py::class_<CollisionWorldParams>(m, "CollisionWorldParams", "Settings of the collision world.")
-      .def(py::init([](int acm_samples, std::uint64_t seed, bool sample_pairs_between_arms,
-                       double mesh_padding) {
-             CollisionWorldParams p;
-             p.mesh_padding = mesh_padding;
-             p.acm_samples = acm_samples;
-             p.seed = seed;
-             p.sample_pairs_between_arms = sample_pairs_between_arms;
-             p.validate();
-             return p;
-           }),
-           "acm_samples"_a = defaults.acm_samples, "seed"_a = defaults.seed,
-           "sample_pairs_between_arms"_a = defaults.sample_pairs_between_arms,
-           "mesh_padding"_a = defaults.mesh_padding)
-      .def_readwrite("mesh_padding", &CollisionWorldParams::mesh_padding)
-      .def_readwrite("acm_samples", &CollisionWorldParams::acm_samples)
-      .def_readwrite("seed", &CollisionWorldParams::seed)
-      .def_readwrite("sample_pairs_between_arms", &CollisionWorldParams::sample_pairs_between_arms)
-      .def("__repr__", [](const CollisionWorldParams& p) {
-        std::ostringstream t;
-        t << "CollisionWorldParams(acm_samples=" << p.acm_samples << ", seed=" << p.seed
-          << ", sample_pairs_between_arms=" << (p.sample_pairs_between_arms ? "True" : "False")
-          << ", mesh_padding=" << p.mesh_padding << ")";
-        return t.str();
-      });
+  using W = CollisionWorldParams;
+  bind_params<W>(
+      m, "CollisionWorldParams", "Settings of the collision world.",
+      {param("acm_samples", &W::acm_samples,
+             "random configurations sampled to find link pairs that never collide (0: none)"),
+       param("seed", &W::seed, "seed of that sampling"),
+       param("sample_pairs_between_arms", &W::sample_pairs_between_arms,
+             "whether the sampling may disable pairs other than two links of the same arm"),
+       param("mesh_padding", &W::mesh_padding, "link meshes grow by this distance, m")});
 
   py::class_<CollisionWorld>(m, "CollisionWorld",
                              "FCL collision checking of both arms, the environment and the "

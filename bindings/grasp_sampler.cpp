@@ -17,34 +17,34 @@ namespace cplace::bindings {
 void bind_grasp_sampler(py::module_& m) {
   using V = VacuumGraspParams;
   bind_params<V>(m, "VacuumGraspParams", "Settings of the vacuum grasp sampler (metres).",
-                 {{"num_samples", &V::num_samples, "contact points drawn from S"},
-                  {"cup_radius", &V::cup_radius, "radius of the disc that must lie flat on S"},
-                  {"planarity_tolerance", &V::planarity_tolerance, "flatness of that patch"},
-                  {"normal_radius", &V::normal_radius, "neighbourhood for the normal (PCA)"},
-                  {"cup_collision_radius", &V::cup_collision_radius, "cup radius"},
-                  {"cup_length", &V::cup_length, "cup length"},
-                  {"shaft_radius", &V::shaft_radius, "shaft radius"},
-                  {"shaft_length", &V::shaft_length, "shaft length"},
-                  {"flange_radius", &V::flange_radius, "flange radius"},
-                  {"flange_length", &V::flange_length, "flange length"},
-                  {"max_per_face", &V::max_per_face, "cap per face of the enclosing box"}});
+                 {param("num_samples", &V::num_samples, "contact points drawn from S"),
+                  param("cup_radius", &V::cup_radius, "radius of the disc that must lie flat on S"),
+                  param("planarity_tolerance", &V::planarity_tolerance, "flatness of that patch"),
+                  param("normal_radius", &V::normal_radius, "neighbourhood for the normal (PCA)"),
+                  param("cup_collision_radius", &V::cup_collision_radius, "cup radius"),
+                  param("cup_length", &V::cup_length, "cup length"),
+                  param("shaft_radius", &V::shaft_radius, "shaft radius"),
+                  param("shaft_length", &V::shaft_length, "shaft length"),
+                  param("flange_radius", &V::flange_radius, "flange radius"),
+                  param("flange_length", &V::flange_length, "flange length"),
+                  param("max_per_face", &V::max_per_face, "cap per face of the enclosing box")});
   using F = FingerGraspParams;
   bind_params<F>(m, "FingerGraspParams",
                  "Settings of the GPD-style finger grasp sampler (metres, radians).",
-                 {{"num_samples", &F::num_samples, "sample points drawn from S"},
-                  {"num_rotations", &F::num_rotations, "approach directions per sample"},
-                  {"max_approach_angle", &F::max_approach_angle, "largest tilt from -normal"},
-                  {"num_offsets", &F::num_offsets, "finger placements per approach"},
-                  {"frame_radius", &F::frame_radius, "neighbourhood of the local frame"},
-                  {"max_opening", &F::max_opening, "largest opening of the hand"},
-                  {"finger_width", &F::finger_width, "finger extent along x"},
-                  {"finger_thickness", &F::finger_thickness, "finger extent along y"},
-                  {"finger_length", &F::finger_length, "finger extent along z"},
-                  {"palm_width_x", &F::palm_width_x, "palm extent along x"},
-                  {"palm_width_y", &F::palm_width_y, "palm extent along y"},
-                  {"palm_depth", &F::palm_depth, "palm extent along z"},
-                  {"push_margin", &F::push_margin, "clearance kept by the push"},
-                  {"width_margin", &F::width_margin, "opening left unused by a grasp"}});
+                 {param("num_samples", &F::num_samples, "sample points drawn from S"),
+                  param("num_rotations", &F::num_rotations, "approach directions per sample"),
+                  param("max_approach_angle", &F::max_approach_angle, "largest tilt from -normal"),
+                  param("num_offsets", &F::num_offsets, "finger placements per approach"),
+                  param("frame_radius", &F::frame_radius, "neighbourhood of the local frame"),
+                  param("max_opening", &F::max_opening, "largest opening of the hand"),
+                  param("finger_width", &F::finger_width, "finger extent along x"),
+                  param("finger_thickness", &F::finger_thickness, "finger extent along y"),
+                  param("finger_length", &F::finger_length, "finger extent along z"),
+                  param("palm_width_x", &F::palm_width_x, "palm extent along x"),
+                  param("palm_width_y", &F::palm_width_y, "palm extent along y"),
+                  param("palm_depth", &F::palm_depth, "palm extent along z"),
+                  param("push_margin", &F::push_margin, "clearance kept by the push"),
+                  param("width_margin", &F::width_margin, "opening left unused by a grasp")});
 
   py::class_<GraspSamplingStats>(m, "GraspSamplingStats", "What a sampling run evaluated.")
       .def_readonly("samples", &GraspSamplingStats::samples)
@@ -56,13 +56,21 @@ void bind_grasp_sampler(py::module_& m) {
                ", accepted=" + std::to_string(s.accepted) + ")";
       });
 
-  // Both samplers: sample() returns the grasps, sample_with_stats() (grasps, stats).
+  py::class_<GraspSamplingResult>(m, "GraspSamplingResult",
+                                  "The grasps of a sampling run, best first, and its statistics.")
+      .def_readonly("grasps", &GraspSamplingResult::grasps)
+      .def_readonly("stats", &GraspSamplingResult::stats)
+      .def("__repr__", [](const GraspSamplingResult& r) {
+        return "GraspSamplingResult(" + std::to_string(r.grasps.size()) + " grasps)";
+      });
+
+  // Both samplers: sample() returns the grasps, sample_with_stats() a GraspSamplingResult.
   const auto vacuum_sample = [](const VacuumGraspSampler& self, const ObjectModel& model,
                                 bool conservative, std::uint64_t seed) {
-    GraspSamplingStats stats;
+    GraspSamplingResult result;
     py::gil_scoped_release release;
-    std::vector<Grasp> grasps = self.sample(model, conservative, seed, &stats);
-    return std::make_pair(std::move(grasps), stats);
+    result.grasps = self.sample(model, conservative, seed, &result.stats);
+    return result;
   };
   py::class_<VacuumGraspSampler>(m, "VacuumGraspSampler",
                                  "Vacuum grasps over S, free of S u U (paper Sec. V).")
@@ -72,7 +80,7 @@ void bind_grasp_sampler(py::module_& m) {
           "sample",
           [vacuum_sample](const VacuumGraspSampler& self, const ObjectModel& model,
                           bool conservative, std::uint64_t seed) {
-            return vacuum_sample(self, model, conservative, seed).first;
+            return vacuum_sample(self, model, conservative, seed).grasps;
           },
           "model"_a, "conservative"_a = true, "seed"_a = 0,
           "Grasps in descending score (score = -distance from the contact to the centroid).")
@@ -90,11 +98,11 @@ void bind_grasp_sampler(py::module_& m) {
                                 const py::object& obstacles) {
     std::optional<Points> extra;
     if (!obstacles.is_none()) extra = points_from_array(obstacles, "obstacles");
-    GraspSamplingStats stats;
+    GraspSamplingResult result;
     py::gil_scoped_release release;
-    std::vector<Grasp> grasps =
-        self.sample(model, conservative, seed, extra ? &*extra : nullptr, &stats);
-    return std::make_pair(std::move(grasps), stats);
+    result.grasps =
+        self.sample(model, conservative, seed, extra ? &*extra : nullptr, &result.stats);
+    return result;
   };
   py::class_<FingerGraspSampler>(m, "FingerGraspSampler",
                                  "GPD-style finger grasps, free of S u U (paper Sec. V).")
@@ -104,7 +112,7 @@ void bind_grasp_sampler(py::module_& m) {
           "sample",
           [finger_sample](const FingerGraspSampler& self, const ObjectModel& model,
                           bool conservative, std::uint64_t seed, const py::object& obstacles) {
-            return finger_sample(self, model, conservative, seed, obstacles).first;
+            return finger_sample(self, model, conservative, seed, obstacles).grasps;
           },
           "model"_a, "conservative"_a = true, "seed"_a = 0, "obstacles"_a = py::none(),
           "Grasps in descending antipodal score; obstacles: Nx3 points (object frame) to avoid.")

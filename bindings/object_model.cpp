@@ -12,22 +12,13 @@
 
 #include "bindings.h"
 #include "conversions.h"
+#include "params.h"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace cplace::bindings {
 namespace {
-
-std::string params_repr(const ObjectModelParams& p) {
-  std::ostringstream text;
-  text << "ObjectModelParams(resolution=" << p.resolution << ", max_dim=" << p.max_dim
-       << ", correspondence_threshold=" << p.correspondence_threshold
-       << (p.correspondence_threshold == 0.0 ? " (one voxel)" : "")
-       << ", table_margin=" << p.table_margin << ", depth_margin=" << p.depth_margin
-       << ", carve_footprint=" << p.carve_footprint << ", dropout_fill=" << p.dropout_fill << ")";
-  return text.str();
-}
 
 // A (K, 4, 4) array or a sequence of 4x4 arrays.
 std::vector<Eigen::Isometry3d> poses_from_sequence(const py::object& object,
@@ -74,45 +65,22 @@ double finite_float(const py::object& object, const std::string& name) {
 }  // namespace
 
 void bind_object_model(py::module_& m) {
-  const ObjectModelParams defaults;
-  py::class_<ObjectModelParams>(m, "ObjectModelParams",
-                                "Parameters of the voxel object model (lengths in metres).")
-      .def(py::init([](double resolution, double max_dim, double correspondence_threshold,
-                       double table_margin, double depth_margin, int carve_footprint,
-                       int dropout_fill) {
-             ObjectModelParams p;
-             p.resolution = resolution;
-             p.max_dim = max_dim;
-             p.correspondence_threshold = correspondence_threshold;
-             p.table_margin = table_margin;
-             p.depth_margin = depth_margin;
-             p.carve_footprint = carve_footprint;
-             p.dropout_fill = dropout_fill;
-             p.validate();
-             return p;
-           }),
-           "resolution"_a = defaults.resolution, "max_dim"_a = defaults.max_dim,
-           "correspondence_threshold"_a = defaults.correspondence_threshold,
-           "table_margin"_a = defaults.table_margin, "depth_margin"_a = defaults.depth_margin,
-           "carve_footprint"_a = defaults.carve_footprint, "dropout_fill"_a = defaults.dropout_fill)
-      .def_readwrite("resolution", &ObjectModelParams::resolution, "edge length of a voxel")
-      .def_readwrite("max_dim", &ObjectModelParams::max_dim,
-                     "D_max: no voxel of the model lies this far from the origin")
-      .def_readwrite("correspondence_threshold", &ObjectModelParams::correspondence_threshold,
-                     "delta_c of the update; 0 selects one voxel (resolution)")
-      .def_readwrite("table_margin", &ObjectModelParams::table_margin,
-                     "U voxel centres lie at least this far above the table")
-      .def_readwrite("depth_margin", &ObjectModelParams::depth_margin,
-                     "carve a voxel only this far in front of the measured depth")
-      .def_readwrite("carve_footprint", &ObjectModelParams::carve_footprint,
-                     "carve only in front of every pixel within this many pixels (silhouette "
-                     "dilation)")
-      .def_readwrite("dropout_fill", &ObjectModelParams::dropout_fill,
-                     "a pixel without a return carves in front of the nearest valid depth within "
-                     "this many pixels, less a voxel (0: never)")
-      .def("validate", &ObjectModelParams::validate,
-           "Raises ValueError naming the first parameter out of range.")
-      .def("__repr__", &params_repr);
+  using P = ObjectModelParams;
+  bind_params<P>(
+      m, "ObjectModelParams", "Parameters of the voxel object model (lengths in metres).",
+      {param("resolution", &P::resolution, "edge length of a voxel"),
+       param("max_dim", &P::max_dim, "D_max: no voxel of the model lies this far from the origin"),
+       param("correspondence_threshold", &P::correspondence_threshold,
+             "delta_c of the update; 0 selects one voxel (resolution)"),
+       param("table_margin", &P::table_margin,
+             "U voxel centres lie at least this far above the table"),
+       param("depth_margin", &P::depth_margin,
+             "carve a voxel only this far in front of the measured depth"),
+       param("carve_footprint", &P::carve_footprint,
+             "carve only in front of every pixel within this many pixels (silhouette dilation)"),
+       param("dropout_fill", &P::dropout_fill,
+             "a pixel without a return carves in front of the nearest valid depth within this "
+             "many pixels, less a voxel (0: never)")});
 
   py::class_<OrientedBox>(m, "OrientedBox",
                           "A box: pose (4x4, box to frame) and full side lengths, largest first.")

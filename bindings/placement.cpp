@@ -4,6 +4,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "bindings.h"
@@ -32,6 +33,29 @@ void bind_placement(py::module_& m) {
                              [](const Opening& o) { return pose_to_array(o.T_world_opening); })
       .def_readonly("size", &Opening::size, "side lengths along x and y, metres")
       .def_readonly("depth", &Opening::depth, "receptacle depth below the table top, metres")
+      .def(
+          "corners_world",
+          [](const Opening& o) {
+            Points out(4, 3);
+            const auto corners = o.corners_world();
+            for (int i = 0; i < 4; ++i) out.row(i) = corners[i].transpose();
+            return out;
+          },
+          "The four corners on the table top (4x3, world), counter-clockwise from +x+y.")
+      .def(
+          "contains",
+          [](const Opening& o, const py::object& points_world, double tolerance) {
+            if (!std::isfinite(tolerance)) throw py::value_error("tolerance: expected a number");
+            const Points p = points_from_array(points_world, "points_world");
+            Eigen::Array<bool, Eigen::Dynamic, 1> inside(p.rows());
+            for (Eigen::Index i = 0; i < p.rows(); ++i) {
+              inside(i) = o.contains(p.row(i).transpose(), tolerance);
+            }
+            return inside;
+          },
+          "points_world"_a, "tolerance"_a = 0.0,
+          "Per point (Nx3, world): inside the receptacle's volume (footprint, table top down to "
+          "the floor), grown by tolerance.")
       .def("__repr__", [](const Opening& o) {
         std::ostringstream t;
         t << "Opening(size=(" << o.size.x() << ", " << o.size.y() << "), depth=" << o.depth << ")";

@@ -16,7 +16,7 @@ namespace cplace::bindings {
 void bind_placement_generator(py::module_& m) {
   using P = PlacementParams;
   bind_params<P>(m, "PlacementParams", "Settings of the placement generator (metres).",
-                 {{"min_clearance", &P::min_clearance, "room required on every side"}});
+                 {param("min_clearance", &P::min_clearance, "room required on every side")});
   py::class_<PlacementGenerator>(m, "PlacementGenerator",
                                  "B_O placed at the centre of B_place in the 24 axis-aligned "
                                  "rotations; those that fit (paper Sec. V).")

@@ -11,6 +11,7 @@
 #include "conversions.h"
 #include "cplace/manipulation_planner.h"
 #include "cplace/object_model.h"
+#include "params.h"
 #include "robot_conversions.h"
 
 namespace py = pybind11;
@@ -19,17 +20,6 @@ using namespace pybind11::literals;
 namespace cplace::bindings {
 
 namespace {
-
-std::string params_repr(const PlannerParams& p) {
-  std::ostringstream t;
-  t << "PlannerParams(roadmap_nodes=" << p.roadmap_nodes << ", cache_dir='" << p.cache_dir
-    << "', seed=" << p.seed << ", time_limit=" << p.time_limit
-    << ", approach_distance=" << p.approach_distance << ", lift_height=" << p.lift_height
-    << ", max_grasps=" << p.max_grasps << ", max_finger_grasps=" << p.max_finger_grasps
-    << ", handoff_samples=" << p.handoff_samples << ", acm_samples=" << p.world.acm_samples
-    << ", mesh_padding=" << p.world.mesh_padding << ")";
-  return t.str();
-}
 
 PlanningObject planning_object(const py::object& model) {
   if (py::isinstance<PlanningObject>(model)) return model.cast<PlanningObject>();
@@ -51,42 +41,52 @@ std::vector<Eigen::VectorXd> arm_configurations(const ManipulationPlanner& p,
 }  // namespace
 
 void bind_planning(py::module_& m) {
-  const PlannerParams d;
-  py::class_<PlannerParams>(m, "PlannerParams", "Settings of the manipulation planner.")
-      .def(py::init([](int roadmap_nodes, std::string cache_dir, std::uint64_t seed,
-                       double time_limit, double approach_distance, double lift_height,
-                       int max_grasps, int max_finger_grasps, int handoff_samples, int acm_samples,
-                       const IkParams& ik, double mesh_padding) {
-             PlannerParams p;
-             p.roadmap_nodes = roadmap_nodes;
-             p.cache_dir = std::move(cache_dir);
-             p.seed = seed;
-             p.time_limit = time_limit;
-             p.approach_distance = approach_distance;
-             p.lift_height = lift_height;
-             p.max_grasps = max_grasps;
-             p.max_finger_grasps = max_finger_grasps;
-             p.handoff_samples = handoff_samples;
-             p.world.acm_samples = acm_samples;
-             p.world.seed = seed;
-             p.ik = ik;
-             p.world.mesh_padding = mesh_padding;
-             p.validate();
-             return p;
-           }),
-           "roadmap_nodes"_a = d.roadmap_nodes, "cache_dir"_a = d.cache_dir, "seed"_a = d.seed,
-           "time_limit"_a = d.time_limit, "approach_distance"_a = d.approach_distance,
-           "lift_height"_a = d.lift_height, "max_grasps"_a = d.max_grasps,
-           "max_finger_grasps"_a = d.max_finger_grasps, "handoff_samples"_a = d.handoff_samples,
-           "acm_samples"_a = d.world.acm_samples, "ik"_a = d.ik,
-           "mesh_padding"_a = d.world.mesh_padding)
-      .def_readonly("roadmap_nodes", &PlannerParams::roadmap_nodes)
-      .def_readonly("cache_dir", &PlannerParams::cache_dir)
-      .def_readonly("seed", &PlannerParams::seed)
-      .def_readonly("time_limit", &PlannerParams::time_limit)
-      .def_property_readonly("mesh_padding",
-                             [](const PlannerParams& p) { return p.world.mesh_padding; })
-      .def("__repr__", &params_repr);
+  using M = MotionCheckParams;
+  bind_params<M>(m, "MotionCheckParams", "Density of the collision checks along a motion.",
+                 {param("max_joint_step", &M::max_joint_step,
+                        "no joint moves more than this between checked states, radians"),
+                  param("max_cartesian_step", &M::max_cartesian_step,
+                        "no point of the tool or the carried object moves more than this, m")});
+  using Q = RoadmapQueryParams;
+  bind_params<Q>(m, "RoadmapQueryParams", "Limits of one roadmap query.",
+                 {param("connect_k", &Q::connect_k, "roadmap nodes the start and goal connect to"),
+                  param("max_searches", &Q::max_searches,
+                        "shortest-path searches, each after invalidating a colliding edge"),
+                  param("time_limit", &Q::time_limit, "seconds before giving up"),
+                  param("check", &Q::check, "density of the edge checks")});
+  using P = PlannerParams;
+  bind_params<P>(
+      m, "PlannerParams", "Settings of the manipulation planner (metres, seconds).",
+      {param("roadmap_nodes", &P::roadmap_nodes, "milestones of each arm's PRM* roadmap"),
+       param("cache_dir", &P::cache_dir, "roadmap cache folder ('' = build every time)"),
+       param("seed", &P::seed, "seed of roadmaps, IK restarts and handoff samples"),
+       param("time_limit", &P::time_limit, "the search gives up after this long"),
+       param("approach_distance", &P::approach_distance,
+             "straight approach to a grasp and retreat from it, along the tool's z"),
+       param("lift_height", &P::lift_height, "straight-up lift after a pick"),
+       param("support_clearance", &P::support_clearance,
+             "contact with the support is ignored this close above it during the lift"),
+       param("release_height", &P::release_height,
+             "height above the target pose at which the object is released"),
+       param("preplace_clearance", &P::preplace_clearance,
+             "clearance above the table top where the straight-down insertion starts"),
+       param("insertion_depth", &P::insertion_depth,
+             "a shortened insertion must bring the object's lowest point this far below the top"),
+       param("insertion_clearance", &P::insertion_clearance,
+             "a shortened insertion ends this far above the first colliding pose"),
+       param("max_grasps", &P::max_grasps, "vacuum grasps tried, best first"),
+       param("max_finger_grasps", &P::max_finger_grasps, "finger grasps tried per handoff pose"),
+       param("handoff_samples", &P::handoff_samples,
+             "object poses sampled for handoffs per vacuum grasp"),
+       param("handoff_centre", &P::handoff_centre, "centre of the box of handoff positions"),
+       param("handoff_half_extent", &P::handoff_half_extent,
+             "half-extents of the box of handoff positions"),
+       param("cartesian_step", &P::cartesian_step, "step of the straight-line motions"),
+       param("ik", &P::ik, "inverse kinematics"),
+       param("query", &P::query, "limits of each roadmap query"),
+       param("world", &P::world, "the collision world (mesh padding, allowed collisions)"),
+       param("roadmap_build_resolution", &P::roadmap_build_resolution,
+             "joint-space step of the edge checks while a roadmap is grown, radians")});
 
   py::class_<PlanningObject>(m, "PlanningObject",
                              "The object for the planner: geometry of S ∪ U and of S, and pose.")
@@ -96,8 +96,9 @@ void bind_planning(py::module_& m) {
             return PlanningObject::box(size, pose_from_array(T_world_object, "T_world_object"));
           },
           "size"_a, "T_world_object"_a, "A box of full sides `size`, completely known.")
-      .def_static("from_model", &PlanningObject::from_model, "model"_a, "observed_only"_a = false,
-                  "The model's geometry; observed_only: S stands for the whole object (no U).")
+      .def_static("from_model", &PlanningObject::from_model, "model"_a, "conservative"_a = true,
+                  "The model's geometry: S u U and S; conservative=False: S stands for the whole\n"
+                  "object (no U).")
       .def_property_readonly("T_world_object", [](const PlanningObject& o) {
         return pose_to_array(o.T_world_object);
       });
@@ -128,10 +129,10 @@ void bind_planning(py::module_& m) {
       .def_readonly("vacuum_grasp", &Plan::vacuum_grasp)
       .def_readonly("finger_grasp", &Plan::finger_grasp)
       .def_property_readonly(
-          "T_left_tip_object", [](const Plan& p) { return pose_to_array(p.T_left_tip_object); },
+          "T_left_tool_object", [](const Plan& p) { return pose_to_array(p.T_left_tool_object); },
           "the object in the left tip's frame while the left arm carries it")
       .def_property_readonly(
-          "T_right_tip_object", [](const Plan& p) { return pose_to_array(p.T_right_tip_object); },
+          "T_right_tool_object", [](const Plan& p) { return pose_to_array(p.T_right_tool_object); },
           "the object in the right tip's frame after the handoff (hoff-place)")
       .def("__repr__", [](const Plan& p) {
         return "Plan(mode='" + p.mode + "', " + std::to_string(p.actions.size()) + " actions)";
@@ -157,12 +158,21 @@ void bind_planning(py::module_& m) {
         return t.str();
       });
 
-  py::class_<PlanResult>(m, "PlanResult", "status: 'solved', 'no_solution' or 'not_solvable'.")
+  py::enum_<PlanStatus>(m, "PlanStatus", "How a planning call ended; str() gives its name.")
+      .value("SOLVED", PlanStatus::kSolved, "a plan was found")
+      .value("NO_SOLUTION", PlanStatus::kNoSolution, "the time limit or the candidates ran out")
+      .value("NOT_SOLVABLE", PlanStatus::kNotSolvable,
+             "nothing to plan for (no placement fits the object's estimate)")
+      .def("__str__", [](PlanStatus s) { return std::string(to_string(s)); });
+
+  py::class_<PlanResult>(m, "PlanResult", "How a planning call ended, the plan and the statistics.")
       .def_readonly("status", &PlanResult::status)
+      .def_property_readonly("solved", &PlanResult::solved, "status is PlanStatus.SOLVED")
       .def_readonly("plan", &PlanResult::plan)
       .def_readonly("stats", &PlanResult::stats)
       .def("__repr__", [](const PlanResult& r) {
-        return "PlanResult(status='" + r.status + "', mode='" + r.plan.mode + "')";
+        return std::string("PlanResult(status=") + to_string(r.status) + ", mode='" + r.plan.mode +
+               "')";
       });
 
   py::class_<ManipulationPlanner>(m, "ManipulationPlanner",

@@ -11,6 +11,7 @@
 #include "conversions.h"
 #include "cplace/collision_world.h"
 #include "cplace/robot_model.h"
+#include "params.h"
 #include "robot_conversions.h"
 
 namespace py = pybind11;
@@ -70,19 +71,7 @@ int arm_from(const RobotModel& robot, const py::handle& arm, const std::string& 
   throw py::value_error(name + ": expected an arm name or index");
 }
 
-namespace {
-
-std::string ik_repr(const IkParams& p) {
-  std::ostringstream t;
-  t << "IkParams(max_attempts=" << p.max_attempts << ", max_solutions=" << p.max_solutions
-    << ", min_solution_distance=" << p.min_solution_distance
-    << ", position_tolerance=" << p.position_tolerance
-    << ", orientation_tolerance=" << p.orientation_tolerance
-    << ", max_iterations=" << p.max_iterations << ", seed=" << p.seed << ")";
-  return t.str();
-}
-
-}  // namespace
+namespace {}  // namespace
 
 void bind_robot(py::module_& m) {
   py::class_<ArmSpec>(m, "ArmSpec", "One arm: the URDF chain from base_link to tip_link.")
@@ -105,37 +94,19 @@ void bind_robot(py::module_& m) {
                s.tip_link + "')";
       });
 
-  const IkParams ik_defaults;
-  py::class_<IkParams>(m, "IkParams",
-                       "Inverse kinematics: damped least squares with seeded random restarts.")
-      .def(py::init([](int max_attempts, int max_solutions, double min_solution_distance,
-                       double position_tolerance, double orientation_tolerance, int max_iterations,
-                       std::uint64_t seed) {
-             IkParams p;
-             p.max_attempts = max_attempts;
-             p.max_solutions = max_solutions;
-             p.min_solution_distance = min_solution_distance;
-             p.position_tolerance = position_tolerance;
-             p.orientation_tolerance = orientation_tolerance;
-             p.max_iterations = max_iterations;
-             p.seed = seed;
-             p.validate();
-             return p;
-           }),
-           "max_attempts"_a = ik_defaults.max_attempts,
-           "max_solutions"_a = ik_defaults.max_solutions,
-           "min_solution_distance"_a = ik_defaults.min_solution_distance,
-           "position_tolerance"_a = ik_defaults.position_tolerance,
-           "orientation_tolerance"_a = ik_defaults.orientation_tolerance,
-           "max_iterations"_a = ik_defaults.max_iterations, "seed"_a = ik_defaults.seed)
-      .def_readwrite("max_attempts", &IkParams::max_attempts)
-      .def_readwrite("max_solutions", &IkParams::max_solutions)
-      .def_readwrite("min_solution_distance", &IkParams::min_solution_distance)
-      .def_readwrite("position_tolerance", &IkParams::position_tolerance)
-      .def_readwrite("orientation_tolerance", &IkParams::orientation_tolerance)
-      .def_readwrite("max_iterations", &IkParams::max_iterations)
-      .def_readwrite("seed", &IkParams::seed)
-      .def("__repr__", &ik_repr);
+  using Ik = IkParams;
+  bind_params<Ik>(
+      m, "IkParams", "Inverse kinematics: damped least squares with seeded random restarts.",
+      {param("max_attempts", &Ik::max_attempts,
+             "solver starts (the given seed first, then random configurations)"),
+       param("max_solutions", &Ik::max_solutions, "stop after this many distinct solutions"),
+       param("min_solution_distance", &Ik::min_solution_distance,
+             "two solutions are distinct when some joint differs by more, radians"),
+       param("position_tolerance", &Ik::position_tolerance, "accepted tool position error, m"),
+       param("orientation_tolerance", &Ik::orientation_tolerance,
+             "accepted tool orientation error, radians"),
+       param("max_iterations", &Ik::max_iterations, "iterations of one solve"),
+       param("seed", &Ik::seed, "seed of the random restarts")});
 
   py::class_<RobotModel>(m, "RobotModel",
                          "The robot from its URDF (urdfdom), one kinematic chain per arm.")
@@ -244,6 +215,30 @@ void bind_robot(py::module_& m) {
           "arm"_a, "T_world_tip"_a, "params"_a = IkParams(), "seed"_a = py::none(),
           "Distinct joint solutions (within limits) putting the tip at T_world_tip; nearest to\n"
           "seed first. Empty when none was found.")
+      .def(
+          "cartesian_path",
+          [](const RobotModel& r, const py::object& arm, const py::object& q0,
+             const py::object& T_world_tip_goal, double step, const IkParams& params,
+             double max_joint_jump) {
+            const int a = arm_from(r, arm, "arm");
+            const Eigen::VectorXd start = arm_configuration(r, a, q0, "q0", false);
+            const Eigen::Isometry3d goal = pose_from_array(T_world_tip_goal, "T_world_tip_goal");
+            params.validate();
+            std::vector<Eigen::VectorXd> path;
+            {
+              py::gil_scoped_release release;
+              path = r.cartesian_path(a, start, goal, step, params, max_joint_jump);
+            }
+            Eigen::MatrixXd out(path.size(), start.size());
+            for (std::size_t i = 0; i < path.size(); ++i) out.row(i) = path[i];
+            return out;
+          },
+          "arm"_a, "q0"_a, "T_world_tip_goal"_a, "step"_a = 0.005, "params"_a = IkParams(),
+          "max_joint_jump"_a = 0.2,
+          "Joint path (K x dof, q0 first) moving the tip on a straight line to T_world_tip_goal\n"
+          "(orientation by slerp), steps of at most `step` metres, each by IK seeded with the\n"
+          "previous configuration; 0 rows when a step fails or jumps by more than\n"
+          "max_joint_jump radians.")
       .def_property_readonly("ik_solver_calls", &RobotModel::ik_solver_calls)
       .def("__repr__", [](const RobotModel& r) {
         std::ostringstream t;

@@ -8,21 +8,13 @@
 
 #include "bindings.h"
 #include "conversions.h"
+#include "params.h"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace cplace::bindings {
 namespace {
-
-Eigen::Vector3d vector3_from(const py::handle& object, const char* name) {
-  const py::array array = py::array::ensure(object);
-  if (!array || array.size() != 3) {
-    throw py::value_error(std::string(name) + ": expected 3 coordinates (x, y, z)");
-  }
-  const Points p = points_from_array(array.attr("reshape")(1, 3), name);
-  return p.row(0).transpose();
-}
 
 std::optional<Points> optional_points(const py::object& object, const char* name) {
   if (object.is_none()) return std::nullopt;
@@ -32,63 +24,31 @@ std::optional<Points> optional_points(const py::object& object, const char* name
 }  // namespace
 
 void bind_tracker(py::module_& m) {
-  const TrackerParams d;
-  py::class_<TrackerParams>(m, "TrackerParams",
-                            "Settings of the in-hand tracker (lengths in metres).")
-      .def(py::init([](const py::object& roi_min, const py::object& roi_max, double robot_clearance,
-                       double downsample_leaf, double frame_icp_max_distance,
-                       double refine_icp_max_distance, int icp_max_iterations, bool point_to_plane,
-                       int min_segment_points, double min_fitness, double max_inlier_rmse,
-                       double max_jump_translation, double max_jump_rotation) {
-             TrackerParams p;
-             p.roi_min = vector3_from(roi_min, "roi_min");
-             p.roi_max = vector3_from(roi_max, "roi_max");
-             p.robot_clearance = robot_clearance;
-             p.downsample_leaf = downsample_leaf;
-             p.frame_icp_max_distance = frame_icp_max_distance;
-             p.refine_icp_max_distance = refine_icp_max_distance;
-             p.icp_max_iterations = icp_max_iterations;
-             p.point_to_plane = point_to_plane;
-             p.min_segment_points = min_segment_points;
-             p.min_fitness = min_fitness;
-             p.max_inlier_rmse = max_inlier_rmse;
-             p.max_jump_translation = max_jump_translation;
-             p.max_jump_rotation = max_jump_rotation;
-             p.validate();
-             return p;
-           }),
-           "roi_min"_a = d.roi_min, "roi_max"_a = d.roi_max,
-           "robot_clearance"_a = d.robot_clearance, "downsample_leaf"_a = d.downsample_leaf,
-           "frame_icp_max_distance"_a = d.frame_icp_max_distance,
-           "refine_icp_max_distance"_a = d.refine_icp_max_distance,
-           "icp_max_iterations"_a = d.icp_max_iterations, "point_to_plane"_a = d.point_to_plane,
-           "min_segment_points"_a = d.min_segment_points, "min_fitness"_a = d.min_fitness,
-           "max_inlier_rmse"_a = d.max_inlier_rmse,
-           "max_jump_translation"_a = d.max_jump_translation,
-           "max_jump_rotation"_a = d.max_jump_rotation)
-      .def_readonly("roi_min", &TrackerParams::roi_min, "ROI box corner in the tool frame")
-      .def_readonly("roi_max", &TrackerParams::roi_max, "ROI box corner in the tool frame")
-      .def_readonly("robot_clearance", &TrackerParams::robot_clearance)
-      .def_readonly("downsample_leaf", &TrackerParams::downsample_leaf)
-      .def_readonly("frame_icp_max_distance", &TrackerParams::frame_icp_max_distance)
-      .def_readonly("refine_icp_max_distance", &TrackerParams::refine_icp_max_distance)
-      .def_readonly("icp_max_iterations", &TrackerParams::icp_max_iterations)
-      .def_readonly("point_to_plane", &TrackerParams::point_to_plane)
-      .def_readonly("min_segment_points", &TrackerParams::min_segment_points)
-      .def_readonly("min_fitness", &TrackerParams::min_fitness)
-      .def_readonly("max_inlier_rmse", &TrackerParams::max_inlier_rmse)
-      .def_readonly("max_jump_translation", &TrackerParams::max_jump_translation)
-      .def_readonly("max_jump_rotation", &TrackerParams::max_jump_rotation)
-      .def("__repr__", [](const TrackerParams& p) {
-        std::ostringstream s;
-        s << "TrackerParams(downsample_leaf=" << p.downsample_leaf
-          << ", frame_icp_max_distance=" << p.frame_icp_max_distance
-          << ", refine_icp_max_distance=" << p.refine_icp_max_distance
-          << ", icp_max_iterations=" << p.icp_max_iterations
-          << ", point_to_plane=" << (p.point_to_plane ? "True" : "False")
-          << ", min_fitness=" << p.min_fitness << ", max_inlier_rmse=" << p.max_inlier_rmse << ")";
-        return s.str();
-      });
+  using P = TrackerParams;
+  bind_params<P>(
+      m, "TrackerParams", "Settings of the in-hand tracker (lengths in metres, angles in radians).",
+      {param("roi_min", &P::roi_min, "region of interest: box corner in the holding tool's frame"),
+       param("roi_max", &P::roi_max, "region of interest: box corner in the holding tool's frame"),
+       param("robot_clearance", &P::robot_clearance,
+             "scene points this close to the robot's own geometry are not the object"),
+       param("downsample_leaf", &P::downsample_leaf,
+             "voxel-grid leaf applied to segments before registration (0: none)"),
+       param("frame_icp_max_distance", &P::frame_icp_max_distance,
+             "step 2: correspondence distance of the frame-to-frame ICP"),
+       param("refine_icp_max_distance", &P::refine_icp_max_distance,
+             "step 3: strict correspondence distance of the model-to-segment refinement"),
+       param("icp_max_iterations", &P::icp_max_iterations, "iteration cap of each ICP run"),
+       param("point_to_plane", &P::point_to_plane,
+             "point-to-plane (True) or point-to-point (False) ICP"),
+       param("min_segment_points", &P::min_segment_points,
+             "fewer segment points and the frame cannot be tracked"),
+       param("min_fitness", &P::min_fitness,
+             "share of segment points near the model below which the object is lost"),
+       param("max_inlier_rmse", &P::max_inlier_rmse, "inlier RMSE above which it is lost"),
+       param("max_jump_translation", &P::max_jump_translation,
+             "a fit this far from the gripper's prediction in one frame is implausible"),
+       param("max_jump_rotation", &P::max_jump_rotation,
+             "a fit turned this far from the gripper's prediction in one frame is implausible")});
 
   py::class_<TrackingResult>(m, "TrackingResult", "The tracker's outcome for one frame.")
       .def_property_readonly(

@@ -240,6 +240,22 @@ Environment Environment::table_with_opening(const Eigen::Isometry3d& T_world_tab
   return env;
 }
 
+Environment Environment::table(const Eigen::Isometry3d& T_world_table_top,
+                               const Eigen::Vector2d& table_size, double thickness) {
+  check_rigid_transform(T_world_table_top, "T_world_table_top");
+  if (!table_size.allFinite() || (table_size.array() <= 0.0).any()) {
+    throw std::invalid_argument("table_size: sides must be positive and finite");
+  }
+  if (!(thickness > 0.0) || !std::isfinite(thickness)) {
+    throw std::invalid_argument("thickness: must be positive and finite");
+  }
+  Environment env;
+  Eigen::Isometry3d T = T_world_table_top;
+  T.translate(Eigen::Vector3d(0.0, 0.0, -0.5 * thickness));
+  env.add_box("table", T, Eigen::Vector3d(table_size.x(), table_size.y(), thickness));
+  return env;
+}
+
 std::string Environment::digest() const {
   std::ostringstream out;
   out << std::setprecision(17);

@@ -102,6 +102,18 @@ std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit
 
 }  // namespace
 
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::kSolved:
+      return "solved";
+    case PlanStatus::kNoSolution:
+      return "no_solution";
+    case PlanStatus::kNotSolvable:
+      return "not_solvable";
+  }
+  return "no_solution";
+}
+
 std::string to_string(ActionType type) {
   switch (type) {
     case ActionType::kMove:
@@ -148,6 +160,7 @@ void PlannerParams::validate() const {
     throw std::invalid_argument("handoff_centre/handoff_half_extent must be finite, extent >= 0");
   }
   ik.validate();
+  query.validate();
   world.validate();
 }
 
@@ -178,13 +191,13 @@ void bound_voxels(fcl::CollisionGeometry<double>& geometry, const Points& centre
 
 }  // namespace
 
-PlanningObject PlanningObject::from_model(const ObjectModel& model, bool observed_only) {
-  if (observed_only && model.num_observed() == 0) {
+PlanningObject PlanningObject::from_model(const ObjectModel& model, bool conservative) {
+  if (!conservative && model.num_observed() == 0) {
     throw std::invalid_argument("model: no observed voxels (S is empty)");
   }
   PlanningObject object;
   object.T_world_object = model.T_world_object();
-  if (observed_only) {
+  if (!conservative) {
     object.conservative = model.collision_geometry(false);
     bound_voxels(*object.conservative, model.observed_points(), model.resolution());
     object.optimistic = object.conservative;
@@ -239,7 +252,7 @@ struct Search {
   LowestPoints lowest_point;
 
   /// `result` with `status` and the statistics of the search so far.
-  PlanResult finish(PlanResult& result, const std::string& status) const {
+  PlanResult finish(PlanResult& result, PlanStatus status) const {
     result.status = status;
     result.stats = stats;
     result.stats.collision_checks = world.collision_checks() - checks_before;
@@ -272,25 +285,9 @@ struct Search {
   /// seeded with the previous step; empty when a step fails or jumps.
   std::vector<Eigen::VectorXd> cartesian_line(int arm, const Eigen::VectorXd& q0,
                                               const Eigen::Isometry3d& T1) {
-    const Eigen::Isometry3d T0 = robot.tip_pose(arm, q0);
-    const double length = (T1.translation() - T0.translation()).norm();
-    const int n = std::max(1, static_cast<int>(std::ceil(length / params.cartesian_step)));
-    const Eigen::Quaterniond r0(T0.linear()), r1(T1.linear());
-    std::vector<Eigen::VectorXd> path{q0};
-    IkParams p = params.ik;
-    p.max_attempts = 1;
-    p.max_solutions = 1;
-    for (int i = 1; i <= n; ++i) {
-      const double t = static_cast<double>(i) / n;
-      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-      T.linear() = r0.slerp(t, r1).toRotationMatrix();
-      T.translation() = (1 - t) * T0.translation() + t * T1.translation();
-      const std::uint64_t before = robot.ik_solver_calls();
-      auto s = robot.inverse_kinematics(arm, T, p, &path.back());
-      stats.ik_calls += robot.ik_solver_calls() - before;
-      if (s.empty() || (s[0] - path.back()).cwiseAbs().maxCoeff() > 0.2) return {};
-      path.push_back(s[0]);
-    }
+    const std::uint64_t before = robot.ik_solver_calls();
+    auto path = robot.cartesian_path(arm, q0, T1, params.cartesian_step, params.ik);
+    stats.ik_calls += robot.ik_solver_calls() - before;
     return path;
   }
 
@@ -385,7 +382,7 @@ Action event(ActionType type, int arm, const std::string& label, const Grasp& gr
 struct Pick {
   std::vector<Action> actions;
   Eigen::VectorXd q_lift;
-  Eigen::Isometry3d T_tip_object;
+  Eigen::Isometry3d T_tool_object;
 };
 
 }  // namespace
@@ -466,8 +463,8 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
   PlanResult result;
-  const auto finish = [&](const std::string& status) { return search.finish(result, status); };
-  if (placements.empty() && !pick_only) return finish("not_solvable");
+  const auto finish = [&](PlanStatus status) { return search.finish(result, status); };
+  if (placements.empty() && !pick_only) return finish(PlanStatus::kNotSolvable);
 
   const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
   const std::vector<Eigen::VectorXd> scene0{q_left, q_right};
@@ -539,29 +536,30 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       p.actions.push_back(move(kLeft, "lift_off", off, true, 0, false));
       p.actions.push_back(move(kLeft, "lift", lift, true));
       p.q_lift = lift.back();
-      p.T_tip_object = held.pose;
+      p.T_tool_object = held.pose;
       return p;
     }
     return std::nullopt;
   };
 
-  // Placing with `arm` carrying the object (T_tip_object) from q_from, the other arm at q_other:
+  // Placing with `arm` carrying the object (T_tool_object) from q_from, the other arm at q_other:
   // transfer on the roadmap, insert straight down, release, retreat.
   const auto place = [&](int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
-                         const Eigen::Isometry3d& T_tip_object, const Placement& placement,
+                         const Eigen::Isometry3d& T_tool_object, const Placement& placement,
                          std::vector<Action>& out) -> bool {
     ObjectState held;
     held.geometry = carry;
     held.attached_arm = arm;
-    held.pose = T_tip_object;
+    held.pose = T_tool_object;
     std::vector<Eigen::VectorXd> scene = arm == kLeft
                                              ? std::vector<Eigen::VectorXd>{q_from, q_other}
                                              : std::vector<Eigen::VectorXd>{q_other, q_from};
-    const Eigen::Isometry3d T_tip_release =
-        raised(placement.T_world_object, params_.release_height) * T_tip_object.inverse();
+    const Eigen::Isometry3d T_tool_release =
+        raised(placement.T_world_object, params_.release_height) * T_tool_object.inverse();
     const double raise = search.preplace_raise(placement, carry);
-    const Eigen::Isometry3d T_tip_preplace = raised(T_tip_release, raise - params_.release_height);
-    const auto solutions = search.ik(arm, T_tip_preplace, &q_from);
+    const Eigen::Isometry3d T_tool_preplace =
+        raised(T_tool_release, raise - params_.release_height);
+    const auto solutions = search.ik(arm, T_tool_preplace, &q_from);
     if (solutions.empty()) search.reject("place: no IK at the pre-place pose");
     for (const auto& q_pre : solutions) {
       if (search.out_of_time()) return false;
@@ -570,7 +568,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         search.reject("place: collision at the pre-place pose");
         continue;
       }
-      auto insert = search.cartesian_line(arm, q_pre, T_tip_release);
+      auto insert = search.cartesian_line(arm, q_pre, T_tool_release);
       if (insert.empty()) {
         search.reject("place: no straight insertion");
         continue;
@@ -584,7 +582,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         insert.resize(free > back_off ? free - back_off : 0);
         const bool deep_enough =
             insert.size() >= 2 &&
-            search.lowest_point(carry, robot_.tip_pose(arm, insert.back()) * T_tip_object) <=
+            search.lowest_point(carry, robot_.tip_pose(arm, insert.back()) * T_tool_object) <=
                 search.table_top(placement.T_world_object.translation()) - params_.insertion_depth;
         if (!deep_enough) {
           search.reject("place: insertion blocked above the opening");
@@ -593,7 +591,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       }
       ObjectState released;
       released.geometry = carry;
-      released.pose = robot_.tip_pose(arm, insert.back()) * T_tip_object;
+      released.pose = robot_.tip_pose(arm, insert.back()) * T_tool_object;
       released.gripper_contact_arms = 1u << arm;
       auto retreat = search.cartesian_line(
           arm, insert.back(),
@@ -624,13 +622,13 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   const auto place_directly = [&](const Grasp* g, const Pick& p) {
     for (const auto& placement : placements) {
       std::vector<Action> tail;
-      if (place(kLeft, p.q_lift, q_right, p.T_tip_object, placement, tail)) {
+      if (place(kLeft, p.q_lift, q_right, p.T_tool_object, placement, tail)) {
         result.plan.mode = "place";
         result.plan.actions = p.actions;
         result.plan.actions.insert(result.plan.actions.end(), tail.begin(), tail.end());
         result.plan.placement = placement;
         result.plan.vacuum_grasp = *g;
-        result.plan.T_left_tip_object = p.T_tip_object;
+        result.plan.T_left_tool_object = p.T_tool_object;
         return true;
       }
       if (search.out_of_time()) return false;
@@ -639,31 +637,31 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   };
   if (held != nullptr && held->gripper == GripperKind::kFingers) {
     // The right arm holds the object: it places it.
-    const Eigen::Isometry3d T_tip_object =
+    const Eigen::Isometry3d T_tool_object =
         robot_.tip_pose(kRight, q_right).inverse() * object.T_world_object;
     for (const auto& placement : placements) {
       std::vector<Action> tail;
-      if (place(kRight, q_right, q_left, T_tip_object, placement, tail)) {
+      if (place(kRight, q_right, q_left, T_tool_object, placement, tail)) {
         result.plan.mode = "place";
         result.plan.actions = tail;
         result.plan.placement = placement;
         result.plan.finger_grasp = *held;
-        result.plan.T_right_tip_object = T_tip_object;
-        return finish("solved");
+        result.plan.T_right_tool_object = T_tool_object;
+        return finish(PlanStatus::kSolved);
       }
       if (search.out_of_time()) break;
     }
-    return finish("no_solution");
+    return finish(PlanStatus::kNoSolution);
   }
   if (held != nullptr) {
     Pick p;
     p.q_lift = q_left;
-    p.T_tip_object = robot_.tip_pose(kLeft, q_left).inverse() * object.T_world_object;
+    p.T_tool_object = robot_.tip_pose(kLeft, q_left).inverse() * object.T_world_object;
     picks.emplace_back(held, p);
-    if (place_directly(held, p)) return finish("solved");
+    if (place_directly(held, p)) return finish(PlanStatus::kSolved);
   }
   for (const Grasp* g : vacuum) {
-    if (search.out_of_time()) return finish("no_solution");
+    if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
     ++search.stats.grasps_tried;
     auto p = pick(*g);
     if (!p) continue;
@@ -672,16 +670,16 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       result.plan.mode = "pick";
       result.plan.actions = p->actions;
       result.plan.vacuum_grasp = *g;
-      result.plan.T_left_tip_object = p->T_tip_object;
-      return finish("solved");
+      result.plan.T_left_tool_object = p->T_tool_object;
+      return finish(PlanStatus::kSolved);
     }
-    if (place_directly(g, *p)) return finish("solved");
-    if (search.out_of_time()) return finish("no_solution");
+    if (place_directly(g, *p)) return finish(PlanStatus::kSolved);
+    if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
   }
   // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
   for (auto& [g, p] : picks) {
     for (int h = 0; h < params_.handoff_samples; ++h) {
-      if (search.out_of_time()) return finish("no_solution");
+      if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
       ++search.stats.handoffs_tried;
       // The object's orientation at the handoff: part of the way (all, half, none) from its
       // orientation after the lift to a target placement's, turned about the vertical by a random
@@ -696,7 +694,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       } else {
         const Placement& target = placements[(h / 4) % placements.size()];
         const Eigen::Quaterniond lifted(
-            (robot_.tip_pose(kLeft, p.q_lift) * p.T_tip_object).linear());
+            (robot_.tip_pose(kLeft, p.q_lift) * p.T_tool_object).linear());
         const Eigen::Quaterniond placed(target.T_world_object.linear());
         const double share = h % 4 == 0 ? 1.0 : h % 4 == 1 ? 0.5 : 0.0;
         std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
@@ -712,20 +710,20 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       ObjectState held_left;
       held_left.geometry = carry;
       held_left.attached_arm = kLeft;
-      held_left.pose = p.T_tip_object;
-      const Eigen::Isometry3d T_left_tip = T_handoff * p.T_tip_object.inverse();
-      for (const auto& q_lh : search.ik(kLeft, T_left_tip, &p.q_lift)) {
-        if (search.out_of_time()) return finish("no_solution");
+      held_left.pose = p.T_tool_object;
+      const Eigen::Isometry3d T_left_tool = T_handoff * p.T_tool_object.inverse();
+      for (const auto& q_lh : search.ik(kLeft, T_left_tool, &p.q_lift)) {
+        if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
         if (!search.state_free({q_lh, q_right}, held_left)) continue;
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
         for (const Grasp* f : fingers) {
-          if (search.out_of_time()) return finish("no_solution");
+          if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
           const Eigen::Isometry3d T_right_tip = T_handoff * f->T_object_tool;
           ObjectState both = held_left;
           both.gripper_contact_arms = 1u << kRight;
           for (const auto& q_rh : search.ik(kRight, T_right_tip, &q_right)) {
-            if (search.out_of_time()) return finish("no_solution");
+            if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
             if (!search.state_free({q_lh, q_rh}, both)) continue;
             auto back = search.cartesian_line(
                 kRight, q_rh, along_tool_z(T_right_tip, -params_.approach_distance));
@@ -741,13 +739,13 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
             ObjectState leaving = held_right;
             leaving.gripper_contact_arms = 1u << kLeft;
             auto left_back = search.cartesian_line(
-                kLeft, q_lh, along_tool_z(T_left_tip, -params_.approach_distance));
+                kLeft, q_lh, along_tool_z(T_left_tool, -params_.approach_distance));
             if (left_back.empty() || !search.path_free(kLeft, left_back, {q_lh, q_rh}, leaving))
               continue;
             std::vector<Action> tail;
             bool placed = false;
             for (const auto& placement : placements) {
-              if (search.out_of_time()) return finish("no_solution");
+              if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
               tail.clear();
               if (place(kRight, q_rh, left_back.back(), held_right.pose, placement, tail)) {
                 result.plan.placement = placement;
@@ -776,15 +774,15 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
             acts.insert(acts.end(), tail.begin(), tail.end());
             result.plan.vacuum_grasp = *g;
             result.plan.finger_grasp = *f;
-            result.plan.T_left_tip_object = p.T_tip_object;
-            result.plan.T_right_tip_object = held_right.pose;
-            return finish("solved");
+            result.plan.T_left_tool_object = p.T_tool_object;
+            result.plan.T_right_tool_object = held_right.pose;
+            return finish(PlanStatus::kSolved);
           }
         }
       }
     }
   }
-  return finish("no_solution");
+  return finish(PlanStatus::kNoSolution);
 }
 
 PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, const Grasp& held,
@@ -801,7 +799,7 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
   Search search{
       robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
   PlanResult result;
-  const auto finish = [&](const std::string& status) { return search.finish(result, status); };
+  const auto finish = [&](PlanStatus status) { return search.finish(result, status); };
   ObjectState carried;
   carried.geometry = object.conservative;
   carried.attached_arm = arm;
@@ -823,11 +821,12 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
     }
     result.plan.mode = "view";
     result.plan.actions.push_back(move(arm, "to_view", path, true));
-    (arm == kLeft ? result.plan.T_left_tip_object : result.plan.T_right_tip_object) = carried.pose;
+    (arm == kLeft ? result.plan.T_left_tool_object : result.plan.T_right_tool_object) =
+        carried.pose;
     (arm == kLeft ? result.plan.vacuum_grasp : result.plan.finger_grasp) = held;
-    return finish("solved");
+    return finish(PlanStatus::kSolved);
   }
-  return finish("no_solution");
+  return finish(PlanStatus::kNoSolution);
 }
 
 std::string ManipulationPlanner::verify(const Plan& plan, const PlanningObject& object,

@@ -17,4 +17,19 @@ void Opening::validate() const {
   }
 }
 
+std::array<Eigen::Vector3d, 4> Opening::corners_world() const {
+  const double hx = 0.5 * size.x(), hy = 0.5 * size.y();
+  return {T_world_opening * Eigen::Vector3d(hx, hy, 0),
+          T_world_opening * Eigen::Vector3d(-hx, hy, 0),
+          T_world_opening * Eigen::Vector3d(-hx, -hy, 0),
+          T_world_opening * Eigen::Vector3d(hx, -hy, 0)};
+}
+
+bool Opening::contains(const Eigen::Vector3d& point_world, double tolerance) const {
+  const Eigen::Vector3d p = T_world_opening.inverse() * point_world;
+  return std::abs(p.x()) <= 0.5 * size.x() + tolerance &&
+         std::abs(p.y()) <= 0.5 * size.y() + tolerance && p.z() <= tolerance &&
+         p.z() >= -depth - tolerance;
+}
+
 }  // namespace cplace

@@ -106,6 +106,24 @@ void RoadmapParams::validate() const {
   }
 }
 
+void MotionCheckParams::validate() const {
+  if (!(max_joint_step > 0.0) || !std::isfinite(max_joint_step)) {
+    throw std::invalid_argument("max_joint_step must be positive and finite");
+  }
+  if (!(max_cartesian_step > 0.0) || !std::isfinite(max_cartesian_step)) {
+    throw std::invalid_argument("max_cartesian_step must be positive and finite");
+  }
+}
+
+void RoadmapQueryParams::validate() const {
+  if (connect_k < 1) throw std::invalid_argument("connect_k must be at least 1");
+  if (max_searches < 1) throw std::invalid_argument("max_searches must be at least 1");
+  if (!(time_limit > 0.0) || !std::isfinite(time_limit)) {
+    throw std::invalid_argument("time_limit must be positive and finite");
+  }
+  check.validate();
+}
+
 bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::VectorXd& from,
                          const Eigen::VectorXd& to, const std::vector<Eigen::VectorXd>& scene,
                          const ObjectState& object, const MotionCheckParams& check,

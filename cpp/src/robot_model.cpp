@@ -529,6 +529,38 @@ void RobotModel::link_poses(const std::vector<Eigen::VectorXd>& q,
 
 std::uint64_t RobotModel::ik_solver_calls() const { return impl_->ik_calls.load(); }
 
+std::vector<Eigen::VectorXd> RobotModel::cartesian_path(int arm_id, const Eigen::VectorXd& q0,
+                                                        const Eigen::Isometry3d& T_world_tip_goal,
+                                                        double step, const IkParams& params,
+                                                        double max_joint_jump) const {
+  if (!(step > 0.0) || !std::isfinite(step)) {
+    throw std::invalid_argument("step: expected a positive length in metres");
+  }
+  if (!(max_joint_jump > 0.0)) {
+    throw std::invalid_argument("max_joint_jump: expected a positive angle in radians");
+  }
+  const Eigen::Isometry3d T0 = tip_pose(arm_id, q0);
+  const Eigen::Isometry3d& T1 = T_world_tip_goal;
+  const double length = (T1.translation() - T0.translation()).norm();
+  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
+  const Eigen::Quaterniond r0(T0.linear()), r1(T1.linear());
+  const bool turns = !T0.linear().isApprox(T1.linear(), 0.0);
+  IkParams p = params;
+  p.max_attempts = 1;
+  p.max_solutions = 1;
+  std::vector<Eigen::VectorXd> path{q0};
+  for (int i = 1; i <= n; ++i) {
+    const double t = static_cast<double>(i) / n;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = turns ? r0.slerp(t, r1).toRotationMatrix() : T0.linear();
+    T.translation() = (1 - t) * T0.translation() + t * T1.translation();
+    auto s = inverse_kinematics(arm_id, T, p, &path.back());
+    if (s.empty() || (s[0] - path.back()).cwiseAbs().maxCoeff() > max_joint_jump) return {};
+    path.push_back(s[0]);
+  }
+  return path;
+}
+
 std::vector<Eigen::VectorXd> RobotModel::inverse_kinematics(int arm_id,
                                                             const Eigen::Isometry3d& T_world_tip,
                                                             const IkParams& params,

@@ -1,650 +1,1869 @@
-"""Type stub of the compiled core (cplace._core)."""
-
-from typing import TypedDict
-
-import numpy as np
-import numpy.typing as npt
-
-__version__: str
-
-class LibraryInfo(TypedDict):
-    name: str
-    version: str
-    purpose: str
-
-class BuildInfo(TypedDict):
-    version: str
-    libraries: list[LibraryInfo]
-
-def build_info() -> BuildInfo: ...
-
+"""
+cplace's C++ core: geometry, perception and planning (private; import cplace).
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspSamplingResult', 'GraspSamplingStats', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'back_project', 'build_info', 'next_best_view', 'next_best_view_scores', 'project_points']
 class CameraIntrinsics:
-    def __init__(
-        self, fx: float, fy: float, cx: float, cy: float, width: int, height: int
-    ) -> None: ...
+    """
+    Pinhole camera intrinsics (OpenCV convention: x right, y down, z forward; pixel (u, v) = (column, row)).
+    """
+    __hash__: typing.ClassVar[None] = None
     @staticmethod
-    def from_vertical_fov(width: int, height: int, vertical_fov_deg: float) -> CameraIntrinsics: ...
+    def from_vertical_fov(width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex, vertical_fov_deg: typing.SupportsFloat | typing.SupportsIndex) -> CameraIntrinsics:
+        """
+        Square pixels, principal point at the image centre, the given vertical field of view in degrees.
+        """
+    def __eq__(self, arg0: CameraIntrinsics) -> bool:
+        ...
+    def __getstate__(self) -> tuple[float, float, float, float, int, int]:
+        ...
+    def __init__(self, fx: typing.SupportsFloat | typing.SupportsIndex, fy: typing.SupportsFloat | typing.SupportsIndex, cx: typing.SupportsFloat | typing.SupportsIndex, cy: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsInt | typing.SupportsIndex, height: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def contains(self, u: typing.SupportsFloat | typing.SupportsIndex, v: typing.SupportsFloat | typing.SupportsIndex) -> bool:
+        """
+        True when (u, v) falls on a pixel of the image.
+        """
     @property
-    def fx(self) -> float: ...
+    def K(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        """
+        the 3x3 intrinsic matrix
+        """
     @property
-    def fy(self) -> float: ...
+    def cx(self) -> float:
+        """
+        principal point u, pixels
+        """
     @property
-    def cx(self) -> float: ...
+    def cy(self) -> float:
+        """
+        principal point v, pixels
+        """
     @property
-    def cy(self) -> float: ...
+    def fx(self) -> float:
+        """
+        focal length along u, pixels
+        """
     @property
-    def width(self) -> int: ...
+    def fy(self) -> float:
+        """
+        focal length along v, pixels
+        """
     @property
-    def height(self) -> int: ...
+    def height(self) -> int:
+        """
+        image height, pixels
+        """
     @property
-    def K(self) -> npt.NDArray[np.float64]: ...
+    def shape(self) -> tuple[int, int]:
+        """
+        (height, width) of the images this camera makes
+        """
     @property
-    def shape(self) -> tuple[int, int]: ...
-    def contains(self, u: float, v: float) -> bool: ...
-
-def back_project(
-    intrinsics: CameraIntrinsics,
-    depth: npt.ArrayLike,
-    mask: npt.ArrayLike | None = None,
-    T_world_camera: npt.ArrayLike | None = None,
-) -> npt.NDArray[np.float64]: ...
-def project_points(
-    intrinsics: CameraIntrinsics,
-    points: npt.ArrayLike,
-    T_world_camera: npt.ArrayLike | None = None,
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
-
-class MeshRasterizer:
-    """Depth and instance-id rendering of triangle meshes (CPU z-buffer)."""
-
-    def __init__(self, near_clip: float = 0.01) -> None: ...
-    def add_mesh(self, vertices: npt.ArrayLike, triangles: npt.ArrayLike) -> int: ...
-    @property
-    def num_meshes(self) -> int: ...
-    @property
-    def near_clip(self) -> float: ...
-    def render(
-        self,
-        intrinsics: CameraIntrinsics,
-        T_world_camera: npt.ArrayLike,
-        meshes: npt.ArrayLike,
-        poses: npt.ArrayLike,
-        ids: npt.ArrayLike | None = None,
-    ) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int32]]:
-        """Renders instance i = (meshes[i], poses[i], ids[i]); returns (depth, ids)."""
-
+    def width(self) -> int:
+        """
+        image width, pixels
+        """
 class ObjectModelParams:
-    """Parameters of the voxel object model (lengths in metres)."""
-
-    resolution: float
-    max_dim: float
-    correspondence_threshold: float
-    table_margin: float
-    depth_margin: float
-    carve_footprint: int
-    dropout_fill: int
-    def __init__(
-        self,
-        resolution: float = 0.005,
-        max_dim: float = 0.30,
-        correspondence_threshold: float = 0.0,
-        table_margin: float = 0.002,
-        depth_margin: float = 0.002,
-        carve_footprint: int = 1,
-        dropout_fill: int = 2,
-    ) -> None: ...
-    def validate(self) -> None: ...
-
+    """
+    Parameters of the voxel object model (lengths in metres).
+    
+    Keyword arguments (defaults):
+      resolution = 0.004: edge length of a voxel
+      max_dim = 0.3: D_max: no voxel of the model lies this far from the origin
+      correspondence_threshold = 0.0: delta_c of the update; 0 selects one voxel (resolution)
+      table_margin = 0.002: U voxel centres lie at least this far above the table
+      depth_margin = 0.002: carve a voxel only this far in front of the measured depth
+      carve_footprint = 1: carve only in front of every pixel within this many pixels (silhouette dilation)
+      dropout_fill = 2: a pixel without a return carves in front of the nearest valid depth within this many pixels, less a voxel (0: never)
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('resolution', 'max_dim', 'correspondence_threshold', 'table_margin', 'depth_margin', 'carve_footprint', 'dropout_fill')
+    def __copy__(self) -> ObjectModelParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> ObjectModelParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, resolution: float = 0.004, max_dim: float = 0.3, correspondence_threshold: float = 0.0, table_margin: float = 0.002, depth_margin: float = 0.002, carve_footprint: int = 1, dropout_fill: int = 2) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def carve_footprint(self) -> int:
+        """
+        carve only in front of every pixel within this many pixels (silhouette dilation)
+        """
+    @carve_footprint.setter
+    def carve_footprint(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def correspondence_threshold(self) -> float:
+        """
+        delta_c of the update; 0 selects one voxel (resolution)
+        """
+    @correspondence_threshold.setter
+    def correspondence_threshold(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def depth_margin(self) -> float:
+        """
+        carve a voxel only this far in front of the measured depth
+        """
+    @depth_margin.setter
+    def depth_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def dropout_fill(self) -> int:
+        """
+        a pixel without a return carves in front of the nearest valid depth within this many pixels, less a voxel (0: never)
+        """
+    @dropout_fill.setter
+    def dropout_fill(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_dim(self) -> float:
+        """
+        D_max: no voxel of the model lies this far from the origin
+        """
+    @max_dim.setter
+    def max_dim(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def resolution(self) -> float:
+        """
+        edge length of a voxel
+        """
+    @resolution.setter
+    def resolution(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def table_margin(self) -> float:
+        """
+        U voxel centres lie at least this far above the table
+        """
+    @table_margin.setter
+    def table_margin(self, arg1: typing.Any) -> None:
+        ...
 class OrientedBox:
+    """
+    A box: pose (4x4, box to frame) and full side lengths, largest first.
+    """
+    def __repr__(self) -> str:
+        ...
+    def contains(self, points: typing.Any, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        For Nx3 points, whether each lies in the box grown by tolerance.
+        """
     @property
-    def pose(self) -> npt.NDArray[np.float64]: ...
+    def extents(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        side lengths (3,), sorted descending
+        """
     @property
-    def extents(self) -> npt.NDArray[np.float64]: ...
+    def pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        4x4 box pose
+        """
     @property
-    def volume(self) -> float: ...
-    def contains(self, points: npt.ArrayLike, tolerance: float = 0.0) -> npt.NDArray[np.bool_]: ...
-
+    def volume(self) -> float:
+        ...
 class ViewUpdate:
+    """
+    What ObjectModel.update did.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def points(self) -> int: ...
+    def already_observed(self) -> int:
+        """
+        points within delta_c of S
+        """
     @property
-    def already_observed(self) -> int: ...
+    def carved(self) -> int:
+        """
+        U voxels shown to be empty
+        """
     @property
-    def newly_observed(self) -> int: ...
+    def newly_observed(self) -> int:
+        """
+        U voxels moved to S
+        """
     @property
-    def unmatched(self) -> int: ...
+    def points(self) -> int:
+        """
+        masked points with a valid depth
+        """
     @property
-    def carved(self) -> int: ...
-
+    def unmatched(self) -> int:
+        """
+        points near neither S nor U
+        """
 class ObjectModel:
-    """Voxel model of an unknown object: observed S and unobserved U (Sec. IV)."""
-
+    """
+    Voxel model of an unknown object (Sec. IV): observed S and unobserved U, disjoint hash
+    sets of voxels in the object frame. S u U is the conservative estimate, S the optimistic.
+    """
     @staticmethod
-    def from_view(
-        depth: npt.ArrayLike,
-        mask: npt.ArrayLike,
-        intrinsics: CameraIntrinsics,
-        T_world_camera: npt.ArrayLike,
-        table_height: float,
-        params: ObjectModelParams = ...,
-        occluder_mask: npt.ArrayLike | None = None,
-    ) -> ObjectModel: ...
-    def update(
-        self,
-        depth: npt.ArrayLike,
-        mask: npt.ArrayLike,
-        intrinsics: CameraIntrinsics,
-        T_world_camera: npt.ArrayLike,
-        T_world_object: npt.ArrayLike,
-        occluder_mask: npt.ArrayLike | None = None,
-    ) -> ViewUpdate: ...
-    T_world_object: npt.NDArray[np.float64]
+    def from_view(depth: typing.Any, mask: typing.Any, intrinsics: CameraIntrinsics, T_world_camera: typing.Any, table_height: typing.Any, params: ObjectModelParams = ..., occluder_mask: typing.Any = None) -> ObjectModel:
+        """
+        Builds the model from a first view: HxW depth (metres), HxW target mask, the camera's
+        intrinsics and pose (4x4, camera to world), the world z of the table. Pixels of
+        occluder_mask (robot, gripper) never carve.
+        """
+    def __copy__(self) -> ObjectModel:
+        ...
+    def __deepcopy__(self, memo: dict) -> ObjectModel:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def conservative_points(self, frame: str = 'object') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Nx3 centres of the voxels of S u U (S first).
+        """
+    def enclosing_box(self, conservative: bool = True, frame: str = 'object') -> OrientedBox:
+        """
+        Minimum-volume box enclosing the voxel cubes of S u U (or of S).
+        """
+    def observed_points(self, frame: str = 'object') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Nx3 centres of the voxels of S, frame "object" or "world".
+        """
+    def surface_points(self, frame: str = 'object') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Nx3 centres of the boundary voxels of S u U: the cloud to register new views to.
+        """
+    def unobserved_points(self, frame: str = 'object') -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Nx3 centres of the voxels of U.
+        """
+    def update(self, depth: typing.Any, mask: typing.Any, intrinsics: CameraIntrinsics, T_world_camera: typing.Any, T_world_object: typing.Any, occluder_mask: typing.Any = None) -> ViewUpdate:
+        """
+        Updates S and U with a new view in which the object is at T_world_object (which
+        becomes the model's pose). Returns a ViewUpdate.
+        """
     @property
-    def num_observed(self) -> int: ...
+    def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        4x4 pose of the object frame in the world
+        """
+    @T_world_object.setter
+    def T_world_object(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def num_unobserved(self) -> int: ...
+    def num_conservative(self) -> int:
+        """
+        |S u U|
+        """
     @property
-    def num_conservative(self) -> int: ...
+    def num_observed(self) -> int:
+        """
+        |S|
+        """
     @property
-    def resolution(self) -> float: ...
+    def num_unobserved(self) -> int:
+        """
+        |U|
+        """
     @property
-    def params(self) -> ObjectModelParams: ...
-    def observed_points(self, frame: str = "object") -> npt.NDArray[np.float64]: ...
-    def unobserved_points(self, frame: str = "object") -> npt.NDArray[np.float64]: ...
-    def conservative_points(self, frame: str = "object") -> npt.NDArray[np.float64]: ...
-    def surface_points(self, frame: str = "object") -> npt.NDArray[np.float64]: ...
-    def enclosing_box(self, conservative: bool = True, frame: str = "object") -> OrientedBox: ...
-    def __copy__(self) -> ObjectModel: ...
-    def __deepcopy__(self, memo: dict) -> ObjectModel: ...
-
-def next_best_view_scores(
-    model: ObjectModel, candidate_T_camera_object: npt.ArrayLike, intrinsics: CameraIntrinsics
-) -> npt.NDArray[np.float64]: ...
-def next_best_view(
-    model: ObjectModel, candidate_T_camera_object: npt.ArrayLike, intrinsics: CameraIntrinsics
-) -> int: ...
-
-# ---- in-hand tracking ----------------------------------------------------------------------
-
+    def params(self) -> ObjectModelParams:
+        ...
+    @property
+    def resolution(self) -> float:
+        """
+        voxel edge, metres
+        """
+class MeshRasterizer:
+    """
+    Depth and instance-id rendering of triangle meshes (CPU z-buffer).
+    Register meshes once with add_mesh, then render any number of
+    posed instances of them per frame.
+    """
+    def __init__(self, near_clip: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> None:
+        """
+        near_clip: geometry nearer than this (metres) to the camera is clipped away.
+        """
+    def add_mesh(self, vertices: typing.Any, triangles: typing.Any) -> int:
+        """
+        Registers a mesh (Nx3 vertices in its own frame, Mx3 vertex indices); returns its handle.
+        """
+    def render(self, intrinsics: CameraIntrinsics, T_world_camera: typing.Any, meshes: typing.Any, poses: typing.Any, ids: typing.Any = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float32], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.int32], "[m, n]"]]:
+        """
+        Renders instance i = (meshes[i], poses[i] (4x4, mesh to world), ids[i]) from a camera
+        at T_world_camera. Returns (depth HxW float32, camera-frame z in metres, 0 = nothing;
+        ids HxW int32, -1 = nothing). ids default to the instance index.
+        """
+    @property
+    def near_clip(self) -> float:
+        ...
+    @property
+    def num_meshes(self) -> int:
+        ...
 class TrackerParams:
-    def __init__(
-        self,
-        roi_min: npt.ArrayLike = ...,
-        roi_max: npt.ArrayLike = ...,
-        robot_clearance: float = 0.008,
-        downsample_leaf: float = 0.005,
-        frame_icp_max_distance: float = 0.02,
-        refine_icp_max_distance: float = 0.006,
-        icp_max_iterations: int = 30,
-        point_to_plane: bool = True,
-        min_segment_points: int = 30,
-        min_fitness: float = 0.6,
-        max_inlier_rmse: float = 0.004,
-        max_jump_translation: float = 0.02,
-        max_jump_rotation: float = 0.2617993877991494,
-    ) -> None: ...
-    roi_min: npt.NDArray[np.float64]
-    roi_max: npt.NDArray[np.float64]
-    robot_clearance: float
-    downsample_leaf: float
-    frame_icp_max_distance: float
-    refine_icp_max_distance: float
-    icp_max_iterations: int
-    point_to_plane: bool
-    min_segment_points: int
-    min_fitness: float
-    max_inlier_rmse: float
-    max_jump_translation: float
-    max_jump_rotation: float
-
+    """
+    Settings of the in-hand tracker (lengths in metres, angles in radians).
+    
+    Keyword arguments (defaults):
+      roi_min = (-0.25, -0.25, -0.1): region of interest: box corner in the holding tool's frame
+      roi_max = (0.25, 0.25, 0.4): region of interest: box corner in the holding tool's frame
+      robot_clearance = 0.008: scene points this close to the robot's own geometry are not the object
+      downsample_leaf = 0.005: voxel-grid leaf applied to segments before registration (0: none)
+      frame_icp_max_distance = 0.02: step 2: correspondence distance of the frame-to-frame ICP
+      refine_icp_max_distance = 0.006: step 3: strict correspondence distance of the model-to-segment refinement
+      icp_max_iterations = 30: iteration cap of each ICP run
+      point_to_plane = True: point-to-plane (True) or point-to-point (False) ICP
+      min_segment_points = 30: fewer segment points and the frame cannot be tracked
+      min_fitness = 0.3: share of segment points near the model below which the object is lost
+      max_inlier_rmse = 0.004: inlier RMSE above which it is lost
+      max_jump_translation = 0.02: a fit this far from the gripper's prediction in one frame is implausible
+      max_jump_rotation = 0.2617993877991494: a fit turned this far from the gripper's prediction in one frame is implausible
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('roi_min', 'roi_max', 'robot_clearance', 'downsample_leaf', 'frame_icp_max_distance', 'refine_icp_max_distance', 'icp_max_iterations', 'point_to_plane', 'min_segment_points', 'min_fitness', 'max_inlier_rmse', 'max_jump_translation', 'max_jump_rotation')
+    def __copy__(self) -> TrackerParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> TrackerParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, roi_min: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., roi_max: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., robot_clearance: float = 0.008, downsample_leaf: float = 0.005, frame_icp_max_distance: float = 0.02, refine_icp_max_distance: float = 0.006, icp_max_iterations: int = 30, point_to_plane: bool = True, min_segment_points: int = 30, min_fitness: float = 0.3, max_inlier_rmse: float = 0.004, max_jump_translation: float = 0.02, max_jump_rotation: float = 0.2617993877991494) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def downsample_leaf(self) -> float:
+        """
+        voxel-grid leaf applied to segments before registration (0: none)
+        """
+    @downsample_leaf.setter
+    def downsample_leaf(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def frame_icp_max_distance(self) -> float:
+        """
+        step 2: correspondence distance of the frame-to-frame ICP
+        """
+    @frame_icp_max_distance.setter
+    def frame_icp_max_distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def icp_max_iterations(self) -> int:
+        """
+        iteration cap of each ICP run
+        """
+    @icp_max_iterations.setter
+    def icp_max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_inlier_rmse(self) -> float:
+        """
+        inlier RMSE above which it is lost
+        """
+    @max_inlier_rmse.setter
+    def max_inlier_rmse(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_jump_rotation(self) -> float:
+        """
+        a fit turned this far from the gripper's prediction in one frame is implausible
+        """
+    @max_jump_rotation.setter
+    def max_jump_rotation(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_jump_translation(self) -> float:
+        """
+        a fit this far from the gripper's prediction in one frame is implausible
+        """
+    @max_jump_translation.setter
+    def max_jump_translation(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def min_fitness(self) -> float:
+        """
+        share of segment points near the model below which the object is lost
+        """
+    @min_fitness.setter
+    def min_fitness(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def min_segment_points(self) -> int:
+        """
+        fewer segment points and the frame cannot be tracked
+        """
+    @min_segment_points.setter
+    def min_segment_points(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def point_to_plane(self) -> bool:
+        """
+        point-to-plane (True) or point-to-point (False) ICP
+        """
+    @point_to_plane.setter
+    def point_to_plane(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def refine_icp_max_distance(self) -> float:
+        """
+        step 3: strict correspondence distance of the model-to-segment refinement
+        """
+    @refine_icp_max_distance.setter
+    def refine_icp_max_distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def robot_clearance(self) -> float:
+        """
+        scene points this close to the robot's own geometry are not the object
+        """
+    @robot_clearance.setter
+    def robot_clearance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def roi_max(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        region of interest: box corner in the holding tool's frame
+        """
+    @roi_max.setter
+    def roi_max(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def roi_min(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        region of interest: box corner in the holding tool's frame
+        """
+    @roi_min.setter
+    def roi_min(self, arg1: typing.Any) -> None:
+        ...
 class TrackingResult:
+    """
+    The tracker's outcome for one frame.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def T_world_object(self) -> npt.NDArray[np.float64]: ...
-    fitness: float
-    inlier_rmse: float
-    segment_points: int
-    lost: bool
-
+    def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        tracked pose (the rigid-grasp prediction when lost)
+        """
+    @property
+    def fitness(self) -> float:
+        ...
+    @property
+    def inlier_rmse(self) -> float:
+        ...
+    @property
+    def lost(self) -> bool:
+        ...
+    @property
+    def segment_points(self) -> int:
+        ...
 class Tracker:
-    def __init__(
-        self,
-        params: TrackerParams,
-        model_points: npt.ArrayLike,
-        T_world_object: npt.ArrayLike,
-        T_world_tool: npt.ArrayLike,
-    ) -> None: ...
-    def set_model_points(self, model_points: npt.ArrayLike) -> None: ...
-    def reset(self, T_world_object: npt.ArrayLike, T_world_tool: npt.ArrayLike) -> None: ...
-    def segment(
-        self,
-        scene_points: npt.ArrayLike,
-        T_world_tool: npt.ArrayLike,
-        robot_points: npt.ArrayLike | None = None,
-    ) -> npt.NDArray[np.float64]: ...
-    def track(
-        self,
-        scene_points: npt.ArrayLike,
-        T_world_tool: npt.ArrayLike,
-        robot_points: npt.ArrayLike | None = None,
-    ) -> TrackingResult: ...
+    """
+    In-hand pose tracking of a held object with PCL ICP (paper Sec. V).
+    """
+    def __init__(self, params: TrackerParams, model_points: typing.Any, T_world_object: typing.Any, T_world_tool: typing.Any) -> None:
+        ...
+    def reset(self, T_world_object: typing.Any, T_world_tool: typing.Any) -> None:
+        ...
+    def segment(self, scene_points: typing.Any, T_world_tool: typing.Any, robot_points: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        ...
+    def set_model_points(self, model_points: typing.Any) -> None:
+        ...
+    def track(self, scene_points: typing.Any, T_world_tool: typing.Any, robot_points: typing.Any = None) -> TrackingResult:
+        """
+        Processes one frame: world-frame scene points (e.g. the target mask's), the tool pose,
+        and optionally robot geometry points to exclude. Returns a TrackingResult.
+        """
     @property
-    def params(self) -> TrackerParams: ...
+    def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
     @property
-    def T_world_object(self) -> npt.NDArray[np.float64]: ...
-
-# ---- grasps and placements -----------------------------------------------------------------
-
+    def params(self) -> TrackerParams:
+        ...
 class Grasp:
-    def __init__(
-        self,
-        gripper: str,
-        T_object_tool: npt.ArrayLike,
-        score: float = 0.0,
-        width: float = 0.0,
-        contact: npt.ArrayLike = ...,
-    ) -> None: ...
+    """
+    A grasp: the tool frame's pose in the object frame and a score.
+    """
+    def __init__(self, gripper: str, T_object_tool: typing.Any, score: typing.SupportsFloat | typing.SupportsIndex = 0.0, width: typing.SupportsFloat | typing.SupportsIndex = 0.0, contact: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def gripper(self) -> str: ...
+    def T_object_tool(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
     @property
-    def T_object_tool(self) -> npt.NDArray[np.float64]: ...
-    score: float
-    width: float
-    contact: npt.NDArray[np.float64]
-
+    def contact(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def gripper(self) -> str:
+        ...
+    @property
+    def score(self) -> float:
+        ...
+    @property
+    def width(self) -> float:
+        ...
 class Opening:
-    def __init__(
-        self, T_world_opening: npt.ArrayLike, size: npt.ArrayLike, depth: float
-    ) -> None: ...
+    """
+    The opening in the table: origin at its centre in the table's top surface, z up, sides along x and y.
+    """
+    def __init__(self, T_world_opening: typing.Any, size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], depth: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def contains(self, points_world: typing.Any, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        Per point (Nx3, world): inside the receptacle's volume (footprint, table top down to the floor), grown by tolerance.
+        """
+    def corners_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        The four corners on the table top (4x3, world), counter-clockwise from +x+y.
+        """
     @property
-    def T_world_opening(self) -> npt.NDArray[np.float64]: ...
-    size: npt.NDArray[np.float64]
-    depth: float
-
+    def T_world_opening(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def depth(self) -> float:
+        """
+        receptacle depth below the table top, metres
+        """
+    @property
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[2, 1]"]:
+        """
+        side lengths along x and y, metres
+        """
 class Placement:
-    def __init__(
-        self, T_world_object: npt.ArrayLike, down_axis: int = 0, clearance: npt.ArrayLike = ...
-    ) -> None: ...
+    """
+    A candidate target pose of the object in the receptacle.
+    """
+    def __init__(self, T_world_object: typing.Any, down_axis: typing.SupportsInt | typing.SupportsIndex = 0, clearance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def T_world_object(self) -> npt.NDArray[np.float64]: ...
-    down_axis: int
-    clearance: npt.NDArray[np.float64]
-
+    def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def clearance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def down_axis(self) -> int:
+        ...
 class VacuumGraspParams:
-    """Keyword arguments as the fields; see the class docstring for defaults."""
-
-    def __init__(self, **kwargs: float | int) -> None: ...
-    num_samples: int
-    cup_radius: float
-    planarity_tolerance: float
-    normal_radius: float
-    cup_collision_radius: float
-    cup_length: float
-    shaft_radius: float
-    shaft_length: float
-    flange_radius: float
-    flange_length: float
-    max_per_face: int
-
+    """
+    Settings of the vacuum grasp sampler (metres).
+    
+    Keyword arguments (defaults):
+      num_samples = 400: contact points drawn from S
+      cup_radius = 0.01: radius of the disc that must lie flat on S
+      planarity_tolerance = 0.003: flatness of that patch
+      normal_radius = 0.012: neighbourhood for the normal (PCA)
+      cup_collision_radius = 0.011: cup radius
+      cup_length = 0.01: cup length
+      shaft_radius = 0.01: shaft radius
+      shaft_length = 0.12: shaft length
+      flange_radius = 0.03: flange radius
+      flange_length = 0.01: flange length
+      max_per_face = 80: cap per face of the enclosing box
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'cup_radius', 'planarity_tolerance', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
+    def __copy__(self) -> VacuumGraspParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> VacuumGraspParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, num_samples: int = 400, cup_radius: float = 0.01, planarity_tolerance: float = 0.003, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def cup_collision_radius(self) -> float:
+        """
+        cup radius
+        """
+    @cup_collision_radius.setter
+    def cup_collision_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cup_length(self) -> float:
+        """
+        cup length
+        """
+    @cup_length.setter
+    def cup_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cup_radius(self) -> float:
+        """
+        radius of the disc that must lie flat on S
+        """
+    @cup_radius.setter
+    def cup_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def flange_length(self) -> float:
+        """
+        flange length
+        """
+    @flange_length.setter
+    def flange_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def flange_radius(self) -> float:
+        """
+        flange radius
+        """
+    @flange_radius.setter
+    def flange_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_per_face(self) -> int:
+        """
+        cap per face of the enclosing box
+        """
+    @max_per_face.setter
+    def max_per_face(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def normal_radius(self) -> float:
+        """
+        neighbourhood for the normal (PCA)
+        """
+    @normal_radius.setter
+    def normal_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def num_samples(self) -> int:
+        """
+        contact points drawn from S
+        """
+    @num_samples.setter
+    def num_samples(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def planarity_tolerance(self) -> float:
+        """
+        flatness of that patch
+        """
+    @planarity_tolerance.setter
+    def planarity_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shaft_length(self) -> float:
+        """
+        shaft length
+        """
+    @shaft_length.setter
+    def shaft_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shaft_radius(self) -> float:
+        """
+        shaft radius
+        """
+    @shaft_radius.setter
+    def shaft_radius(self, arg1: typing.Any) -> None:
+        ...
 class FingerGraspParams:
-    """Keyword arguments as the fields; see the class docstring for defaults."""
-
-    def __init__(self, **kwargs: float | int) -> None: ...
-    num_samples: int
-    num_rotations: int
-    max_approach_angle: float
-    num_offsets: int
-    frame_radius: float
-    max_opening: float
-    finger_width: float
-    finger_thickness: float
-    finger_length: float
-    palm_width_x: float
-    palm_width_y: float
-    palm_depth: float
-    push_margin: float
-    width_margin: float
-
+    """
+    Settings of the GPD-style finger grasp sampler (metres, radians).
+    
+    Keyword arguments (defaults):
+      num_samples = 40: sample points drawn from S
+      num_rotations = 5: approach directions per sample
+      max_approach_angle = 1.0471975511965976: largest tilt from -normal
+      num_offsets = 3: finger placements per approach
+      frame_radius = 0.02: neighbourhood of the local frame
+      max_opening = 0.08: largest opening of the hand
+      finger_width = 0.02: finger extent along x
+      finger_thickness = 0.012: finger extent along y
+      finger_length = 0.045: finger extent along z
+      palm_width_x = 0.06: palm extent along x
+      palm_width_y = 0.21: palm extent along y
+      palm_depth = 0.06: palm extent along z
+      push_margin = 0.002: clearance kept by the push
+      width_margin = 0.005: opening left unused by a grasp
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin')
+    def __copy__(self) -> FingerGraspParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> FingerGraspParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.045, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.002, width_margin: float = 0.005) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def finger_length(self) -> float:
+        """
+        finger extent along z
+        """
+    @finger_length.setter
+    def finger_length(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def finger_thickness(self) -> float:
+        """
+        finger extent along y
+        """
+    @finger_thickness.setter
+    def finger_thickness(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def finger_width(self) -> float:
+        """
+        finger extent along x
+        """
+    @finger_width.setter
+    def finger_width(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def frame_radius(self) -> float:
+        """
+        neighbourhood of the local frame
+        """
+    @frame_radius.setter
+    def frame_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_approach_angle(self) -> float:
+        """
+        largest tilt from -normal
+        """
+    @max_approach_angle.setter
+    def max_approach_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_opening(self) -> float:
+        """
+        largest opening of the hand
+        """
+    @max_opening.setter
+    def max_opening(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def num_offsets(self) -> int:
+        """
+        finger placements per approach
+        """
+    @num_offsets.setter
+    def num_offsets(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def num_rotations(self) -> int:
+        """
+        approach directions per sample
+        """
+    @num_rotations.setter
+    def num_rotations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def num_samples(self) -> int:
+        """
+        sample points drawn from S
+        """
+    @num_samples.setter
+    def num_samples(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def palm_depth(self) -> float:
+        """
+        palm extent along z
+        """
+    @palm_depth.setter
+    def palm_depth(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def palm_width_x(self) -> float:
+        """
+        palm extent along x
+        """
+    @palm_width_x.setter
+    def palm_width_x(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def palm_width_y(self) -> float:
+        """
+        palm extent along y
+        """
+    @palm_width_y.setter
+    def palm_width_y(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def push_margin(self) -> float:
+        """
+        clearance kept by the push
+        """
+    @push_margin.setter
+    def push_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def width_margin(self) -> float:
+        """
+        opening left unused by a grasp
+        """
+    @width_margin.setter
+    def width_margin(self, arg1: typing.Any) -> None:
+        ...
 class GraspSamplingStats:
-    samples: int
-    candidates: int
-    accepted: int
-
+    """
+    What a sampling run evaluated.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def accepted(self) -> int:
+        ...
+    @property
+    def candidates(self) -> int:
+        ...
+    @property
+    def samples(self) -> int:
+        ...
+class GraspSamplingResult:
+    """
+    The grasps of a sampling run, best first, and its statistics.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def grasps(self) -> list[Grasp]:
+        ...
+    @property
+    def stats(self) -> GraspSamplingStats:
+        ...
 class VacuumGraspSampler:
-    def __init__(self, params: VacuumGraspParams = ...) -> None: ...
+    """
+    Vacuum grasps over S, free of S u U (paper Sec. V).
+    """
+    def __init__(self, params: VacuumGraspParams = ...) -> None:
+        ...
+    def sample(self, model: ObjectModel, conservative: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> list[Grasp]:
+        """
+        Grasps in descending score (score = -distance from the contact to the centroid).
+        """
+    def sample_with_stats(self, model: ObjectModel, conservative: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> GraspSamplingResult:
+        ...
+    def tool_points(self, grasp: Grasp, spacing: typing.SupportsFloat | typing.SupportsIndex = 0.004) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        Points on the tool's volume (object frame): obstacles for a handoff grasp.
+        """
     @property
-    def params(self) -> VacuumGraspParams: ...
-    def sample(
-        self, model: ObjectModel, conservative: bool = True, seed: int = 0
-    ) -> list[Grasp]: ...
-    def sample_with_stats(
-        self, model: ObjectModel, conservative: bool = True, seed: int = 0
-    ) -> tuple[list[Grasp], GraspSamplingStats]: ...
-    def tool_points(self, grasp: Grasp, spacing: float = 0.004) -> npt.NDArray[np.float64]: ...
-
+    def params(self) -> VacuumGraspParams:
+        ...
 class FingerGraspSampler:
-    def __init__(self, params: FingerGraspParams = ...) -> None: ...
+    """
+    GPD-style finger grasps, free of S u U (paper Sec. V).
+    """
+    def __init__(self, params: FingerGraspParams = ...) -> None:
+        ...
+    def sample(self, model: ObjectModel, conservative: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, obstacles: typing.Any = None) -> list[Grasp]:
+        """
+        Grasps in descending antipodal score; obstacles: Nx3 points (object frame) to avoid.
+        """
+    def sample_with_stats(self, model: ObjectModel, conservative: bool = True, seed: typing.SupportsInt | typing.SupportsIndex = 0, obstacles: typing.Any = None) -> GraspSamplingResult:
+        ...
     @property
-    def params(self) -> FingerGraspParams: ...
-    def sample(
-        self,
-        model: ObjectModel,
-        conservative: bool = True,
-        seed: int = 0,
-        obstacles: npt.ArrayLike | None = None,
-    ) -> list[Grasp]: ...
-    def sample_with_stats(
-        self,
-        model: ObjectModel,
-        conservative: bool = True,
-        seed: int = 0,
-        obstacles: npt.ArrayLike | None = None,
-    ) -> tuple[list[Grasp], GraspSamplingStats]: ...
-
+    def params(self) -> FingerGraspParams:
+        ...
 class PlacementParams:
-    def __init__(self, min_clearance: float = 0.0) -> None: ...
-    min_clearance: float
-
+    """
+    Settings of the placement generator (metres).
+    
+    Keyword arguments (defaults):
+      min_clearance = 0.0: room required on every side
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('min_clearance')
+    def __copy__(self) -> PlacementParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> PlacementParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, min_clearance: float = 0.0) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def min_clearance(self) -> float:
+        """
+        room required on every side
+        """
+    @min_clearance.setter
+    def min_clearance(self, arg1: typing.Any) -> None:
+        ...
 class PlacementGenerator:
-    def __init__(self, params: PlacementParams = ...) -> None: ...
+    """
+    B_O placed at the centre of B_place in the 24 axis-aligned rotations; those that fit (paper Sec. V).
+    """
+    def __init__(self, params: PlacementParams = ...) -> None:
+        ...
+    def generate(self, model: ObjectModel, opening: Opening, conservative: bool = True) -> list[Placement]:
+        """
+        Candidate placements over S u U (conservative) or S.
+        """
+    def generate_for_box(self, pose: typing.Any, extents: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], opening: Opening) -> list[Placement]:
+        """
+        Candidate placements for an enclosing box given by its pose (4x4, box to object) and
+        side lengths.
+        """
     @property
-    def params(self) -> PlacementParams: ...
-    def generate(
-        self, model: ObjectModel, opening: Opening, conservative: bool = True
-    ) -> list[Placement]: ...
-    def generate_for_box(
-        self, pose: npt.ArrayLike, extents: npt.ArrayLike, opening: Opening
-    ) -> list[Placement]: ...
-
-# ---- robot model and collision world -------------------------------------------------------
-
+    def params(self) -> PlacementParams:
+        ...
 class ArmSpec:
-    def __init__(
-        self,
-        name: str,
-        base_link: str,
-        tip_link: str,
-        gripper_links: list[str] = ...,
-        home: npt.ArrayLike | None = None,
-    ) -> None: ...
+    """
+    One arm: the URDF chain from base_link to tip_link.
+    """
+    def __init__(self, name: str, base_link: str, tip_link: str, gripper_links: collections.abc.Sequence[str] = [], home: typing.Any = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
     @property
-    def name(self) -> str: ...
+    def base_link(self) -> str:
+        ...
     @property
-    def base_link(self) -> str: ...
+    def gripper_links(self) -> list[str]:
+        ...
     @property
-    def tip_link(self) -> str: ...
+    def home(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
     @property
-    def gripper_links(self) -> list[str]: ...
+    def name(self) -> str:
+        ...
     @property
-    def home(self) -> npt.NDArray[np.float64]: ...
-
+    def tip_link(self) -> str:
+        ...
 class IkParams:
-    def __init__(
-        self,
-        max_attempts: int = 40,
-        max_solutions: int = 4,
-        min_solution_distance: float = 0.2,
-        position_tolerance: float = ...,
-        orientation_tolerance: float = ...,
-        max_iterations: int = ...,
-        seed: int = ...,
-    ) -> None: ...
-    max_attempts: int
-    max_solutions: int
-    min_solution_distance: float
-    position_tolerance: float
-    orientation_tolerance: float
-    max_iterations: int
-    seed: int
-
+    """
+    Inverse kinematics: damped least squares with seeded random restarts.
+    
+    Keyword arguments (defaults):
+      max_attempts = 40: solver starts (the given seed first, then random configurations)
+      max_solutions = 4: stop after this many distinct solutions
+      min_solution_distance = 0.2: two solutions are distinct when some joint differs by more, radians
+      position_tolerance = 0.0001: accepted tool position error, m
+      orientation_tolerance = 0.001: accepted tool orientation error, radians
+      max_iterations = 300: iterations of one solve
+      seed = 0: seed of the random restarts
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('max_attempts', 'max_solutions', 'min_solution_distance', 'position_tolerance', 'orientation_tolerance', 'max_iterations', 'seed')
+    def __copy__(self) -> IkParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> IkParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, max_attempts: int = 40, max_solutions: int = 4, min_solution_distance: float = 0.2, position_tolerance: float = 0.0001, orientation_tolerance: float = 0.001, max_iterations: int = 300, seed: int = 0) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def max_attempts(self) -> int:
+        """
+        solver starts (the given seed first, then random configurations)
+        """
+    @max_attempts.setter
+    def max_attempts(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_iterations(self) -> int:
+        """
+        iterations of one solve
+        """
+    @max_iterations.setter
+    def max_iterations(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_solutions(self) -> int:
+        """
+        stop after this many distinct solutions
+        """
+    @max_solutions.setter
+    def max_solutions(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def min_solution_distance(self) -> float:
+        """
+        two solutions are distinct when some joint differs by more, radians
+        """
+    @min_solution_distance.setter
+    def min_solution_distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def orientation_tolerance(self) -> float:
+        """
+        accepted tool orientation error, radians
+        """
+    @orientation_tolerance.setter
+    def orientation_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def position_tolerance(self) -> float:
+        """
+        accepted tool position error, m
+        """
+    @position_tolerance.setter
+    def position_tolerance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of the random restarts
+        """
+    @seed.setter
+    def seed(self, arg1: typing.Any) -> None:
+        ...
 class RobotModel:
+    """
+    The robot from its URDF (urdfdom), one kinematic chain per arm.
+    """
     @staticmethod
-    def from_urdf(
-        path: str, arms: list[ArmSpec] | None = None, T_world_root: npt.ArrayLike | None = None
-    ) -> RobotModel: ...
+    def dual_panda_arms() -> list[ArmSpec]:
+        ...
     @staticmethod
-    def dual_panda_arms() -> list[ArmSpec]: ...
+    def from_urdf(path: str, arms: collections.abc.Sequence[ArmSpec] | None = None, T_world_root: typing.Any = None) -> RobotModel:
+        """
+        Reads the URDF; arms default to cplace's dual Panda (left: torso -> left_tool_tip,
+        right: torso -> right_tcp). T_world_root places the URDF's root link (default I).
+        """
+    def __repr__(self) -> str:
+        ...
+    def cartesian_path(self, arm: typing.Any, q0: typing.Any, T_world_tip_goal: typing.Any, step: typing.SupportsFloat | typing.SupportsIndex = 0.005, params: IkParams = ..., max_joint_jump: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        Joint path (K x dof, q0 first) moving the tip on a straight line to T_world_tip_goal
+        (orientation by slerp), steps of at most `step` metres, each by IK seeded with the
+        previous configuration; 0 rows when a step fails or jumps by more than
+        max_joint_jump radians.
+        """
+    def home(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def inverse_kinematics(self, arm: typing.Any, T_world_tip: typing.Any, params: IkParams = ..., seed: typing.Any = None) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+        """
+        Distinct joint solutions (within limits) putting the tip at T_world_tip; nearest to
+        seed first. Empty when none was found.
+        """
+    def joint_names(self, arm: typing.Any) -> list[str]:
+        ...
+    def link_poses(self, q: typing.Any) -> dict:
+        """
+        World pose of every link, {name: 4x4}, with q one joint array per arm.
+        """
+    def lower_limits(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def tip_link(self, arm: typing.Any) -> str:
+        ...
+    def tip_pose(self, arm: typing.Any, q: typing.Any) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        World pose (4x4) of the arm's tip link at q.
+        """
+    def upper_limits(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def velocity_limits(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def within_limits(self, arm: typing.Any, q: typing.Any) -> bool:
+        ...
     @property
-    def urdf_path(self) -> str: ...
+    def T_world_root(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
     @property
-    def num_arms(self) -> int: ...
+    def arm_names(self) -> list[str]:
+        ...
     @property
-    def arm_names(self) -> list[str]: ...
+    def ik_solver_calls(self) -> int:
+        ...
     @property
-    def link_names(self) -> list[str]: ...
+    def link_names(self) -> list[str]:
+        ...
     @property
-    def T_world_root(self) -> npt.NDArray[np.float64]: ...
-    def joint_names(self, arm: str | int) -> list[str]: ...
-    def lower_limits(self, arm: str | int) -> npt.NDArray[np.float64]: ...
-    def upper_limits(self, arm: str | int) -> npt.NDArray[np.float64]: ...
-    def velocity_limits(self, arm: str | int) -> npt.NDArray[np.float64]: ...
-    def home(self, arm: str | int) -> npt.NDArray[np.float64]: ...
-    def tip_link(self, arm: str | int) -> str: ...
-    def tip_pose(self, arm: str | int, q: npt.ArrayLike) -> npt.NDArray[np.float64]: ...
-    def link_poses(self, q: list[npt.ArrayLike]) -> dict[str, npt.NDArray[np.float64]]: ...
-    def within_limits(self, arm: str | int, q: npt.ArrayLike) -> bool: ...
-    def inverse_kinematics(
-        self,
-        arm: str | int,
-        T_world_tip: npt.ArrayLike,
-        params: IkParams = ...,
-        seed: npt.ArrayLike | None = None,
-    ) -> list[npt.NDArray[np.float64]]: ...
+    def num_arms(self) -> int:
+        ...
     @property
-    def ik_solver_calls(self) -> int: ...
-
+    def urdf_path(self) -> str:
+        ...
 class EnvironmentBox:
+    """
+    A solid box of the static environment.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def name(self) -> str: ...
+    def name(self) -> str:
+        ...
     @property
-    def pose(self) -> npt.NDArray[np.float64]: ...
+    def pose(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        4x4 pose of the box centre in the world
+        """
     @property
-    def size(self) -> npt.NDArray[np.float64]: ...
-
+    def size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        full side lengths, metres
+        """
 class Environment:
-    def __init__(self) -> None: ...
-    def add_box(self, name: str, pose: npt.ArrayLike, size: npt.ArrayLike) -> None: ...
+    """
+    Static obstacles: boxes in the world.
+    """
     @staticmethod
-    def table_with_opening(
-        T_world_table_top: npt.ArrayLike,
-        table_size: npt.ArrayLike,
-        thickness: float,
-        opening: Opening,
-        wall_thickness: float = 0.01,
-    ) -> Environment: ...
+    def table(T_world_table_top: typing.Any, table_size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], thickness: typing.SupportsFloat | typing.SupportsIndex) -> Environment:
+        """
+        A solid table (one box, 'table'): the cell without an opening.
+        """
+    @staticmethod
+    def table_with_opening(T_world_table_top: typing.Any, table_size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], thickness: typing.SupportsFloat | typing.SupportsIndex, opening: Opening, wall_thickness: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> Environment:
+        """
+        A table top (centre of its top surface at T_world_table_top) with the opening cut out
+        as four slabs, and a receptacle (walls and floor) under the opening.
+        """
+    def __init__(self) -> None:
+        ...
+    def __len__(self) -> int:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def add_box(self, name: str, pose: typing.Any, size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        """
+        Adds a box (pose: 4x4 of its centre; size: full sides).
+        """
     @property
-    def boxes(self) -> list[EnvironmentBox]: ...
-    def __len__(self) -> int: ...
-
+    def boxes(self) -> list[EnvironmentBox]:
+        ...
 class CollisionWorldParams:
-    def __init__(
-        self,
-        acm_samples: int = ...,
-        seed: int = ...,
-        sample_pairs_between_arms: bool = ...,
-        mesh_padding: float = 0.001,
-    ) -> None: ...
-    mesh_padding: float
-    acm_samples: int
-    seed: int
-    sample_pairs_between_arms: bool
-
+    """
+    Settings of the collision world.
+    
+    Keyword arguments (defaults):
+      acm_samples = 1000: random configurations sampled to find link pairs that never collide (0: none)
+      seed = 0: seed of that sampling
+      sample_pairs_between_arms = False: whether the sampling may disable pairs other than two links of the same arm
+      mesh_padding = 0.001: link meshes grow by this distance, m
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('acm_samples', 'seed', 'sample_pairs_between_arms', 'mesh_padding')
+    def __copy__(self) -> CollisionWorldParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> CollisionWorldParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, acm_samples: int = 1000, seed: int = 0, sample_pairs_between_arms: bool = False, mesh_padding: float = 0.001) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def acm_samples(self) -> int:
+        """
+        random configurations sampled to find link pairs that never collide (0: none)
+        """
+    @acm_samples.setter
+    def acm_samples(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def mesh_padding(self) -> float:
+        """
+        link meshes grow by this distance, m
+        """
+    @mesh_padding.setter
+    def mesh_padding(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sample_pairs_between_arms(self) -> bool:
+        """
+        whether the sampling may disable pairs other than two links of the same arm
+        """
+    @sample_pairs_between_arms.setter
+    def sample_pairs_between_arms(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of that sampling
+        """
+    @seed.setter
+    def seed(self, arg1: typing.Any) -> None:
+        ...
 class CollisionWorld:
-    def __init__(
-        self,
-        robot: RobotModel,
-        environment: Environment = ...,
-        params: CollisionWorldParams = ...,
-    ) -> None: ...
-    def in_collision(self, q: list[npt.ArrayLike]) -> bool: ...
-    def colliding_pairs(self, q: list[npt.ArrayLike]) -> list[tuple[str, str]]: ...
-    def min_distance(self, q: list[npt.ArrayLike]) -> float: ...
-    def checked_link_pairs(self) -> list[tuple[str, str]]: ...
-    def allowed_link_pairs(self) -> list[tuple[str, str]]: ...
-    def collision_links(self) -> list[str]: ...
+    """
+    FCL collision checking of both arms, the environment and the object; link meshes as their convex hulls (as PyBullet).
+    """
+    def __init__(self, robot: RobotModel, environment: Environment = ..., params: CollisionWorldParams = ...) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def allowed_link_pairs(self) -> list[tuple[str, str]]:
+        ...
+    def checked_link_pairs(self) -> list[tuple[str, str]]:
+        ...
+    def colliding_pairs(self, q: typing.Any) -> list[tuple[str, str]]:
+        """
+        The checked pairs in collision ('link:<name>', 'env:<name>').
+        """
+    def collision_links(self) -> list[str]:
+        ...
+    def in_collision(self, q: typing.Any) -> bool:
+        """
+        True when a checked pair collides; q: one joint array per arm.
+        """
+    def min_distance(self, q: typing.Any) -> float:
+        """
+        Smallest distance over the checked pairs, metres (0 in collision).
+        """
     @property
-    def collision_checks(self) -> int: ...
-
-# ---- planning ------------------------------------------------------------------------------
-
-class PlanningObject:
-    """The object as the planner sees it: a known box, or a voxel model's collision geometry."""
-
-    @staticmethod
-    def box(size: npt.ArrayLike, T_world_object: npt.ArrayLike) -> PlanningObject: ...
-    @staticmethod
-    def from_model(model: ObjectModel, observed_only: bool = False) -> PlanningObject: ...
+    def collision_checks(self) -> int:
+        ...
+class MotionCheckParams:
+    """
+    Density of the collision checks along a motion.
+    
+    Keyword arguments (defaults):
+      max_joint_step = 0.017453292519943295: no joint moves more than this between checked states, radians
+      max_cartesian_step = 0.01: no point of the tool or the carried object moves more than this, m
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('max_joint_step', 'max_cartesian_step')
+    def __copy__(self) -> MotionCheckParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> MotionCheckParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, max_joint_step: float = 0.017453292519943295, max_cartesian_step: float = 0.01) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
     @property
-    def T_world_object(self) -> npt.NDArray[np.float64]: ...
-
+    def max_cartesian_step(self) -> float:
+        """
+        no point of the tool or the carried object moves more than this, m
+        """
+    @max_cartesian_step.setter
+    def max_cartesian_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_joint_step(self) -> float:
+        """
+        no joint moves more than this between checked states, radians
+        """
+    @max_joint_step.setter
+    def max_joint_step(self, arg1: typing.Any) -> None:
+        ...
+class RoadmapQueryParams:
+    """
+    Limits of one roadmap query.
+    
+    Keyword arguments (defaults):
+      connect_k = 10: roadmap nodes the start and goal connect to
+      max_searches = 200: shortest-path searches, each after invalidating a colliding edge
+      time_limit = 5.0: seconds before giving up
+      check = MotionCheckParams(max_joint_step=0.017453292519943295, max_cartesian_step=0.01): density of the edge checks
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('connect_k', 'max_searches', 'time_limit', 'check')
+    def __copy__(self) -> RoadmapQueryParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> RoadmapQueryParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, connect_k: int = 10, max_searches: int = 200, time_limit: float = 5.0, check: MotionCheckParams | dict = ...) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def check(self) -> MotionCheckParams:
+        """
+        density of the edge checks
+        """
+    @check.setter
+    def check(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def connect_k(self) -> int:
+        """
+        roadmap nodes the start and goal connect to
+        """
+    @connect_k.setter
+    def connect_k(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_searches(self) -> int:
+        """
+        shortest-path searches, each after invalidating a colliding edge
+        """
+    @max_searches.setter
+    def max_searches(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def time_limit(self) -> float:
+        """
+        seconds before giving up
+        """
+    @time_limit.setter
+    def time_limit(self, arg1: typing.Any) -> None:
+        ...
 class PlannerParams:
-    def __init__(
-        self,
-        roadmap_nodes: int = 5000,
-        cache_dir: str = "",
-        seed: int = 0,
-        time_limit: float = 30.0,
-        approach_distance: float = 0.06,
-        lift_height: float = 0.10,
-        max_grasps: int = 20,
-        max_finger_grasps: int = 10,
-        handoff_samples: int = 12,
-        acm_samples: int = 1000,
-        ik: IkParams = ...,
-        mesh_padding: float = 0.001,
-    ) -> None: ...
+    """
+    Settings of the manipulation planner (metres, seconds).
+    
+    Keyword arguments (defaults):
+      roadmap_nodes = 5000: milestones of each arm's PRM* roadmap
+      cache_dir = '': roadmap cache folder ('' = build every time)
+      seed = 0: seed of roadmaps, IK restarts and handoff samples
+      time_limit = 30.0: the search gives up after this long
+      approach_distance = 0.06: straight approach to a grasp and retreat from it, along the tool's z
+      lift_height = 0.1: straight-up lift after a pick
+      support_clearance = 0.005: contact with the support is ignored this close above it during the lift
+      release_height = 0.01: height above the target pose at which the object is released
+      preplace_clearance = 0.02: clearance above the table top where the straight-down insertion starts
+      insertion_depth = 0.03: a shortened insertion must bring the object's lowest point this far below the top
+      insertion_clearance = 0.01: a shortened insertion ends this far above the first colliding pose
+      max_grasps = 100: vacuum grasps tried, best first
+      max_finger_grasps = 10: finger grasps tried per handoff pose
+      handoff_samples = 12: object poses sampled for handoffs per vacuum grasp
+      handoff_centre = (0.45, 0.0, 1.1): centre of the box of handoff positions
+      handoff_half_extent = (0.1, 0.1, 0.1): half-extents of the box of handoff positions
+      cartesian_step = 0.005: step of the straight-line motions
+      ik = IkParams(max_attempts=40, max_solutions=4, min_solution_distance=0.2, position_tolerance=0.0001, orientation_tolerance=0.001, max_iterations=300, seed=0): inverse kinematics
+      query = RoadmapQueryParams(connect_k=10, max_searches=200, time_limit=5.0, check=MotionCheckParams(max_joint_step=0.017453292519943295, max_cartesian_step=0.01)): limits of each roadmap query
+      world = CollisionWorldParams(acm_samples=1000, seed=0, sample_pairs_between_arms=False, mesh_padding=0.004): the collision world (mesh padding, allowed collisions)
+      roadmap_build_resolution = 0.05: joint-space step of the edge checks while a roadmap is grown, radians
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution')
+    def __copy__(self) -> PlannerParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> PlannerParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.01, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
     @property
-    def roadmap_nodes(self) -> int: ...
+    def approach_distance(self) -> float:
+        """
+        straight approach to a grasp and retreat from it, along the tool's z
+        """
+    @approach_distance.setter
+    def approach_distance(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def cache_dir(self) -> str: ...
+    def cache_dir(self) -> str:
+        """
+        roadmap cache folder ('' = build every time)
+        """
+    @cache_dir.setter
+    def cache_dir(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def seed(self) -> int: ...
+    def cartesian_step(self) -> float:
+        """
+        step of the straight-line motions
+        """
+    @cartesian_step.setter
+    def cartesian_step(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def time_limit(self) -> float: ...
+    def handoff_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        centre of the box of handoff positions
+        """
+    @handoff_centre.setter
+    def handoff_centre(self, arg1: typing.Any) -> None:
+        ...
     @property
-    def mesh_padding(self) -> float: ...
-
+    def handoff_half_extent(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        half-extents of the box of handoff positions
+        """
+    @handoff_half_extent.setter
+    def handoff_half_extent(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def handoff_samples(self) -> int:
+        """
+        object poses sampled for handoffs per vacuum grasp
+        """
+    @handoff_samples.setter
+    def handoff_samples(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def ik(self) -> IkParams:
+        """
+        inverse kinematics
+        """
+    @ik.setter
+    def ik(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def insertion_clearance(self) -> float:
+        """
+        a shortened insertion ends this far above the first colliding pose
+        """
+    @insertion_clearance.setter
+    def insertion_clearance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def insertion_depth(self) -> float:
+        """
+        a shortened insertion must bring the object's lowest point this far below the top
+        """
+    @insertion_depth.setter
+    def insertion_depth(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lift_height(self) -> float:
+        """
+        straight-up lift after a pick
+        """
+    @lift_height.setter
+    def lift_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_finger_grasps(self) -> int:
+        """
+        finger grasps tried per handoff pose
+        """
+    @max_finger_grasps.setter
+    def max_finger_grasps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_grasps(self) -> int:
+        """
+        vacuum grasps tried, best first
+        """
+    @max_grasps.setter
+    def max_grasps(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def preplace_clearance(self) -> float:
+        """
+        clearance above the table top where the straight-down insertion starts
+        """
+    @preplace_clearance.setter
+    def preplace_clearance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def query(self) -> RoadmapQueryParams:
+        """
+        limits of each roadmap query
+        """
+    @query.setter
+    def query(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def release_height(self) -> float:
+        """
+        height above the target pose at which the object is released
+        """
+    @release_height.setter
+    def release_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def roadmap_build_resolution(self) -> float:
+        """
+        joint-space step of the edge checks while a roadmap is grown, radians
+        """
+    @roadmap_build_resolution.setter
+    def roadmap_build_resolution(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def roadmap_nodes(self) -> int:
+        """
+        milestones of each arm's PRM* roadmap
+        """
+    @roadmap_nodes.setter
+    def roadmap_nodes(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        """
+        seed of roadmaps, IK restarts and handoff samples
+        """
+    @seed.setter
+    def seed(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def support_clearance(self) -> float:
+        """
+        contact with the support is ignored this close above it during the lift
+        """
+    @support_clearance.setter
+    def support_clearance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def time_limit(self) -> float:
+        """
+        the search gives up after this long
+        """
+    @time_limit.setter
+    def time_limit(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def world(self) -> CollisionWorldParams:
+        """
+        the collision world (mesh padding, allowed collisions)
+        """
+    @world.setter
+    def world(self, arg1: typing.Any) -> None:
+        ...
+class PlanningObject:
+    """
+    The object for the planner: geometry of S ∪ U and of S, and pose.
+    """
+    @staticmethod
+    def box(size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], T_world_object: typing.Any) -> PlanningObject:
+        """
+        A box of full sides `size`, completely known.
+        """
+    @staticmethod
+    def from_model(model: ObjectModel, conservative: bool = True) -> PlanningObject:
+        """
+        The model's geometry: S u U and S; conservative=False: S stands for the whole
+        object (no U).
+        """
+    @property
+    def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
 class Action:
+    """
+    One step of a plan.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def type(self) -> str: ...  # "move", "attach", "detach", "handoff", "insert"
+    def arm(self) -> str:
+        ...
     @property
-    def arm(self) -> str: ...
+    def carrying(self) -> bool:
+        ...
     @property
-    def label(self) -> str: ...
+    def grasp(self) -> Grasp:
+        ...
     @property
-    def path(self) -> npt.NDArray[np.float64]: ...  # (waypoints, joints)
+    def label(self) -> str:
+        ...
     @property
-    def grasp(self) -> Grasp: ...
+    def path(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
     @property
-    def carrying(self) -> bool: ...
-
+    def type(self) -> str:
+        ...
 class Plan:
+    """
+    A pick-place or pick-handoff-place plan.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def mode(self) -> str: ...  # "place" or "hoff-place"
+    def T_left_tool_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the object in the left tip's frame while the left arm carries it
+        """
     @property
-    def actions(self) -> list[Action]: ...
+    def T_right_tool_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        the object in the right tip's frame after the handoff (hoff-place)
+        """
     @property
-    def placement(self) -> Placement: ...
+    def actions(self) -> list[Action]:
+        ...
     @property
-    def vacuum_grasp(self) -> Grasp: ...
+    def finger_grasp(self) -> Grasp:
+        ...
     @property
-    def finger_grasp(self) -> Grasp: ...
+    def mode(self) -> str:
+        ...
     @property
-    def T_left_tip_object(self) -> npt.NDArray[np.float64]: ...
+    def placement(self) -> Placement:
+        ...
     @property
-    def T_right_tip_object(self) -> npt.NDArray[np.float64]: ...
-
+    def vacuum_grasp(self) -> Grasp:
+        ...
 class PlanStats:
+    """
+    Statistics of a plan call.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def planning_time(self) -> float: ...
+    def collision_checks(self) -> int:
+        ...
     @property
-    def ik_calls(self) -> int: ...
+    def edges_invalidated(self) -> int:
+        ...
     @property
-    def collision_checks(self) -> int: ...
+    def grasps_tried(self) -> int:
+        ...
     @property
-    def edges_invalidated(self) -> int: ...
+    def handoffs_tried(self) -> int:
+        ...
     @property
-    def roadmap_queries(self) -> int: ...
+    def ik_calls(self) -> int:
+        ...
     @property
-    def grasps_tried(self) -> int: ...
+    def planning_time(self) -> float:
+        ...
     @property
-    def handoffs_tried(self) -> int: ...
+    def rejections(self) -> dict[str, int]:
+        """
+        Candidates given up, by the stage that rejected them.
+        """
     @property
-    def rejections(self) -> dict[str, int]: ...
-
+    def roadmap_queries(self) -> int:
+        ...
+class PlanStatus:
+    """
+    How a planning call ended; str() gives its name.
+    
+    Members:
+    
+      SOLVED : a plan was found
+    
+      NO_SOLUTION : the time limit or the candidates ran out
+    
+      NOT_SOLVABLE : nothing to plan for (no placement fits the object's estimate)
+    """
+    NOT_SOLVABLE: typing.ClassVar[PlanStatus]
+    NO_SOLUTION: typing.ClassVar[PlanStatus]
+    SOLVED: typing.ClassVar[PlanStatus]
+    __members__: typing.ClassVar[dict[str, PlanStatus]]
+    @typing.overload
+    def __eq__(self, other: PlanStatus) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PlanStatus) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __str__(self) -> str:
+        ...
+    @typing.overload
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class PlanResult:
+    """
+    How a planning call ended, the plan and the statistics.
+    """
+    def __repr__(self) -> str:
+        ...
     @property
-    def status(self) -> str: ...  # "solved", "no_solution", "not_solvable"
+    def plan(self) -> Plan:
+        ...
     @property
-    def plan(self) -> Plan: ...
+    def solved(self) -> bool:
+        """
+        status is PlanStatus.SOLVED
+        """
     @property
-    def stats(self) -> PlanStats: ...
-
+    def stats(self) -> PlanStats:
+        ...
+    @property
+    def status(self) -> PlanStatus:
+        ...
 class ManipulationPlanner:
-    def __init__(
-        self,
-        robot: RobotModel,
-        environment: Environment,
-        params: PlannerParams = ...,
-        roadmap_environment: Environment | None = None,
-    ) -> None: ...
+    """
+    Pick-place and pick-handoff-place search on PRM* roadmaps.
+    """
+    def __init__(self, robot: RobotModel, environment: Environment, params: PlannerParams = ..., roadmap_environment: Environment = None) -> None:
+        """
+        roadmap_environment: the environment the roadmaps are built in (default: environment), e.g. the cell without the opening so that one cached roadmap serves every opening; queries check every edge against `environment` itself.
+        """
+    def colliding_pairs(self, q_left: typing.Any, q_right: typing.Any, model: typing.Any = None, attached_to: typing.Any = None, conservative: bool = True, check_environment: bool = True) -> list[tuple[str, str]]:
+        """
+        The checked pairs in collision at (q_left, q_right), with the object (S | U, or S) standing at its pose or carried by `attached_to` (where it is now): why a candidate was rejected.
+        """
+    def plan(self, model: typing.Any, vacuum_grasps: collections.abc.Sequence[Grasp], finger_grasps: collections.abc.Sequence[Grasp], placements: collections.abc.Sequence[Placement], q_left: typing.Any, q_right: typing.Any, conservative: bool = True) -> PlanResult:
+        ...
+    def plan_holding(self, model: typing.Any, held: Grasp, finger_grasps: collections.abc.Sequence[Grasp], placements: collections.abc.Sequence[Placement], q_left: typing.Any, q_right: typing.Any, conservative: bool = True) -> PlanResult:
+        """
+        Plans the rest of the task with the object held with `held` (a vacuum grasp: the left arm places or hands off; a finger grasp: the right arm places); the model's pose is the object's pose in the hand now.
+        """
+    def plan_move_holding(self, model: typing.Any, held: Grasp, T_world_object_goal: typing.Any, q_left: typing.Any, q_right: typing.Any) -> PlanResult:
+        """
+        A roadmap motion of the arm holding the object with `held` that brings it to `T_world_object_goal` (a sensing viewpoint), checked over S | U.
+        """
+    def plan_pick(self, model: typing.Any, vacuum_grasps: collections.abc.Sequence[Grasp], q_left: typing.Any, q_right: typing.Any) -> PlanResult:
+        """
+        A task-agnostic pick: the first vacuum grasp (best first) the left arm can reach, approach, attach and lift, with no regard for the placement (mode 'pick').
+        """
+    def roadmap_edges(self, arm: typing.Any) -> list[tuple[int, int]]:
+        ...
+    def roadmap_loaded(self, arm: typing.Any) -> bool:
+        ...
+    def roadmap_nodes(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    def roadmap_seconds(self, arm: typing.Any) -> float:
+        ...
+    def verify(self, plan: Plan, model: typing.Any, q_left: typing.Any, q_right: typing.Any, conservative: bool = True, max_joint_step: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295, max_cartesian_step: typing.SupportsFloat | typing.SupportsIndex = 0.01, held_by: typing.Any = None) -> str:
+        """
+        Re-checks every path densely with the object attached; '' when collision-free. held_by: the arm holding the object at the start (plans of plan_holding).
+        """
     @property
-    def params(self) -> PlannerParams: ...
-    def plan(
-        self,
-        model: ObjectModel | PlanningObject,
-        vacuum_grasps: list[Grasp],
-        finger_grasps: list[Grasp],
-        placements: list[Placement],
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-        conservative: bool = True,
-    ) -> PlanResult: ...
-    def plan_holding(
-        self,
-        model: ObjectModel | PlanningObject,
-        held: Grasp,
-        finger_grasps: list[Grasp],
-        placements: list[Placement],
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-        conservative: bool = True,
-    ) -> PlanResult: ...
-    def plan_pick(
-        self,
-        model: ObjectModel | PlanningObject,
-        vacuum_grasps: list[Grasp],
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-    ) -> PlanResult: ...
-    def plan_move_holding(
-        self,
-        model: ObjectModel | PlanningObject,
-        held: Grasp,
-        T_world_object_goal: npt.ArrayLike,
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-    ) -> PlanResult: ...
-    def verify(
-        self,
-        plan: Plan,
-        model: ObjectModel | PlanningObject,
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-        conservative: bool = True,
-        max_joint_step: float = ...,
-        max_cartesian_step: float = ...,
-        held_by: str | int | None = None,
-    ) -> str: ...
-    def colliding_pairs(
-        self,
-        q_left: npt.ArrayLike,
-        q_right: npt.ArrayLike,
-        model: ObjectModel | PlanningObject | None = None,
-        attached_to: str | int | None = None,
-        conservative: bool = True,
-        check_environment: bool = True,
-    ) -> list[tuple[str, str]]: ...
-    def roadmap_nodes(self, arm: str | int) -> npt.NDArray[np.float64]: ...
-    def roadmap_edges(self, arm: str | int) -> list[tuple[int, int]]: ...
-    def roadmap_loaded(self, arm: str | int) -> bool: ...
-    def roadmap_seconds(self, arm: str | int) -> float: ...
+    def params(self) -> PlannerParams:
+        ...
+def back_project(intrinsics: CameraIntrinsics, depth: typing.Any, mask: typing.Any = None, T_world_camera: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+    """
+    Back-projects the valid pixels of an HxW depth image (metres; 0 or NaN = no return),
+    restricted to a mask when given, to an Nx3 cloud in the camera frame, or in the world
+    frame when T_world_camera (4x4, camera to world) is given.
+    """
+def build_info() -> dict:
+    """
+    The cplace version and the libraries this build was compiled against, with their versions.
+    """
+def next_best_view(model: ObjectModel, candidate_T_camera_object: typing.Any, intrinsics: CameraIntrinsics) -> int:
+    """
+    Index of the candidate with the largest next_best_view_scores (the first of equals).
+    """
+def next_best_view_scores(model: ObjectModel, candidate_T_camera_object: typing.Any, intrinsics: CameraIntrinsics) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    """
+    For each candidate object pose in the camera frame ((K, 4, 4) or a list of 4x4), the
+    number of U voxels visible in front of S rendered as voxel cubes. The best view has the
+    largest score.
+    """
+def project_points(intrinsics: CameraIntrinsics, points: typing.Any, T_world_camera: typing.Any = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+    """
+    Projects Nx3 points (world frame when T_world_camera is given, else camera frame).
+    Returns (pixels Nx2 as (u, v), depth N); pixels are NaN where depth <= 0.
+    """
+__version__: str = '0.1.0'

@@ -57,7 +57,8 @@ def _render_scene(args: argparse.Namespace) -> int:
         shape = world.judge.object_shape
         a, b, c = shape.canonical_dimensions
         opening = world.opening
-        directions = admitted_approach_directions((a, b, c), opening.width, opening.length)
+        length, width = opening.size
+        directions = admitted_approach_directions((a, b, c), width, length)
         valid = frame.depth > 0
         print(
             f"scene: {shape.name} ({a * 1000:.0f} x {b * 1000:.0f} x {c * 1000:.0f} mm, "
@@ -69,8 +70,8 @@ def _render_scene(args: argparse.Namespace) -> int:
             f"{np.round(world.judge.object_pose()[:3, 3], 3)} m"
         )
         print(
-            f"  opening ({config.scene.opening}): {opening.width * 1000:.0f} x "
-            f"{opening.length * 1000:.0f} mm, {opening.depth * 1000:.0f} mm deep, centre "
+            f"  opening ({config.scene.opening}): {width * 1000:.0f} x "
+            f"{length * 1000:.0f} mm, {opening.depth * 1000:.0f} mm deep, centre "
             f"{np.round(opening.T_world_opening[:3, 3], 3)}; admits {len(directions)} of 6 "
             "approach directions"
         )

@@ -1,8 +1,10 @@
 """Typed configuration: dataclasses, loaded from YAML or dictionaries with checked keys and types.
 
-Every component's settings are a frozen dataclass with documented defaults. ``from_dict`` builds one
-from plain data (for example a parsed YAML file), rejecting unknown keys and values of the wrong
-type with a ``ValueError`` that names the offending key path.
+Every component's settings are a frozen dataclass with documented defaults, or one of the core's
+parameter structs (``cplace.ObjectModelParams``, ``cplace.PlannerParams``, ...), whose defaults are
+the C++ defaults and which validate themselves. ``from_dict`` builds one from plain data (for
+example a parsed YAML file), rejecting unknown keys and values of the wrong type with a
+``ValueError`` that names the offending key path.
 """
 
 from __future__ import annotations
@@ -13,12 +15,40 @@ import typing
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 T = TypeVar("T")
 
 
+def is_core_params(cls: Any) -> bool:
+    """True for the core's parameter structs (`cplace.ObjectModelParams`, `cplace.PlannerParams`,
+    ...): bound classes that list their fields in `_fields` and validate themselves."""
+    return isinstance(cls, type) and cls.__module__ == "cplace._core" and hasattr(cls, "_fields")
+
+
+def _core_params(cls: type, value: Any, path: str) -> Any:
+    """The core's parameter struct `cls` from a mapping of its fields (nested structs as nested
+    mappings); the struct's own constructor checks types and ranges."""
+    if isinstance(value, cls):
+        return value
+    if not isinstance(value, dict):
+        raise ValueError(f"{path}: expected a mapping for {cls.__name__}, got {value!r}")
+    unknown = sorted(set(value) - set(cls._fields))
+    if unknown:
+        where = f"{path}: " if path else ""
+        raise ValueError(
+            f"{where}unknown keys {unknown} for {cls.__name__}; known: {sorted(cls._fields)}"
+        )
+    try:
+        return cls(**value)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{path}: {error}") from None
+
+
 def _convert(value: Any, annotation: Any, path: str) -> Any:
+    if is_core_params(annotation):
+        return _core_params(annotation, value, path)
     origin = typing.get_origin(annotation)
     args = typing.get_args(annotation)
     if annotation is Any:
@@ -116,6 +146,10 @@ def to_dict(config: Any) -> dict[str, Any]:
     def plain(value: Any) -> Any:
         if dataclasses.is_dataclass(value):
             return {f.name: plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        if is_core_params(type(value)):
+            return {name: plain(getattr(value, name)) for name in type(value)._fields}
+        if isinstance(value, np.ndarray):
+            return value.tolist()
         if isinstance(value, tuple | list):
             return [plain(v) for v in value]
         if isinstance(value, Path):

@@ -26,7 +26,7 @@ from cplace.sim import resolved_urdf_path
 ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
 BASE = from_dict(
     TrialConfig,
-    {"pipeline": {"planning": {"roadmap_nodes": 1500, "roadmap_cache": str(ROADMAP_CACHE)}}},
+    {"pipeline": {"planning": {"roadmap_nodes": 1500, "cache_dir": str(ROADMAP_CACHE)}}},
 )
 # Fields of a trial that do not depend on the machine's speed.
 SAME = ("method", "object", "opening", "seed", "outcome", "mode", "sensing_actions",
@@ -96,7 +96,7 @@ def test_a_folder_refuses_trials_of_another_configuration(local_run, tmp_path):
     assert len(read_records(out)) == 2
     # Where the roadmaps are cached is not part of the configuration (another machine's cache).
     elsewhere = from_dict(TrialConfig, {"pipeline": {"planning": {
-        "roadmap_nodes": 1500, "roadmap_cache": str(tmp_path / "cache")}}})  # fmt: skip
+        "roadmap_nodes": 1500, "cache_dir": str(tmp_path / "cache")}}})  # fmt: skip
     assert run_bench(spec(base=elsewhere), out, progress=False).ran == []
 
 

@@ -197,10 +197,11 @@ def test_same_seed_same_sets(box_view):
 
 def test_stats_count_evaluated_candidates(box_view):
     model, _ = box_view
-    _, stats = cplace.FingerGraspSampler().sample_with_stats(model)
+    stats = cplace.FingerGraspSampler().sample_with_stats(model).stats
     p = cplace.FingerGraspParams()
     assert stats.candidates == stats.samples * 2 * p.num_rotations * p.num_offsets
-    grasps, vstats = cplace.VacuumGraspSampler().sample_with_stats(model)
+    sampled = cplace.VacuumGraspSampler().sample_with_stats(model)
+    grasps, vstats = sampled.grasps, sampled.stats
     assert vstats.accepted >= len(grasps) and vstats.candidates == vstats.samples
 
 

@@ -48,7 +48,9 @@ def placements(vacuum_face_down: bool) -> list[cplace.Placement]:
 def setup(tmp_path_factory):
     robot = cplace.RobotModel.from_urdf(urdf_path(tmp_path_factory.mktemp("urdf")))
     cache = str(tmp_path_factory.mktemp("roadmaps"))
-    params = cplace.PlannerParams(roadmap_nodes=NODES, cache_dir=cache, seed=1, acm_samples=300)
+    params = cplace.PlannerParams(
+        roadmap_nodes=NODES, cache_dir=cache, seed=1, world={"acm_samples": 300, "seed": 1}
+    )
     planner = cplace.ManipulationPlanner(robot, environment(), params)
     return robot, planner, params
 
@@ -60,10 +62,10 @@ def home(robot):
 def released_object_pose(robot, result) -> np.ndarray:
     """Where the plan lets go of the object: the placing arm's tip at the end of the insertion."""
     insert = next(a for a in result.plan.actions if a.type == "insert")
-    T_tip_object = (
-        result.plan.T_left_tip_object if insert.arm == "left" else result.plan.T_right_tip_object
+    T_tool_object = (
+        result.plan.T_left_tool_object if insert.arm == "left" else result.plan.T_right_tool_object
     )
-    return robot.tip_pose(insert.arm, insert.path[-1]) @ T_tip_object
+    return robot.tip_pose(insert.arm, insert.path[-1]) @ T_tool_object
 
 
 def assert_released_above_target(robot, result):
@@ -85,7 +87,7 @@ def test_place_when_the_left_arm_reaches_an_admitted_orientation(setup):
     result = planner.plan(
         box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, q_left, q_right
     )
-    assert result.status == "solved", result.stats
+    assert result.solved, result.stats
     assert result.plan.mode == "place"
     labels = [a.label for a in result.plan.actions]
     assert labels == [
@@ -143,7 +145,7 @@ def test_place_a_box_modelled_from_views(setup):
     assert candidates
     q_left, q_right = home(robot)
     result = planner.plan(model, [grasp], [], candidates, q_left, q_right)
-    assert result.status == "solved", result.stats
+    assert result.solved, result.stats
     assert result.plan.mode == "place"
     assert planner.verify(result.plan, model, q_left, q_right) == ""
     assert result.stats.planning_time < 2.0
@@ -153,7 +155,7 @@ def test_verify_reports_a_collision_the_plan_does_not_avoid(setup):
     robot, planner, _ = setup
     box = box_standing()
     result = planner.plan(box, [top_vacuum_grasp()], [], placements(False), *home(robot))
-    assert result.status == "solved"
+    assert result.solved
     # A much larger object at the same place: its carried bulk hits the table rim on insertion.
     big = cplace.PlanningObject.box([0.30, 0.30, 0.10], box.T_world_object)
     assert planner.verify(result.plan, big, *home(robot)) != ""
@@ -167,11 +169,11 @@ def test_hoff_place_when_only_the_right_arm_can_place(setup):
     q_left, q_right = home(robot)
     # The vacuum face would point into the receptacle: the left arm alone cannot place.
     alone = planner.plan(box, [top_vacuum_grasp()], [], candidates, q_left, q_right)
-    assert alone.status == "no_solution"
+    assert alone.status == cplace.PlanStatus.NO_SOLUTION and not alone.solved
     result = planner.plan(
         box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, q_left, q_right
     )
-    assert result.status == "solved", result.stats
+    assert result.solved, result.stats
     assert result.plan.mode == "hoff-place"
     types = [(a.type, a.arm) for a in result.plan.actions]
     assert ("handoff", "right") in types
@@ -211,7 +213,7 @@ def test_roadmap_reloaded_from_the_cache_is_identical_and_plans_the_same(setup):
     args = (box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(), placements(True))
     first = planner.plan(*args, *home(robot))
     second = again.plan(*args, *home(robot))
-    assert first.status == second.status == "solved"
+    assert first.status == second.status == cplace.PlanStatus.SOLVED
     assert [a.label for a in first.plan.actions] == [a.label for a in second.plan.actions]
     for a, b in zip(first.plan.actions, second.plan.actions, strict=True):
         np.testing.assert_array_equal(a.path, b.path)
@@ -236,7 +238,7 @@ def lifted(robot, result):
     """The left arm's configuration after the pick's lift and the box's pose there."""
     lift = next(a for a in result.plan.actions if a.label == "lift")
     q = lift.path[-1]
-    return q, robot.tip_pose("left", q) @ result.plan.T_left_tip_object
+    return q, robot.tip_pose("left", q) @ result.plan.T_left_tool_object
 
 
 def test_planning_resumes_with_the_object_in_the_hand(setup):
@@ -246,7 +248,7 @@ def test_planning_resumes_with_the_object_in_the_hand(setup):
         box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(),
         placements(vacuum_face_down=False), q_left, q_right,
     )  # fmt: skip
-    assert first.status == "solved"
+    assert first.solved
     q_lift, T_held = lifted(robot, first)
     held_box = cplace.PlanningObject.box(BOX, T_held)
     # A sensing viewpoint: the box turned a quarter about the vertical, 15 cm higher.
@@ -254,11 +256,11 @@ def test_planning_resumes_with_the_object_in_the_hand(setup):
     view[2, 3] += 0.15
     move = planner.plan_move_holding(held_box, top_vacuum_grasp(), view, q_left=q_lift,
                                      q_right=q_right)  # fmt: skip
-    assert move.status == "solved", dict(move.stats.rejections)
+    assert move.solved, dict(move.stats.rejections)
     assert [a.label for a in move.plan.actions] == ["to_view"]
     path = move.plan.actions[0].path
     np.testing.assert_allclose(path[0], q_lift)
-    at_view = robot.tip_pose("left", path[-1]) @ move.plan.T_left_tip_object
+    at_view = robot.tip_pose("left", path[-1]) @ move.plan.T_left_tool_object
     np.testing.assert_allclose(at_view, view, atol=2e-3)
     assert planner.verify(move.plan, held_box, q_lift, q_right, held_by="left") == ""
     # From the viewpoint, the rest of the task: no pick, straight to the transfer.
@@ -267,7 +269,7 @@ def test_planning_resumes_with_the_object_in_the_hand(setup):
         viewed_box, top_vacuum_grasp(), bottom_finger_grasps(),
         placements(vacuum_face_down=False), path[-1], q_right,
     )  # fmt: skip
-    assert rest.status == "solved", dict(rest.stats.rejections)
+    assert rest.solved, dict(rest.stats.rejections)
     assert rest.plan.actions[0].label in ("transfer", "to_handoff")
     assert "attach" not in [a.type for a in rest.plan.actions]
     assert planner.verify(rest.plan, viewed_box, path[-1], q_right, held_by="left") == ""
@@ -288,7 +290,7 @@ def test_a_task_agnostic_pick_ends_with_the_object_lifted(setup):
     robot, planner, _ = setup
     q_left, q_right = home(robot)
     result = planner.plan_pick(box_standing(), [top_vacuum_grasp()], q_left, q_right)
-    assert result.status == "solved" and result.plan.mode == "pick"
+    assert result.solved and result.plan.mode == "pick"
     labels = [a.label for a in result.plan.actions]
     assert labels == ["to_pregrasp", "approach", "attach", "lift_off", "lift"]
     assert planner.verify(result.plan, box_standing(), q_left, q_right) == ""

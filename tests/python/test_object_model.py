@@ -135,7 +135,7 @@ def test_first_view_frame_and_table():
     camera = orbit_camera(box.T_world_shape[:3, 3], 0.6, 0.4, 0.6)
     depth, mask = render(scene, FINE, camera)
     model = cplace.ObjectModel.from_view(depth, mask, FINE, camera, TABLE)
-    assert model.resolution == 0.005
+    assert model.resolution == cplace.ObjectModelParams().resolution == 0.004
     np.testing.assert_allclose(model.T_world_object[:3, :3], camera[:3, :3], atol=1e-12)
     # The origin is the centroid of the masked points.
     centroid = cplace.back_project(FINE, depth, mask, camera).mean(axis=0)
@@ -297,11 +297,10 @@ def test_copies_are_independent():
 
 def test_params_defaults_keywords_and_repr():
     p = cplace.ObjectModelParams()
-    assert (p.resolution, p.max_dim, p.correspondence_threshold) == (0.005, 0.30, 0.0)
+    assert (p.resolution, p.max_dim, p.correspondence_threshold) == (0.004, 0.30, 0.0)
     assert p.table_margin > 0 and p.depth_margin > 0 and p.carve_footprint == 1
     q = cplace.ObjectModelParams(resolution=0.01, max_dim=0.2, correspondence_threshold=0.012)
     assert "resolution=0.01" in repr(q) and "max_dim=0.2" in repr(q)
-    assert "one voxel" in repr(p)
     for name, value in [
         ("resolution", 0.0),
         ("resolution", float("nan")),

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
+from cplace import Opening
 from cplace.objects import BUILTIN_OBJECTS, builtin_object
 from cplace.sim.openings import (
-    Opening,
     admitted_approach_directions,
     opening_size,
     receptacle_depth,
@@ -62,7 +62,7 @@ def test_rejections():
 def test_receptacle_volume_contains_points_below_the_hole_only():
     T = np.eye(4)
     T[:3, 3] = (0.5, 0.0, 0.75)
-    opening = Opening(T, width=0.1, length=0.2, depth=0.3)
+    opening = Opening(T, (0.2, 0.1), 0.3)  # (length, width)
     points = np.array(
         [
             [0.5, 0.0, 0.6],  # inside
@@ -74,5 +74,25 @@ def test_receptacle_volume_contains_points_below_the_hole_only():
         ]
     )
     assert opening.contains(points).tolist() == [True, True, False, False, False, False]
+    assert opening.contains(points, tolerance=0.025).tolist() == [
+        True,
+        True,
+        False,
+        True,
+        True,
+        False,
+    ]
     corners = opening.corners_world()
     assert np.allclose(np.ptp(corners, axis=0), (0.2, 0.1, 0.0))
+    # Counter-clockwise seen from above, from the +x+y corner.
+    np.testing.assert_allclose(corners[0], (0.6, 0.05, 0.75))
+    edges = np.diff(np.vstack([corners, corners[:1]]), axis=0)
+    assert all(np.cross(edges[i], edges[(i + 1) % 4])[2] > 0 for i in range(4))
+    # A turned opening turns its corners with it.
+    T_turned = T.copy()
+    T_turned[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]
+    turned = Opening(T_turned, (0.2, 0.1), 0.3)
+    assert np.allclose(np.ptp(turned.corners_world(), axis=0), (0.1, 0.2, 0.0))
+    assert turned.contains([[0.5, 0.09, 0.6]]).tolist() == [True]
+    with pytest.raises(ValueError, match="points_world"):
+        opening.contains(np.zeros((2, 2)))

@@ -75,3 +75,13 @@ def test_the_stub_declares_every_name_exported_from_the_core():
     from_core = [n for n in cplace.__all__ if n != "__version__" and hasattr(cplace._core, n)]
     missing = sorted(set(from_core) - declared)
     assert not missing, f"_core.pyi lacks {missing}"
+
+
+def test_the_stub_is_generated_from_the_compiled_module(tmp_path):
+    """The committed stub is pybind11-stubgen's output for the module as built: a signature that
+    changes without `make stubs` fails here."""
+    tools = Path(__file__).resolve().parents[2] / "tools"
+    fresh = tmp_path / "_core.pyi"
+    subprocess.run([sys.executable, str(tools / "generate_stubs.py"), str(fresh)], check=True)
+    committed = (Path(cplace.__file__).parent / "_core.pyi").read_text()
+    assert fresh.read_text() == committed, "python/cplace/_core.pyi is stale: run `make stubs`"

@@ -37,7 +37,7 @@ def trial_config(name: str, opening: str = "wide", seed: int = 0, **scene) -> Tr
             "world": {"object": {"name": name}, "scene": {"opening": opening, **scene},
                       "seed": seed},
             "pipeline": {"planning": {"roadmap_nodes": NODES,
-                                      "roadmap_cache": str(ROADMAP_CACHE)}},
+                                      "cache_dir": str(ROADMAP_CACHE)}},
         },
     )  # fmt: skip
 

@@ -47,6 +47,12 @@ struct Environment {
                                         const Eigen::Vector2d& table_size, double thickness,
                                         const Opening& opening, double wall_thickness = 0.01);
 
+  /// A solid table, one box named "table", whose top surface is centred at `T_world_table_top`:
+  /// the cell of table_with_opening without the opening. Throws std::invalid_argument naming the
+  /// argument when the sizes are not positive and finite or the pose is not rigid.
+  static Environment table(const Eigen::Isometry3d& T_world_table_top,
+                           const Eigen::Vector2d& table_size, double thickness);
+
   /// A canonical text of every box (names, poses, sizes), for cache keys.
   std::string digest() const;
 };
@@ -60,7 +66,7 @@ struct ObjectState {
   CollisionGeometryPtr geometry;
   /// Arm whose tip carries the object; -1: the object stands in the world.
   int attached_arm = -1;
-  /// T_world_object when standing; T_tip_object when attached.
+  /// T_world_object when standing; T_tool_object when attached.
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   /// Bit a set: arm a's gripper links may touch the object (it grasps or is about to grasp it).
   /// The carrying arm's gripper links always may.
@@ -87,6 +93,13 @@ struct CollisionWorldParams {
 
   void validate() const;
 };
+
+/// The default collision-world settings with the link meshes grown by `mesh_padding` metres.
+inline CollisionWorldParams padded_world_params(double mesh_padding) {
+  CollisionWorldParams params;
+  params.mesh_padding = mesh_padding;
+  return params;
+}
 
 /// Two named bodies ("link:<name>", "env:<name>", "object").
 using BodyPair = std::pair<std::string, std::string>;

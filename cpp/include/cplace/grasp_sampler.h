@@ -80,6 +80,12 @@ struct GraspSamplingStats {
   std::size_t accepted = 0;    ///< candidates that passed every check (before per-face caps)
 };
 
+/// The grasps of a sampling run, best first, and what the run evaluated.
+struct GraspSamplingResult {
+  std::vector<Grasp> grasps;
+  GraspSamplingStats stats;
+};
+
 /// Vacuum grasps: contacts sampled uniformly over S, normals from S's neighbourhood, oriented
 /// away from the interior of S ∪ U; a grasp is kept when the cup's disc lies on a flat patch of S
 /// and the tool's volume is free of every voxel of S ∪ U (or of S when not conservative). Ranked

@@ -50,8 +50,9 @@ struct PlannerParams {
   /// A shortened insertion ends this far (along its path) above the first pose at which the arm
   /// would collide: the executed arm lags and sways by millimetres under load.
   double insertion_clearance = 0.01;
-  /// Vacuum grasps tried (best first).
-  int max_grasps = 20;
+  /// Vacuum grasps tried (best first): a pick is cheap to reject, and the grasps that suit the
+  /// placement are often far down the ranking.
+  int max_grasps = 100;
   /// Finger grasps tried per handoff pose (best first).
   int max_finger_grasps = 10;
   /// Object poses sampled for handoffs per vacuum grasp.
@@ -62,9 +63,16 @@ struct PlannerParams {
   Eigen::Vector3d handoff_half_extent = Eigen::Vector3d(0.10, 0.10, 0.10);
   /// Step of the straight-line Cartesian motions.
   double cartesian_step = 0.005;
+  /// Inverse kinematics of grasp, handoff and placement configurations (its seed is offset per
+  /// call from `seed`).
   IkParams ik;
+  /// Limits of each roadmap query.
   RoadmapQueryParams query;
-  CollisionWorldParams world;
+  /// The collision world. The planner pads the robot's meshes by 4 mm (the bare collision world's
+  /// default is 1 mm, PyBullet's margin): the executed arm lags its path by a few milliradians,
+  /// millimetres at the links, and 1 mm lets the arms graze each other.
+  CollisionWorldParams world = padded_world_params(0.004);
+  /// Largest joint-space step between the states checked along an edge while a roadmap is grown.
   double roadmap_build_resolution = 0.05;
 
   void validate() const;
@@ -79,9 +87,10 @@ struct PlanningObject {
 
   /// A box of full sides `size` known completely (S ∪ U = S).
   static PlanningObject box(const Eigen::Vector3d& size, const Eigen::Isometry3d& T_world_object);
-  /// From a voxel model: its octree geometries and its pose. `observed_only`: S alone stands for
-  /// the object in both roles (what a pipeline that ignores U believes; the baselines').
-  static PlanningObject from_model(const ObjectModel& model, bool observed_only = false);
+  /// From a voxel model: its octree geometries and its pose. `conservative` (the default): S ∪ U
+  /// is the conservative geometry and S the optimistic one; false: S alone stands for the object
+  /// in both roles (what a pipeline that ignores U believes; the baselines').
+  static PlanningObject from_model(const ObjectModel& model, bool conservative = true);
 };
 
 enum class ActionType {
@@ -119,9 +128,9 @@ struct Plan {
   Placement placement;
   Grasp vacuum_grasp;
   Grasp finger_grasp;  ///< hoff-place only
-  /// T_tip_object of the carrying arm for the vacuum and finger grasps.
-  Eigen::Isometry3d T_left_tip_object = Eigen::Isometry3d::Identity();
-  Eigen::Isometry3d T_right_tip_object = Eigen::Isometry3d::Identity();
+  /// T_tool_object of the carrying arm for the vacuum and finger grasps.
+  Eigen::Isometry3d T_left_tool_object = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_right_tool_object = Eigen::Isometry3d::Identity();
 };
 
 struct PlanStats {
@@ -137,10 +146,23 @@ struct PlanStats {
   std::map<std::string, int> rejections;
 };
 
+/// How a planning call ended.
+enum class PlanStatus {
+  kSolved,       ///< a plan was found
+  kNoSolution,   ///< the time limit or the candidates ran out
+  kNotSolvable,  ///< there is nothing to plan for (no placement fits the object's estimate)
+};
+
+/// "solved", "no_solution" or "not_solvable".
+const char* to_string(PlanStatus status);
+
+/// The outcome of a planning call: how it ended, the plan (when solved) and what the search did.
 struct PlanResult {
-  std::string status;  ///< "solved", "no_solution" (limits or candidates exhausted), "not_solvable"
+  PlanStatus status = PlanStatus::kNoSolution;
   Plan plan;
   PlanStats stats;
+
+  bool solved() const { return status == PlanStatus::kSolved; }
 };
 
 /// The planner: the collision world and one roadmap per arm, built or loaded at construction.

@@ -24,8 +24,9 @@ namespace cplace {
 
 /// Parameters of the voxel model. Lengths are in metres.
 struct ObjectModelParams {
-  /// Edge length of a voxel.
-  double resolution = 0.005;
+  /// Edge length of a voxel. At 5 mm the box around S ∪ U of a fully sensed object grows past the
+  /// opening's 2 cm tolerance (a sugar box's B_O: 6.3 cm against a 5.9 cm opening).
+  double resolution = 0.004;
   /// D_max: voxels whose centre is at least this far from the origin are never part of the model.
   double max_dim = 0.30;
   /// δc: a point of a new view within this distance of an S voxel centre is already known; else

@@ -3,6 +3,7 @@
 /// target poses of the object that fit it.
 
 #include <Eigen/Geometry>
+#include <array>
 
 namespace cplace {
 
@@ -18,6 +19,14 @@ struct Opening {
 
   /// Throws std::invalid_argument naming the bad field (non-positive sizes, non-rigid pose).
   void validate() const;
+
+  /// The opening's four corners on the table top, world frame, counter-clockwise seen from above
+  /// (+x+y first).
+  std::array<Eigen::Vector3d, 4> corners_world() const;
+
+  /// Whether `point_world` lies in the receptacle's volume (the opening's footprint, from the table
+  /// top down to the receptacle's floor), that volume grown by `tolerance` metres on every side.
+  bool contains(const Eigen::Vector3d& point_world, double tolerance = 0.0) const;
 };
 
 /// One candidate target pose of the object inside the receptacle.

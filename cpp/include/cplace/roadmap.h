@@ -36,6 +36,9 @@ struct RoadmapParams {
 struct MotionCheckParams {
   double max_joint_step = 0.017453292519943295;  ///< 1 degree
   double max_cartesian_step = 0.01;              ///< 1 cm
+
+  /// Throws std::invalid_argument naming the first parameter out of range.
+  void validate() const;
 };
 
 /// True when some state of the straight joint-space motion of `arm` from `from` to `to` collides,
@@ -54,7 +57,11 @@ struct RoadmapQueryParams {
   int max_searches = 200;
   /// Seconds before giving up.
   double time_limit = 5.0;
+  /// Density of the edge checks.
   MotionCheckParams check;
+
+  /// Throws std::invalid_argument naming the first parameter out of range.
+  void validate() const;
 };
 
 /// The outcome of a query.

@@ -121,6 +121,17 @@ class RobotModel {
                                                   const IkParams& params = {},
                                                   const Eigen::VectorXd* seed = nullptr) const;
 
+  /// Joint path of `arm` that moves its tip on a straight line from its pose at `q0` to
+  /// `T_world_tip_goal` (the orientation interpolated by slerp, kept when the two agree), in steps
+  /// of at most `step` metres, each solved by inverse kinematics seeded with the previous
+  /// configuration (one solver start per step, `params`' tolerances). `q0` comes first. Empty when
+  /// a step has no solution or moves some joint by more than `max_joint_jump` radians (a branch
+  /// change of the arm, not a straight motion).
+  std::vector<Eigen::VectorXd> cartesian_path(int arm, const Eigen::VectorXd& q0,
+                                              const Eigen::Isometry3d& T_world_tip_goal,
+                                              double step, const IkParams& params = {},
+                                              double max_joint_jump = 0.2) const;
+
   /// Solver calls made by inverse_kinematics so far (all copies of this model).
   std::uint64_t ik_solver_calls() const;
 

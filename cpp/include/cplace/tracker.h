@@ -37,8 +37,9 @@ struct TrackerParams {
   /// Fewer segment points than this (after filtering) and the frame cannot be tracked.
   int min_segment_points = 30;
   /// Fitness (fraction of segment points within refine_icp_max_distance of the model after the
-  /// refinement) below which the object is lost.
-  double min_fitness = 0.6;
+  /// refinement) below which the object is lost. While S is incomplete, faces never seen before
+  /// can be half of the segment of a good fit.
+  double min_fitness = 0.3;
   /// Inlier RMSE above which the object is lost.
   double max_inlier_rmse = 0.004;
   /// A registration that moves the object farther than this from the gripper's prediction in one

@@ -87,10 +87,10 @@ def key_poses(kinematics, executed) -> list[tuple[str, np.ndarray]]:
         for action in plan.actions[:done]:
             if not action.carrying or action.type not in ("move", "insert"):
                 continue
-            T_tip_object = (
-                plan.T_left_tip_object if action.arm == "left" else plan.T_right_tip_object
+            T_tool_object = (
+                plan.T_left_tool_object if action.arm == "left" else plan.T_right_tool_object
             )
-            T = kinematics.tip_pose(action.arm, action.path[-1]) @ T_tip_object
+            T = kinematics.tip_pose(action.arm, action.path[-1]) @ T_tool_object
             out.append((action.label, T))
     return out
 

@@ -97,8 +97,8 @@ class TrialRecorder(TrialObserver):
         task.create_dataset("table_height", data=world.table_height)
         opening = task.create_group("opening")
         opening.create_dataset("T_world_opening", data=world.opening.T_world_opening)
-        for name in ("width", "length", "depth"):
-            opening.attrs[name] = float(getattr(world.opening, name))
+        length, width = (float(v) for v in world.opening.size)
+        opening.attrs.update(width=width, length=length, depth=float(world.opening.depth))
         h, w = frame.depth.shape
         frames = f.create_group("frames")
         self._series = {}
@@ -241,8 +241,8 @@ def replay(path: str | Path, out: str | Path, pictures: int = 12) -> dict[str, P
     from PIL import Image, ImageDraw
 
     from .. import _core
+    from .._core import Opening
     from ..sim.camera import LABEL_TARGET, CameraFrame
-    from ..sim.openings import Opening
     from ..sim.picture import scene_picture
 
     if not isinstance(pictures, int) or pictures < 1:
@@ -266,8 +266,8 @@ def replay(path: str | Path, out: str | Path, pictures: int = 12) -> dict[str, P
             robot_labels=(),
         )
         o = task["opening"]
-        opening = Opening(o["T_world_opening"][...], *(o.attrs[k] for k in ("width", "length")),
-                          o.attrs["depth"])  # fmt: skip
+        size = (o.attrs["length"], o.attrs["width"])
+        opening = Opening(o["T_world_opening"][...], size, o.attrs["depth"])
         paths["task"] = out / "task.png"
         scene_picture(frame, opening).save(paths["task"])
 

@@ -108,7 +108,7 @@ class BenchSpec:
         """What must agree between runs that share a folder: everything but the trial keys and
         where the roadmaps are cached (another machine resumes with its own cache)."""
         base = to_dict(self.base)
-        base["pipeline"]["planning"].pop("roadmap_cache", None)
+        base["pipeline"]["planning"].pop("cache_dir", None)
         return {"base": base, "record": self.record}
 
 

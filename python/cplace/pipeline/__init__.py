@@ -15,10 +15,9 @@ from .baselines import BaselinePipeline, HandoffBaselinePipeline
 from .config import (
     ExecutionConfig,
     GraspConfig,
-    PerceptionConfig,
     PipelineConfig,
-    PlanningConfig,
     SensingConfig,
+    default_planner_params,
     default_roadmap_cache,
 )
 from .executor import ExecutionReport, Executor
@@ -36,14 +35,13 @@ __all__ = [
     "HandoffBaselinePipeline",
     "InHandTracker",
     "ModelSnapshot",
-    "PerceptionConfig",
     "PipelineConfig",
     "PipelineResult",
-    "PlanningConfig",
     "ProposedPipeline",
     "SensingConfig",
     "adapt_to_tracking",
     "corrected_configuration",
+    "default_planner_params",
     "default_roadmap_cache",
     "object_frame_points",
     "pose_error",

@@ -5,6 +5,7 @@ pose, and decide how the rest of the plan must change.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -13,14 +14,18 @@ import numpy as np
 
 @dataclass(frozen=True)
 class AdaptationThresholds:
-    """Below `correct_*` the plan stands as it is; up to `replan_*` the target is corrected and
+    """Below `ignore_*` the plan stands as it is; up to `correct_*` the target is corrected and
     the local connection re-planned; beyond, the rest of the plan is re-planned from the current
-    state. Metres and radians."""
+    state. Metres and radians.
 
-    ignore_translation: float = 0.002
-    ignore_rotation: float = np.radians(1.0)
-    correct_translation: float = 0.03
-    correct_rotation: float = np.radians(15.0)
+    Below 4 mm and 2 degrees the plan holds: the tracker's own noise is about 2 mm, and the
+    opening's tolerance is 1 cm a side. Up to 2 cm and 5 degrees the plan is re-made from the
+    tracked pose; beyond, the executor trusts a firm grasp over the fit of a partial model."""
+
+    ignore_translation: float = 0.004
+    ignore_rotation: float = math.radians(2.0)
+    correct_translation: float = 0.02
+    correct_rotation: float = math.radians(5.0)
 
     def __post_init__(self) -> None:
         for name in ("ignore_translation", "ignore_rotation"):

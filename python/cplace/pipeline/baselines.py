@@ -30,22 +30,21 @@ class BaselinePipeline(ProposedPipeline):
 
     def planning_object(self, model):
         """S alone stands for the object (the baseline has no notion of U)."""
-        return _core.PlanningObject.from_model(model, observed_only=True)
+        return _core.PlanningObject.from_model(model, conservative=False)
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         cfg = self.config
-        planner, opening, vacuum_sampler, finger_sampler, placements, model, executor = self._begin(
-            robot, on_frame, kinematics, result
-        )
+        run = self._begin(robot, on_frame, kinematics, result)
+        planner, model, executor = run.planner, run.model, run.executor
 
         # The task-agnostic pick over what was seen.
         with self._stage(result, "grasps_and_placements"):
-            vacuum = vacuum_sampler.sample(model, False, self.seed)
+            vacuum = run.vacuum_sampler.sample(model, False, self.seed)
         result.vacuum_grasps = list(vacuum)
         with self._stage(result, "planning"):
             picked = planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
         self._record(result, "pick", picked)
-        if picked.status != "solved":
+        if not picked.solved:
             result.status = "no_solution"
             result.detail = "no feasible pick"
             return
@@ -66,7 +65,7 @@ class BaselinePipeline(ProposedPipeline):
                     self.planning_object(model), held, T_view, *self._q(robot)
                 )
             self._record(result, "to a viewpoint", moved)
-            if moved.status != "solved":
+            if not moved.solved:
                 continue
             if not self._show(moved.plan, executor, model, result):
                 return
@@ -77,21 +76,25 @@ class BaselinePipeline(ProposedPipeline):
 
         # Plan over S, S taken for the whole object.
         with self._stage(result, "grasps_and_placements"):
-            tool = vacuum_sampler.tool_points(held)
-            fingers = finger_sampler.sample(model, False, self.seed, tool) if self.handoffs else []
-            targets = self._for_the_load(placements.generate(model, opening, False), executor, held)
+            tool = run.vacuum_sampler.tool_points(held)
+            fingers = (
+                run.finger_sampler.sample(model, False, self.seed, tool) if self.handoffs else []
+            )
+            targets = self._for_the_load(
+                run.placements.generate(model, run.opening, False), executor, held
+            )
         result.finger_grasps = list(fingers)
         with self._stage(result, "planning"):
             planned = planner.plan_holding(
                 self.planning_object(model), held, fingers, targets, *self._q(robot), False
             )
         self._record(result, "from the hand", planned)
-        if planned.status != "solved":
+        if not planned.solved:
             result.status = "not_solvable" if not targets else "no_solution"
             result.detail = "no placement of S fits" if not targets else "no plan over S"
             self._finish(result, None, executor, model)
             return
-        self._execute(planned.plan, planner, model, executor, result, "sense-")
+        self._execute(planned.plan, run, result, "sense-")
 
 
 class HandoffBaselinePipeline(BaselinePipeline):

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .. import _core
 from .adaptation import AdaptationThresholds
 
 
@@ -18,48 +18,29 @@ def default_roadmap_cache() -> Path:
     return base / "roadmaps"
 
 
-@dataclass(frozen=True)
-class PerceptionConfig:
-    """The object model (Sec. IV)."""
-
-    # Voxel edge, metres: at 5 mm the box around S | U grows past the opening's 2 cm tolerance.
-    resolution: float = 0.004
-    max_dim: float = 0.30  # D_max: no voxel farther than this from the origin, metres
-
-    def params(self):
-        from .. import _core
-
-        return _core.ObjectModelParams(resolution=self.resolution, max_dim=self.max_dim)
-
-
-@dataclass(frozen=True)
-class PlanningConfig:
-    """The manipulation planner (Sec. V)."""
-
-    roadmap_nodes: int = 5000  # PRM* milestones per arm, as in the paper
-    roadmap_cache: Path | None = field(default_factory=default_roadmap_cache)  # None: no cache
-    # Seed of the roadmaps, IK restarts and handoff samples; fixed, so that one cached roadmap
-    # serves every trial (a trial's own seed varies its scene and its grasp samples).
-    seed: int = 0
-    time_limit: float = 30.0  # seconds per plan call
-    max_grasps: int = 100  # vacuum grasps tried, best first (a pick is cheap to reject)
-    max_finger_grasps: int = 10  # finger grasps tried per handoff pose
-    handoff_samples: int = 12  # object poses sampled for handoffs per vacuum grasp
-    # The robot's meshes grow by this much in planning: the executed arm lags its path by a few
-    # milliradians, millimetres at the links (1 mm lets the arms graze each other).
-    mesh_padding: float = 0.004
+def default_planner_params() -> _core.PlannerParams:
+    """The core's planner defaults, with roadmaps cached in `default_roadmap_cache()` (the core's
+    own default, "", builds them every time: a library does not choose a user's folders)."""
+    return _core.PlannerParams(cache_dir=str(default_roadmap_cache()))
 
 
 @dataclass(frozen=True)
 class GraspConfig:
-    """Grasp sampling over the object model (Sec. V)."""
+    """Grasp sampling over the object model (Sec. V): the core's samplers, and the ranking of
+    vacuum grasps for gravity."""
 
-    vacuum_samples: int = 400  # surface points of S tried as vacuum grasps
-    finger_samples: int = 40  # surface points of S | U at which finger-grasp frames are sampled
+    vacuum: _core.VacuumGraspParams = field(default_factory=_core.VacuumGraspParams)
+    fingers: _core.FingerGraspParams = field(default_factory=_core.FingerGraspParams)
     # Vacuum grasps are ranked by their distance to the model's centroid (Sec. V) plus this
     # many metres per unit of (1 - cos tilt), the tilt of the cup's axis from straight down at
     # the object's pose: a seal holds weight best as a pull along its axis (0: the paper's rank).
     vacuum_tilt_penalty: float = 0.4
+
+    def __post_init__(self) -> None:
+        if not self.vacuum_tilt_penalty >= 0:
+            raise ValueError(
+                f"grasps.vacuum_tilt_penalty: expected >= 0 metres, got {self.vacuum_tilt_penalty}"
+            )
 
 
 @dataclass(frozen=True)
@@ -91,26 +72,22 @@ class SensingConfig:
     # seal carries the weight as peel and shear.
     heavy_max_cup_tilt_deg: float = 30.0
 
+    def __post_init__(self) -> None:
+        if self.max_actions < 0:
+            raise ValueError(f"sensing.max_actions: expected >= 0, got {self.max_actions}")
+        if self.max_actions > 0 and (not self.positions or not self.rotations_deg):
+            raise ValueError("sensing: expected at least one position and one rotation")
+
 
 @dataclass(frozen=True)
 class ExecutionConfig:
     """Executing plans on the robot: tracking, adaptation and the guarded insertion."""
 
     track: bool = True  # track the held object on the camera stream while it is carried
-    # Below 4 mm and 2 degrees the plan holds (the tracker's own noise is about 2 mm, and the
-    # opening's tolerance is 1 cm a side); up to 2 cm and 5 degrees the plan is re-made from the
-    # tracked pose; beyond, a fit of a partial model is less likely than a slip of a firm grasp.
-    adaptation: AdaptationThresholds = field(
-        default_factory=lambda: AdaptationThresholds(
-            ignore_translation=0.004,
-            ignore_rotation=math.radians(2.0),
-            correct_translation=0.02,
-            correct_rotation=math.radians(5.0),
-        )
-    )
-    # The tracker loses the object below this fraction of segment points near S: while S is
-    # incomplete, faces never seen before can be half of the segment of a good fit.
-    tracker_min_fitness: float = 0.3
+    # The in-hand tracker (Sec. V): region of interest, ICP steps and when the object is lost.
+    tracker: _core.TrackerParams = field(default_factory=_core.TrackerParams)
+    # When the tracked pose differs from the plan's: keep, correct or re-plan (Sec. V).
+    adaptation: AdaptationThresholds = field(default_factory=AdaptationThresholds)
     # While the object is carried, a frame that shows it turned by this much since the model last
     # grew updates the model (new viewpoints during manipulation; 0: only at sensing actions).
     update_model_every_deg: float = 30.0
@@ -134,47 +111,36 @@ class ExecutionConfig:
     heavy_load: float = 8.0  # newtons
     heavy_carry_speed: float = 0.2  # fraction of the joint velocity limits
 
+    def __post_init__(self) -> None:
+        if not self.contact_force > 0:
+            raise ValueError(f"execution.contact_force: expected > 0 N, got {self.contact_force}")
+        if not 0 <= self.press_distance <= 0.05:
+            raise ValueError(
+                f"execution.press_distance: expected 0 to 0.05 m, got {self.press_distance}"
+            )
+        if not 0 < self.guarded_speed <= 0.5:
+            raise ValueError(
+                f"execution.guarded_speed: expected (0, 0.5] m/s, got {self.guarded_speed}"
+            )
+        if self.checkpoint_frames < 1 or self.track_window_frames < 1:
+            raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
+        if self.max_replans < 0:
+            raise ValueError(f"execution.max_replans: expected >= 0, got {self.max_replans}")
+        if not 0 < self.heavy_carry_speed <= 1:
+            raise ValueError(
+                f"execution.heavy_carry_speed: expected (0, 1], got {self.heavy_carry_speed}"
+            )
+
 
 @dataclass(frozen=True)
 class PipelineConfig:
-    """The proposed pipeline: the first view, plans over S | U or S, sensing actions, execution."""
+    """The proposed pipeline: the first view, plans over S | U or S, sensing actions, execution.
+    `perception`, `planning` and `placements` are the core's own parameter objects: their
+    defaults are the C++ defaults, and they validate themselves."""
 
-    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
-    planning: PlanningConfig = field(default_factory=PlanningConfig)
+    perception: _core.ObjectModelParams = field(default_factory=_core.ObjectModelParams)
+    planning: _core.PlannerParams = field(default_factory=default_planner_params)
+    placements: _core.PlacementParams = field(default_factory=_core.PlacementParams)
     grasps: GraspConfig = field(default_factory=GraspConfig)
     sensing: SensingConfig = field(default_factory=SensingConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
-
-    def __post_init__(self) -> None:
-        self.perception.params()  # validates resolution and max_dim (names the bad one)
-        p = self.planning
-        if p.roadmap_nodes < 10:
-            raise ValueError(f"planning.roadmap_nodes: expected >= 10, got {p.roadmap_nodes}")
-        if not p.time_limit > 0:
-            raise ValueError(f"planning.time_limit: expected > 0 seconds, got {p.time_limit}")
-        s = self.sensing
-        if s.max_actions < 0:
-            raise ValueError(f"sensing.max_actions: expected >= 0, got {s.max_actions}")
-        if s.max_actions > 0 and (not s.positions or not s.rotations_deg):
-            raise ValueError("sensing: expected at least one position and one rotation")
-        if self.grasps.vacuum_samples < 1 or self.grasps.finger_samples < 1:
-            raise ValueError("grasps: expected at least one vacuum and one finger sample")
-        e = self.execution
-        if not e.contact_force > 0:
-            raise ValueError(f"execution.contact_force: expected > 0 N, got {e.contact_force}")
-        if not 0 <= e.press_distance <= 0.05:
-            raise ValueError(
-                f"execution.press_distance: expected 0 to 0.05 m, got {e.press_distance}"
-            )
-        if not 0 < e.guarded_speed <= 0.5:
-            raise ValueError(
-                f"execution.guarded_speed: expected (0, 0.5] m/s, got {e.guarded_speed}"
-            )
-        if not 0 <= e.tracker_min_fitness <= 1:
-            raise ValueError(
-                f"execution.tracker_min_fitness: expected [0, 1], got {e.tracker_min_fitness}"
-            )
-        if e.checkpoint_frames < 1 or e.track_window_frames < 1:
-            raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
-        if e.max_replans < 0:
-            raise ValueError(f"execution.max_replans: expected >= 0, got {e.max_replans}")

@@ -16,7 +16,6 @@ from typing import Literal
 
 import numpy as np
 
-from .. import _core
 from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error
 from .config import ExecutionConfig
 from .tracking import InHandTracker
@@ -27,25 +26,16 @@ MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update t
 
 
 def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002, direction=None):
-    """Joint waypoints moving the arm's tool `distance` metres along its own z axis, or along
-    the world `direction` (orientation fixed), by inverse kinematics seeded with the previous
-    waypoint; None when a step fails."""
+    """Joint waypoints (without `q0`) moving the arm's tool `distance` metres along its own z axis,
+    or along the world `direction`, orientation fixed (the core's `RobotModel.cartesian_path`);
+    None when a step fails."""
     q = np.asarray(q0, dtype=np.float64)
     T0 = kinematics.tip_pose(arm, q)
     axis = T0[:3, 2] if direction is None else np.asarray(direction, dtype=np.float64)
-    axis = axis / np.linalg.norm(axis)
-    n = max(1, int(np.ceil(abs(distance) / step)))
-    params = _core.IkParams(max_attempts=1, max_solutions=1)
-    path = []
-    for i in range(1, n + 1):
-        T = T0.copy()
-        T[:3, 3] = T0[:3, 3] + axis * distance * i / n
-        solutions = kinematics.inverse_kinematics(arm, T, params, q)
-        if not solutions or np.max(np.abs(solutions[0] - q)) > 0.2:
-            return None
-        q = np.asarray(solutions[0])
-        path.append(q)
-    return np.array(path)
+    T_goal = T0.copy()
+    T_goal[:3, 3] = T0[:3, 3] + axis / np.linalg.norm(axis) * distance
+    path = kinematics.cartesian_path(arm, q, T_goal, step)
+    return path[1:] if len(path) else None
 
 
 class ContactDetector:
@@ -80,7 +70,7 @@ class Held:
 
     arm: str
     grasp: object  # cplace.Grasp
-    T_tip_object: np.ndarray
+    T_tool_object: np.ndarray
     tracker: InHandTracker | None = None
     load: float | None = None  # the object's weight felt by the wrist after the lift, newtons
 
@@ -159,18 +149,18 @@ class Executor:
             raise RuntimeError("object_pose: no object is held")
         tracker = self.held.tracker
         pose = self.trusted_pose(tracker.results[-1] if tracker and tracker.results else None)
-        return pose if pose is not None else self.tool_pose(self.held.arm) @ self.held.T_tip_object
+        return pose if pose is not None else self.tool_pose(self.held.arm) @ self.held.T_tool_object
 
     # --------------------------------------------------------------------------- tracking
     def _start_tracking(self) -> None:
         held = self.held
         T_tool = self.tool_pose(held.arm)
-        T_object = T_tool @ held.T_tip_object
+        T_object = T_tool @ held.T_tool_object
         if not self.config.track:
             return
         self._last_update_pose = T_object
         if held.tracker is None:
-            params = _core.TrackerParams(min_fitness=self.config.tracker_min_fitness)
+            params = self.config.tracker
             # The executor, not the tracker, decides when the model grows, and at which pose
             # (trusted_pose): a pose that is off would write wrong voxels into S.
             held.tracker = InHandTracker(
@@ -196,7 +186,7 @@ class Executor:
         )
         if not update or self.config.update_model_every_deg <= 0:
             return
-        T_predicted = T_tool @ held.T_tip_object
+        T_predicted = T_tool @ held.T_tool_object
         turned = pose_error(T_predicted, self._last_update_pose)[1]
         visible = int(np.count_nonzero(frame.target_mask)) >= MIN_VIEW_PIXELS
         if visible and turned >= math.radians(self.config.update_model_every_deg):
@@ -249,10 +239,10 @@ class Executor:
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
-                decision = adapt_to_tracking(self.tool_pose(held.arm), held.T_tip_object, None)
+                decision = adapt_to_tracking(self.tool_pose(held.arm), held.T_tool_object, None)
         else:
             decision = adapt_to_tracking(
-                self.tool_pose(held.arm), held.T_tip_object, result, self.config.adaptation
+                self.tool_pose(held.arm), held.T_tool_object, result, self.config.adaptation
             )
             if decision.kind == "replan" and self._gripper_holds():
                 # A fit beyond any correction while the gripper reports a firm hold: the rigid
@@ -280,7 +270,7 @@ class Executor:
         None. `T_tool`: the holding tool's pose now, when the caller has it."""
         held = self.held
         if self._gripper_holds():
-            return (self.tool_pose(held.arm) if T_tool is None else T_tool) @ held.T_tip_object
+            return (self.tool_pose(held.arm) if T_tool is None else T_tool) @ held.T_tool_object
         if result is not None and not result.lost:
             return result.T_world_object
         return None
@@ -291,7 +281,7 @@ class Executor:
         if np.count_nonzero(frame.target_mask) < MIN_VIEW_PIXELS:
             return None
         if held.tracker is None:
-            return self.tool_pose(held.arm) @ held.T_tip_object
+            return self.tool_pose(held.arm) @ held.T_tool_object
         self._track(frame, update=False)
         return self.trusted_pose(held.tracker.results[-1])
 
@@ -309,8 +299,8 @@ class Executor:
         """A plan made with the object in the hand (plan_holding) expects it where it was
         tracked when planning: that becomes the expectation the tracker is checked against."""
         if self.held is not None:
-            side = plan.T_left_tip_object if self.held.arm == "left" else plan.T_right_tip_object
-            self.held.T_tip_object = np.asarray(side)
+            side = plan.T_left_tool_object if self.held.arm == "left" else plan.T_right_tool_object
+            self.held.T_tool_object = np.asarray(side)
 
     def run(self, plan, stop_after: str | None = None, accept_corrections: bool = False):
         """Executes `plan`'s actions in order; with `stop_after`, stops after the first action
@@ -356,8 +346,8 @@ class Executor:
                 # The grasp as made: the object stood still at the model's pose while the cup
                 # sealed, so the measured tool pose gives it exactly (the plan's is the pose
                 # the arm was sent to).
-                T_tip_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
-                self.held = Held(arm, action.grasp, T_tip_object)
+                T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
+                self.held = Held(arm, action.grasp, T_tool_object)
                 self._unloaded = unloaded
                 self._start_tracking()
             elif kind == "handoff":
@@ -366,7 +356,7 @@ class Executor:
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
                 self.robot.suction(False)
                 tracker = self.held.tracker if self.held is not None else None
-                self.held = Held(arm, action.grasp, np.asarray(plan.T_right_tip_object), tracker)
+                self.held = Held(arm, action.grasp, np.asarray(plan.T_right_tool_object), tracker)
                 self._start_tracking()
             elif kind == "detach":
                 if arm == "left":

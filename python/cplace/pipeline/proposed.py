@@ -49,6 +49,21 @@ Status = Literal[
 
 
 @dataclass
+class RunContext:
+    """What one run works with: the planner over the robot's cell (roadmaps loaded or built), the
+    task's opening, the grasp samplers, the placement generator, the object model of the first
+    view and the executor that tracks it."""
+
+    planner: _core.ManipulationPlanner
+    opening: _core.Opening
+    vacuum_sampler: GravityRankedVacuumSampler
+    finger_sampler: _core.FingerGraspSampler
+    placements: _core.PlacementGenerator
+    model: _core.ObjectModel
+    executor: Executor
+
+
+@dataclass
 class ModelSnapshot:
     """S and U of the model at one moment, world frame (pictures, records)."""
 
@@ -128,8 +143,8 @@ class GravityRankedVacuumSampler:
         self.sampler = sampler
         self.tilt_penalty = float(tilt_penalty)
 
-    def sample(self, model, include_unobserved: bool, seed: int) -> list:
-        grasps = self.sampler.sample(model, include_unobserved, seed)
+    def sample(self, model, conservative: bool, seed: int) -> list:
+        grasps = self.sampler.sample(model, conservative, seed)
         if self.tilt_penalty == 0:
             return list(grasps)
         T = model.T_world_object
@@ -169,29 +184,21 @@ class ProposedPipeline:
 
     def planner(self, robot, kinematics):
         """The planner over the robot's cell; roadmaps built once and cached."""
-        p = self.config.planning
-        params = _core.PlannerParams(
-            roadmap_nodes=p.roadmap_nodes,
-            cache_dir="" if p.roadmap_cache is None else str(p.roadmap_cache),
-            seed=p.seed,
-            time_limit=p.time_limit,
-            max_grasps=p.max_grasps,
-            max_finger_grasps=p.max_finger_grasps,
-            handoff_samples=p.handoff_samples,
-            mesh_padding=p.mesh_padding,
-        )
         # One cached roadmap per arm serves every opening: it is built in the cell without it.
         return _core.ManipulationPlanner(
-            kinematics, robot.environment(), params, robot.environment(with_opening=False)
+            kinematics,
+            robot.environment(),
+            self.config.planning,
+            robot.environment(with_opening=False),
         )
 
     def _samplers(self):
         g = self.config.grasps
         vacuum = GravityRankedVacuumSampler(
-            _core.VacuumGraspSampler(_core.VacuumGraspParams(num_samples=g.vacuum_samples)),
+            _core.VacuumGraspSampler(g.vacuum),
             g.vacuum_tilt_penalty,
         )
-        fingers = _core.FingerGraspSampler(_core.FingerGraspParams(num_samples=g.finger_samples))
+        fingers = _core.FingerGraspSampler(g.fingers)
         return vacuum, fingers
 
     def _record(self, result: PipelineResult, kind: str, planned) -> None:
@@ -199,7 +206,7 @@ class ProposedPipeline:
         result.plan_calls.append(
             PlanCall(
                 kind,
-                planned.status,
+                str(planned.status),
                 planned.plan.mode,
                 s.planning_time,
                 s.grasps_tried,
@@ -221,26 +228,26 @@ class ProposedPipeline:
             result.planning_time_s = sum(result.stage_seconds.get(s, 0.0) for s in PLANNING_STAGES)
         return result
 
-    def _setup(self, robot, kinematics):
+    def _setup(self, robot, kinematics) -> dict:
         """The planner (roadmaps loaded or built), the opening, the samplers, the placements."""
         if kinematics is None:
             kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
         self._kinematics = kinematics
         vacuum_sampler, finger_sampler = self._samplers()
-        return (
-            self.planner(robot, kinematics),
-            robot.opening,
-            vacuum_sampler,
-            finger_sampler,
-            _core.PlacementGenerator(),
-        )
+        return {
+            "planner": self.planner(robot, kinematics),
+            "opening": robot.opening,
+            "vacuum_sampler": vacuum_sampler,
+            "finger_sampler": finger_sampler,
+            "placements": _core.PlacementGenerator(self.config.placements),
+        }
 
     def _first_view(self, robot, on_frame, result: PipelineResult):
         """The model from the first view, and the executor that will track it."""
         frame = robot.capture(rgb=on_frame is not None)
         model = _core.ObjectModel.from_view(
             frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
-            robot.table_height, self.config.perception.params(),
+            robot.table_height, self.config.perception,
         )  # fmt: skip
         result.first_frame = frame
         result.first_model = ModelSnapshot.of(model)
@@ -249,40 +256,39 @@ class ProposedPipeline:
         )
         return model, executor
 
-    def _begin(self, robot, on_frame, kinematics, result: PipelineResult):
-        """Set-up (timed as "setup") and the first view (timed as "perception"): the planner,
-        the opening, the samplers, the placement generator, the model and the executor."""
+    def _begin(self, robot, on_frame, kinematics, result: PipelineResult) -> RunContext:
+        """Set-up (timed as "setup") and the first view (timed as "perception")."""
         with self._stage(result, "setup"):
             tools = self._setup(robot, kinematics)
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
-        planner = tools[0]
+        planner = tools["planner"]
         executor.robot_clear = lambda q_left, q_right: not planner.colliding_pairs(q_left, q_right)
-        return (*tools, model, executor)
+        return RunContext(model=model, executor=executor, **tools)
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         cfg = self.config
         # 1. The first view.
-        planner, opening, vacuum_sampler, finger_sampler, placements, model, executor = self._begin(
-            robot, on_frame, kinematics, result
-        )
+        run = self._begin(robot, on_frame, kinematics, result)
+        planner, model, executor = run.planner, run.model, run.executor
+        vacuum_sampler, finger_sampler = run.vacuum_sampler, run.finger_sampler
         q = self._q(robot)
 
         with self._stage(result, "grasps_and_placements"):
             vacuum = vacuum_sampler.sample(model, True, self.seed)
             fingers = finger_sampler.sample(model, True, self.seed)
-            targets = placements.generate(model, opening, True)
+            targets = run.placements.generate(model, run.opening, True)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
         with self._stage(result, "planning"):
             planned = planner.plan(model, vacuum, fingers, targets, *q, True)
         self._record(result, "over S u U", planned)
-        if planned.status == "solved":
-            self._execute(planned.plan, planner, model, executor, result, "")
+        if planned.solved:
+            self._execute(planned.plan, run, result, "")
             return
 
         # 2. Over S: is the task solvable at all, and which pick is safe?
         with self._stage(result, "grasps_and_placements"):
-            targets_s = placements.generate(model, opening, False)
+            targets_s = run.placements.generate(model, run.opening, False)
             fingers_s = finger_sampler.sample(model, False, self.seed) if targets_s else []
         if not targets_s:
             result.status = "not_solvable"
@@ -291,7 +297,7 @@ class ProposedPipeline:
         with self._stage(result, "planning"):
             planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
         self._record(result, "over S", planned_s)
-        if planned_s.status != "solved":
+        if not planned_s.solved:
             result.status = "no_solution"
             result.detail = "no plan over S"
             return
@@ -323,17 +329,17 @@ class ProposedPipeline:
             with self._stage(result, "grasps_and_placements"):
                 fingers = finger_sampler.sample(model, True, self.seed, tool)
                 targets = self._for_the_load(
-                    placements.generate(model, opening, True), executor, held_grasp
+                    run.placements.generate(model, run.opening, True), executor, held_grasp
                 )
             with self._stage(result, "planning"):
                 planned = planner.plan_holding(
                     model, held_grasp, fingers, targets, *self._q(robot), True
                 )
             self._record(result, "from the hand", planned)
-            if planned.status == "solved":
-                self._execute(planned.plan, planner, model, executor, result, "sense-")
+            if planned.solved:
+                self._execute(planned.plan, run, result, "sense-")
                 return
-            if not placements.generate(model, opening, False):
+            if not run.placements.generate(model, run.opening, False):
                 result.status = "not_solvable"
                 result.detail = "after sensing, no placement of S fits the opening"
                 self._finish(result, None, executor, model)
@@ -413,7 +419,7 @@ class ProposedPipeline:
                     model, held_grasp, candidates[i], *self._q(robot)
                 )
             self._record(result, "to a viewpoint", planned)
-            if planned.status == "solved":
+            if planned.solved:
                 return candidates[i], planned.plan
         return None
 
@@ -437,11 +443,11 @@ class ProposedPipeline:
         self._finish(result, report, executor, model)
         return False
 
-    def _execute(self, plan, planner, model, executor: Executor, result, prefix: str) -> None:
+    def _execute(self, plan, run: RunContext, result, prefix: str) -> None:
         """Executes a complete plan; re-plans from the hand when tracking says the object is not
         where the plan expects it."""
+        planner, model, executor = run.planner, run.model, run.executor
         replans = 0
-        finger_sampler = self._samplers()[1]
         while True:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
@@ -455,12 +461,12 @@ class ProposedPipeline:
                 with self._stage(result, "planning"):
                     u = self.believes_unobserved
                     fingers = (
-                        finger_sampler.sample(model, u, self.seed)
+                        run.finger_sampler.sample(model, u, self.seed)
                         if held.arm == "left" and self.handoffs
                         else []
                     )
                     targets = self._for_the_load(
-                        _core.PlacementGenerator().generate(model, executor.robot.opening, u),
+                        run.placements.generate(model, run.opening, u),
                         executor, held.grasp,
                     )  # fmt: skip
                     planned = planner.plan_holding(
@@ -468,7 +474,7 @@ class ProposedPipeline:
                         *self._q(executor.robot), u,
                     )  # fmt: skip
                 self._record(result, "re-plan", planned)
-                if planned.status != "solved":
+                if not planned.solved:
                     result.status = "no_solution"
                     result.detail = f"re-plan after tracking ({report.detail}) found nothing"
                     self._finish(result, None, executor, model)

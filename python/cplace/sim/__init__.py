@@ -12,7 +12,7 @@ from .config import (
 )
 from .interface import SimulatedRobot
 from .judge import Judge, Judgement, SafetyViolation
-from .openings import Opening, admitted_approach_directions, opening_size
+from .openings import admitted_approach_directions, opening_size
 from .robot import ARM_SPECS, RobotModel, resolved_urdf_path, robot_model
 from .world import ExecutionResult, World
 
@@ -26,7 +26,6 @@ __all__ = [
     "Judge",
     "Judgement",
     "ObjectConfig",
-    "Opening",
     "RobotModel",
     "SafetyViolation",
     "SceneConfig",

@@ -36,7 +36,7 @@ class SimulatedRobot:
     def opening(self) -> _core.Opening:
         """The placement region: the opening's pose, (length, width) and depth."""
         o = self.__world.opening
-        return _core.Opening(o.T_world_opening, np.array([o.length, o.width]), o.depth)
+        return _core.Opening(o.T_world_opening, o.size, o.depth)
 
     def environment(self, with_opening: bool = True) -> _core.Environment:
         """The cell's static geometry as the robot knows it: the table with the task's opening
@@ -50,10 +50,7 @@ class SimulatedRobot:
         if with_opening:
             env = _core.Environment.table_with_opening(T_top, size, TABLE_THICKNESS, self.opening)
         else:
-            env = _core.Environment()
-            T_slab = T_top.copy()
-            T_slab[2, 3] -= 0.5 * TABLE_THICKNESS
-            env.add_box("table", T_slab, (*size, TABLE_THICKNESS))
+            env = _core.Environment.table(T_top, size, TABLE_THICKNESS)
         for i, box in enumerate(self.__world.backdrop):
             T = np.eye(4)
             T[:3, 3] = box.centre

@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from .openings import Opening
+from cplace import Opening
 
 OutcomeLabel = Literal["success", "marginal_success", "placement_failure"]
 
@@ -114,7 +114,8 @@ class Judge:
         local = T_inv[:3, :3] @ np.asarray(position) + T_inv[:3, 3]
         m = self._rim_margin
         return (
-            abs(local[0]) <= 0.5 * opening.length + m and abs(local[1]) <= 0.5 * opening.width + m
+            abs(local[0]) <= 0.5 * opening.size[0] + m
+            and abs(local[1]) <= 0.5 * opening.size[1] + m
         )
 
     def judge_placement(self, tolerance: float = 0.003) -> Judgement:

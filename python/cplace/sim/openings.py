@@ -8,48 +8,17 @@ of the other two dimensions fits the opening, turned about the vertical as neede
 - ``wide``: (a + tol) x (c + tol). Admits standing on the b axis (footprint a x c) and on the c
   axis (a x b): 4 of 6 directions when the dimensions are distinct (b - a > tol).
 - ``narrow``: (a + tol) x (b + tol). Admits only standing on the c axis: 2 of 6 when c - b > tol.
+
+The opening itself is the core's ``cplace.Opening``: its pose (origin at the centre of the hole in
+the table's top surface, z up, x along the opening's length), ``size`` = (length, width) and the
+receptacle's depth.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 OPENING_CLASSES = ("wide", "narrow")
-
-
-@dataclass(frozen=True)
-class Opening:
-    """What the pipeline is told of the task: the opening's pose and size.
-
-    `T_world_opening` has its origin at the centre of the hole in the table's top surface, z up,
-    x along the opening's length. The receptacle below is `depth` deep.
-    """
-
-    T_world_opening: np.ndarray
-    width: float  # along the opening's y axis (the shorter side), metres
-    length: float  # along its x axis, metres
-    depth: float  # of the receptacle below the table surface, metres
-
-    def corners_world(self) -> np.ndarray:
-        """The hole's four corners on the table surface, world frame (4x3), counter-clockwise."""
-        hx, hy = 0.5 * self.length, 0.5 * self.width
-        local = np.array([[hx, hy, 0, 1], [-hx, hy, 0, 1], [-hx, -hy, 0, 1], [hx, -hy, 0, 1]])
-        return (self.T_world_opening @ local.T).T[:, :3]
-
-    def contains(self, points_world: np.ndarray, tolerance: float = 0.0) -> np.ndarray:
-        """Per point: inside the receptacle's volume (the hole's footprint, from the table
-        surface down to the receptacle's floor), allowing `tolerance` metres."""
-        points = np.asarray(points_world, dtype=np.float64).reshape(-1, 3)
-        T_inv = np.linalg.inv(self.T_world_opening)
-        local = points @ T_inv[:3, :3].T + T_inv[:3, 3]
-        return (
-            (np.abs(local[:, 0]) <= 0.5 * self.length + tolerance)
-            & (np.abs(local[:, 1]) <= 0.5 * self.width + tolerance)
-            & (local[:, 2] <= tolerance)
-            & (local[:, 2] >= -self.depth - tolerance)
-        )
 
 
 def _dimensions(dimensions) -> tuple[float, float, float]:

@@ -10,7 +10,6 @@ from PIL import Image, ImageDraw
 import cplace
 
 from .camera import CameraFrame
-from .openings import Opening
 
 
 def colourise_depth(depth: np.ndarray, near: float | None = None, far: float | None = None):
@@ -26,13 +25,13 @@ def colourise_depth(depth: np.ndarray, near: float | None = None, far: float | N
     return (rgb * 255).astype(np.uint8)
 
 
-def opening_outline(frame: CameraFrame, opening: Opening) -> list[tuple[float, float]]:
+def opening_outline(frame: CameraFrame, opening: cplace.Opening) -> list[tuple[float, float]]:
     corners = opening.corners_world()
     pixels, z = cplace.project_points(frame.intrinsics, corners, frame.T_world_camera)
     return [(float(u), float(v)) for (u, v), d in zip(pixels, z, strict=True) if d > 0]
 
 
-def scene_picture(frame: CameraFrame, opening: Opening) -> Image.Image:
+def scene_picture(frame: CameraFrame, opening: cplace.Opening) -> Image.Image:
     """RGB (left) and depth (right), the opening's outline on both."""
     if frame.rgb is None:
         raise ValueError("frame: expected a frame with RGB (capture(rgb=True))")
@@ -63,7 +62,7 @@ def scene_picture(frame: CameraFrame, opening: Opening) -> Image.Image:
     return picture
 
 
-def save_scene_picture(frame: CameraFrame, opening: Opening, path: str | Path) -> Path:
+def save_scene_picture(frame: CameraFrame, opening: cplace.Opening, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scene_picture(frame, opening).save(path)

@@ -21,7 +21,7 @@ import numpy as np
 import pybullet as pb
 import trimesh
 
-from cplace import CameraIntrinsics, MeshRasterizer
+from cplace import CameraIntrinsics, MeshRasterizer, Opening
 from cplace import RobotModel as CoreRobotModel
 from cplace.objects import ObjectShape, StablePose, builtin_object, load_mesh_object, stable_poses
 from cplace.objects.library import with_mass
@@ -43,7 +43,7 @@ from .camera import (
 )
 from .config import ObjectConfig, WorldConfig
 from .judge import GroundTruth, Judge
-from .openings import Opening, opening_size, receptacle_depth
+from .openings import opening_size, receptacle_depth
 from .robot import (
     ARM_SPECS,
     ARMS,
@@ -262,7 +262,7 @@ class World:
         top = TABLE_HEIGHT
         T = rotation_z(math.radians(s.opening_yaw_deg))
         T[:3, 3] = (s.opening_center[0], s.opening_center[1], top)
-        self.opening = Opening(T_world_opening=T, width=width, length=length, depth=depth)
+        self.opening = Opening(T, (length, width), depth)
         (x0, x1), (y0, y1) = s.table_x, s.table_y
         sx, sy = (length, width) if s.opening_yaw_deg == 0.0 else (width, length)
         hx0, hx1 = s.opening_center[0] - 0.5 * sx, s.opening_center[0] + 0.5 * sx
@@ -783,22 +783,13 @@ class World:
         return np.asarray(solutions[0]) if solutions else None
 
     def cartesian_path(self, arm: str, T_goal: np.ndarray, step: float = 0.01) -> np.ndarray:
-        """Joint waypoints moving the tool in a straight line (fixed orientation of T_goal)."""
+        """Joint waypoints moving the tool in a straight line from the arm's current target to
+        `T_goal` (a scripting aid; the core's `RobotModel.cartesian_path`)."""
         arm = arm_spec(arm).side
-        q = self._targets[arm].copy()
-        start = self.model.forward_kinematics(arm, q)
-        distance = float(np.linalg.norm(T_goal[:3, 3] - start[:3, 3]))
-        n = max(1, math.ceil(distance / step))
-        path = []
-        for i in range(1, n + 1):
-            T = T_goal.copy()
-            T[:3, 3] = start[:3, 3] + (T_goal[:3, 3] - start[:3, 3]) * (i / n)
-            q_next = self.solve_ik(arm, T, q)
-            if q_next is None:
-                raise RuntimeError(f"cartesian_path: no IK solution at waypoint {i} of {n}")
-            path.append(q_next)
-            q = q_next
-        return np.array(path)
+        path = self._kinematics.cartesian_path(arm, self._targets[arm], T_goal, step)
+        if not len(path):
+            raise RuntimeError("cartesian_path: a step of the straight line has no IK solution")
+        return path[1:]
 
     # ---------------------------------------------------------------------------- grippers
     def suction(self, on: bool) -> bool:
