@@ -56,16 +56,20 @@ add_library(cplace_core ${_cplace_library_type}
   cpp/src/collision_world.cpp
   cpp/src/enclosing_box.cpp
   cpp/src/grasp.cpp
-  cpp/src/manipulation_planner.cpp
   cpp/src/grasp_sampler.cpp
+  cpp/src/handoff_stage.cpp
+  cpp/src/manipulation_planner.cpp
   cpp/src/next_best_view.cpp
   cpp/src/object_model.cpp
+  cpp/src/pick_stage.cpp
+  cpp/src/place_stage.cpp
   cpp/src/placement.cpp
   cpp/src/placement_generator.cpp
   cpp/src/pose.cpp
   cpp/src/rasterizer.cpp
   cpp/src/roadmap.cpp
   cpp/src/robot_model.cpp
+  cpp/src/task_search.cpp
   cpp/src/tracker.cpp
 )
 add_library(cplace::core ALIAS cplace_core)
@@ -159,10 +163,15 @@ if(BUILD_TESTING)
     tests/cpp/build_info_test.cpp
     tests/cpp/collision_world_test.cpp
     tests/cpp/robot_model_test.cpp
+    tests/cpp/pick_stage_test.cpp
+    tests/cpp/place_stage_test.cpp
+    tests/cpp/handoff_stage_test.cpp
   )
   # fcl: the object-model test checks its collision geometry with fcl::collide.
   target_link_libraries(cplace_tests PRIVATE cplace_core fcl GTest::gtest_main)
   target_compile_options(cplace_tests PRIVATE -Wall -Wextra)
+  # The stage tests reach the task search's internal header (cpp/src/task_search.h).
+  target_include_directories(cplace_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
   # The planning tests load the dual-arm URDF with pybullet_data's Panda meshes (from .venv).
   file(GLOB _cplace_panda_meshes LIST_DIRECTORIES true
        "${CMAKE_CURRENT_SOURCE_DIR}/.venv/lib/python3*/site-packages/pybullet_data/franka_panda/meshes")

@@ -14,93 +14,12 @@
 
 #include "cplace/object_model.h"
 #include "cplace/pose.h"
+#include "task_search.h"
 
 namespace cplace {
 
-namespace {
-
-using Clock = std::chrono::steady_clock;
-constexpr int kLeft = 0;
-constexpr int kRight = 1;
-
-Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance) {
-  Eigen::Isometry3d out = T;
-  out.translate(Eigen::Vector3d(0, 0, distance));
-  return out;
-}
-
-Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
-  Eigen::Isometry3d out = T;
-  out.translation().z() += height;
-  return out;
-}
-
-/// The lowest world z of the local bounding box of `geometry` at pose `T` (computeLocalAABB done).
-double lowest_box_point(const fcl::CollisionGeometry<double>& geometry,
-                        const Eigen::Isometry3d& T) {
-  const auto& box = geometry.aabb_local;
-  double lowest = std::numeric_limits<double>::infinity();
-  for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d p((corner & 1) ? box.max_.x() : box.min_.x(),
-                            (corner & 2) ? box.max_.y() : box.min_.y(),
-                            (corner & 4) ? box.max_.z() : box.min_.z());
-    lowest = std::min(lowest, (T * p).z());
-  }
-  return lowest;
-}
-
-/// The occupied voxels of an octree geometry (centres and half sizes), for exact lowest points:
-/// the bounding box of a voxel set turned by the object's pose reaches far below its voxels.
-struct VoxelBoxes {
-  Eigen::Matrix3Xd centres;
-  Eigen::VectorXd half_sizes;
-
-  explicit VoxelBoxes(const fcl::OcTree<double>& tree) {
-    const auto boxes = tree.toBoxes();
-    centres.resize(3, static_cast<Eigen::Index>(boxes.size()));
-    half_sizes.resize(static_cast<Eigen::Index>(boxes.size()));
-    for (std::size_t i = 0; i < boxes.size(); ++i) {
-      const auto& b = boxes[i];
-      centres.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(b[0], b[1], b[2]);
-      half_sizes[static_cast<Eigen::Index>(i)] = 0.5 * b[3];
-    }
-  }
-
-  /// The lowest world z of any voxel's corner at pose `T`.
-  double lowest(const Eigen::Isometry3d& T) const {
-    if (centres.cols() == 0) return std::numeric_limits<double>::infinity();
-    const Eigen::RowVector3d up = T.linear().row(2);
-    const double reach = up.cwiseAbs().sum();
-    return ((up * centres).array() - reach * half_sizes.transpose().array()).minCoeff() +
-           T.translation().z();
-  }
-};
-
-/// Lowest points of collision geometries, exact for voxel sets (cached per geometry).
-class LowestPoints {
- public:
-  double operator()(const CollisionGeometryPtr& geometry, const Eigen::Isometry3d& T) {
-    const auto* tree = dynamic_cast<const fcl::OcTree<double>*>(geometry.get());
-    if (tree == nullptr) return lowest_box_point(*geometry, T);
-    auto it = voxels_.find(geometry.get());
-    if (it == voxels_.end()) it = voxels_.emplace(geometry.get(), VoxelBoxes(*tree)).first;
-    return it->second.lowest(T);
-  }
-
- private:
-  std::map<const void*, VoxelBoxes> voxels_;
-};
-
-std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
-  std::vector<const Grasp*> out;
-  for (const auto& g : grasps) out.push_back(&g);
-  std::stable_sort(out.begin(), out.end(),
-                   [](const Grasp* a, const Grasp* b) { return a->score > b->score; });
-  if (static_cast<int>(out.size()) > limit) out.resize(limit);
-  return out;
-}
-
-}  // namespace
+using detail::kLeft;
+using detail::kRight;
 
 const char* to_string(PlanStatus status) {
   switch (status) {
@@ -239,156 +158,6 @@ ManipulationPlanner::~ManipulationPlanner() = default;
 
 namespace {
 
-/// The search of one plan call: scene state, budget, statistics.
-struct Search {
-  const RobotModel& robot;
-  const CollisionWorld& world;
-  const std::vector<Roadmap>& roadmaps;
-  const PlannerParams& params;
-  Clock::time_point start;
-  PlanStats stats;
-  std::mt19937_64 rng;
-  std::uint64_t checks_before = world.collision_checks();
-  LowestPoints lowest_point;
-
-  /// `result` with `status` and the statistics of the search so far.
-  PlanResult finish(PlanResult& result, PlanStatus status) const {
-    result.status = status;
-    result.stats = stats;
-    result.stats.collision_checks = world.collision_checks() - checks_before;
-    result.stats.planning_time = std::chrono::duration<double>(Clock::now() - start).count();
-    return result;
-  }
-
-  /// Counts a candidate given up at `stage` (PlanStats::rejections); returns false for `continue`.
-  void reject(const char* stage) { ++stats.rejections[stage]; }
-
-  bool out_of_time() const {
-    return std::chrono::duration<double>(Clock::now() - start).count() > params.time_limit;
-  }
-
-  bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) {
-    return !world.in_collision(q, object);
-  }
-
-  std::vector<Eigen::VectorXd> ik(int arm, const Eigen::Isometry3d& T,
-                                  const Eigen::VectorXd* seed = nullptr) {
-    IkParams p = params.ik;
-    p.seed = params.seed + static_cast<std::uint64_t>(stats.ik_calls);
-    const std::uint64_t before = robot.ik_solver_calls();
-    auto solutions = robot.inverse_kinematics(arm, T, p, seed);
-    stats.ik_calls += robot.ik_solver_calls() - before;
-    return solutions;
-  }
-
-  /// Joint path of `arm` moving its tip on a straight line from its pose at `q0` to `T1`, by IK
-  /// seeded with the previous step; empty when a step fails or jumps.
-  std::vector<Eigen::VectorXd> cartesian_line(int arm, const Eigen::VectorXd& q0,
-                                              const Eigen::Isometry3d& T1) {
-    const std::uint64_t before = robot.ik_solver_calls();
-    auto path = robot.cartesian_path(arm, q0, T1, params.cartesian_step, params.ik);
-    stats.ik_calls += robot.ik_solver_calls() - before;
-    return path;
-  }
-
-  bool path_free(int arm, const std::vector<Eigen::VectorXd>& path,
-                 const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) {
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object,
-                              params.query.check)) {
-        return false;
-      }
-    }
-    return true;
-  }
-
-  std::vector<Eigen::VectorXd> roadmap_path(int arm, const Eigen::VectorXd& from,
-                                            const Eigen::VectorXd& to,
-                                            const std::vector<Eigen::VectorXd>& scene,
-                                            const ObjectState& object) {
-    ++stats.roadmap_queries;
-    RoadmapQueryParams q = params.query;
-    const double left =
-        params.time_limit - std::chrono::duration<double>(Clock::now() - start).count();
-    q.time_limit = std::max(0.01, std::min(q.time_limit, left));
-    const RoadmapQueryResult r = roadmaps[arm].query(world, from, to, scene, object, q);
-    stats.edges_invalidated += r.edges_invalidated;
-    return r.found ? r.path : std::vector<Eigen::VectorXd>{};
-  }
-
-  /// The number of leading states of `path` joined by collision-free motions (0 when the first
-  /// state collides, path.size() when the whole path is free).
-  std::size_t free_prefix(int arm, const std::vector<Eigen::VectorXd>& path,
-                          const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) {
-    std::vector<Eigen::VectorXd> q = scene;
-    q[arm] = path.front();
-    if (world.in_collision(q, object, arm)) return 0;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object,
-                              params.query.check)) {
-        return i + 1;
-      }
-    }
-    return path.size();
-  }
-
-  /// The table top around a placement: the highest top of the static environment's boxes that
-  /// come within kSurroundings horizontally of `position` (a wall or a shelf farther away does not
-  /// count).
-  double table_top(const Eigen::Vector3d& position) const {
-    constexpr double kSurroundings = 0.3;
-    double top = -std::numeric_limits<double>::infinity();
-    for (const auto& box : world.environment().boxes) {
-      const Eigen::Vector3d local = box.pose.inverse() * position;
-      const Eigen::Vector3d half = 0.5 * box.size;
-      const double dx = std::max(0.0, std::abs(local.x()) - half.x());
-      const double dy = std::max(0.0, std::abs(local.y()) - half.y());
-      if (std::hypot(dx, dy) > kSurroundings) continue;
-      top = std::max(top, box.pose.translation().z() + 0.5 * box.size.z());
-    }
-    return std::isfinite(top) ? top : position.z();
-  }
-
-  /// Pre-place → release: the object goes straight down into the opening.
-  double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) {
-    return std::max(params.release_height, table_top(placement.T_world_object.translation()) +
-                                               params.preplace_clearance -
-                                               lowest_point(geometry, placement.T_world_object));
-  }
-};
-
-Action move(int arm, const std::string& label, std::vector<Eigen::VectorXd> path, bool carrying,
-            unsigned contact = 0, bool against_env = true, ActionType type = ActionType::kMove) {
-  Action a;
-  a.type = type;
-  a.arm = arm;
-  a.label = label;
-  a.path = std::move(path);
-  a.carrying = carrying;
-  a.gripper_contact = contact;
-  a.object_against_environment = against_env;
-  return a;
-}
-
-Action event(ActionType type, int arm, const std::string& label, const Grasp& grasp = {}) {
-  Action a;
-  a.type = type;
-  a.arm = arm;
-  a.label = label;
-  a.grasp = grasp;
-  return a;
-}
-
-struct Pick {
-  std::vector<Action> actions;
-  Eigen::VectorXd q_lift;
-  Eigen::Isometry3d T_tool_object;
-};
-
-}  // namespace
-
-namespace {
-
 void check_planning_object(const PlanningObject& object) {
   if (!object.conservative) throw std::invalid_argument("object: no conservative geometry");
   if (!object.optimistic) throw std::invalid_argument("object: no optimistic geometry");
@@ -460,163 +229,19 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
                                        const Eigen::VectorXd& q_left,
                                        const Eigen::VectorXd& q_right, bool conservative,
                                        bool pick_only) const {
-  Search search{
-      robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
+  using detail::Pick;
+  detail::Search search(robot_, *world_, roadmaps_, params_);
   PlanResult result;
   const auto finish = [&](PlanStatus status) { return search.finish(result, status); };
   if (placements.empty() && !pick_only) return finish(PlanStatus::kNotSolvable);
 
   const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
-  const std::vector<Eigen::VectorXd> scene0{q_left, q_right};
-  ObjectState standing;
-  standing.geometry = object.conservative;
-  standing.pose = object.T_world_object;
+  const detail::PickStage pick(search, object, q_left, q_right);
+  const detail::PlaceStage place(search, carry);
+  const detail::HandoffStage handoff(search, carry, q_right);
 
-  // Lift-off: straight up until the lowest voxel of S ∪ U (whose rotated voxels may reach a few
-  // millimetres into the table, with the sensor's noise) is support_clearance above the table.
-  const double lift_off =
-      std::max(0.0, search.table_top(object.T_world_object.translation()) -
-                        search.lowest_point(object.conservative, object.T_world_object)) +
-      params_.support_clearance;
-  // The pick of grasp g by the left arm: to pre-grasp, approach, attach, lift (all over S ∪ U).
-  const auto pick = [&](const Grasp& g) -> std::optional<Pick> {
-    const Eigen::Isometry3d T_grasp = object.T_world_object * g.T_object_tool;
-    ObjectState touching = standing;
-    touching.gripper_contact_arms = 1u << kLeft;
-    const auto solutions = search.ik(kLeft, T_grasp, &q_left);
-    if (solutions.empty()) search.reject("pick: no IK at the grasp");
-    for (const auto& q_grasp : solutions) {
-      if (search.out_of_time()) return std::nullopt;
-      if (!search.state_free({q_grasp, q_right}, touching)) {
-        search.reject("pick: arm collides at the grasp");
-        continue;
-      }
-      auto back =
-          search.cartesian_line(kLeft, q_grasp, along_tool_z(T_grasp, -params_.approach_distance));
-      if (back.empty()) {
-        search.reject("pick: no straight approach");
-        continue;
-      }
-      std::reverse(back.begin(), back.end());
-      if (!search.path_free(kLeft, back, scene0, touching)) {
-        search.reject("pick: approach collides");
-        continue;
-      }
-      ObjectState held;
-      held.geometry = object.conservative;
-      held.attached_arm = kLeft;
-      held.pose = robot_.tip_pose(kLeft, q_grasp).inverse() * object.T_world_object;
-      held.check_environment = false;
-      auto off = search.cartesian_line(kLeft, q_grasp, raised(T_grasp, lift_off));
-      if (off.empty() || !search.path_free(kLeft, off, scene0, held)) {
-        search.reject(off.empty() ? "pick: no straight lift-off" : "pick: lift-off collides");
-        continue;
-      }
-      held.check_environment = true;
-      auto lift = search.cartesian_line(
-          kLeft, off.back(),
-          raised(T_grasp, std::max(params_.lift_height, lift_off + params_.support_clearance)));
-      if (lift.empty()) {
-        search.reject("pick: no straight lift");
-        continue;
-      }
-      if (!search.path_free(kLeft, lift, scene0, held)) {
-        search.reject("pick: lift collides");
-        continue;
-      }
-      auto to_pregrasp = search.roadmap_path(kLeft, q_left, back.front(), scene0, standing);
-      if (to_pregrasp.empty()) {
-        search.reject("pick: no roadmap path to the pre-grasp");
-        continue;
-      }
-      Pick p;
-      p.actions.push_back(move(kLeft, "to_pregrasp", to_pregrasp, false));
-      p.actions.push_back(move(kLeft, "approach", back, false, 1u << kLeft));
-      p.actions.push_back(event(ActionType::kAttach, kLeft, "attach", g));
-      p.actions.push_back(move(kLeft, "lift_off", off, true, 0, false));
-      p.actions.push_back(move(kLeft, "lift", lift, true));
-      p.q_lift = lift.back();
-      p.T_tool_object = held.pose;
-      return p;
-    }
-    return std::nullopt;
-  };
-
-  // Placing with `arm` carrying the object (T_tool_object) from q_from, the other arm at q_other:
-  // transfer on the roadmap, insert straight down, release, retreat.
-  const auto place = [&](int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
-                         const Eigen::Isometry3d& T_tool_object, const Placement& placement,
-                         std::vector<Action>& out) -> bool {
-    ObjectState held;
-    held.geometry = carry;
-    held.attached_arm = arm;
-    held.pose = T_tool_object;
-    std::vector<Eigen::VectorXd> scene = arm == kLeft
-                                             ? std::vector<Eigen::VectorXd>{q_from, q_other}
-                                             : std::vector<Eigen::VectorXd>{q_other, q_from};
-    const Eigen::Isometry3d T_tool_release =
-        raised(placement.T_world_object, params_.release_height) * T_tool_object.inverse();
-    const double raise = search.preplace_raise(placement, carry);
-    const Eigen::Isometry3d T_tool_preplace =
-        raised(T_tool_release, raise - params_.release_height);
-    const auto solutions = search.ik(arm, T_tool_preplace, &q_from);
-    if (solutions.empty()) search.reject("place: no IK at the pre-place pose");
-    for (const auto& q_pre : solutions) {
-      if (search.out_of_time()) return false;
-      scene[arm] = q_pre;
-      if (!search.state_free(scene, held)) {
-        search.reject("place: collision at the pre-place pose");
-        continue;
-      }
-      auto insert = search.cartesian_line(arm, q_pre, T_tool_release);
-      if (insert.empty()) {
-        search.reject("place: no straight insertion");
-        continue;
-      }
-      // Down as far as the arm fits through the opening; released there, the object drops the
-      // rest of the way, which it may only do once it is inside the opening.
-      const std::size_t free = search.free_prefix(arm, insert, scene, held);
-      if (free < insert.size()) {
-        const auto back_off = static_cast<std::size_t>(
-            std::ceil(params_.insertion_clearance / params_.cartesian_step - 1e-9));
-        insert.resize(free > back_off ? free - back_off : 0);
-        const bool deep_enough =
-            insert.size() >= 2 &&
-            search.lowest_point(carry, robot_.tip_pose(arm, insert.back()) * T_tool_object) <=
-                search.table_top(placement.T_world_object.translation()) - params_.insertion_depth;
-        if (!deep_enough) {
-          search.reject("place: insertion blocked above the opening");
-          continue;
-        }
-      }
-      ObjectState released;
-      released.geometry = carry;
-      released.pose = robot_.tip_pose(arm, insert.back()) * T_tool_object;
-      released.gripper_contact_arms = 1u << arm;
-      auto retreat = search.cartesian_line(
-          arm, insert.back(),
-          along_tool_z(robot_.tip_pose(arm, insert.back()), -params_.approach_distance));
-      if (retreat.empty() || !search.path_free(arm, retreat, scene, released)) {
-        search.reject("place: retreat fails");
-        continue;
-      }
-      scene[arm] = q_from;
-      auto transfer = search.roadmap_path(arm, q_from, q_pre, scene, held);
-      if (transfer.empty()) {
-        search.reject("place: no roadmap path to the pre-place pose");
-        continue;
-      }
-      out.push_back(move(arm, "transfer", transfer, true));
-      out.push_back(move(arm, "insert", insert, true, 0, true, ActionType::kInsert));
-      out.push_back(event(ActionType::kDetach, arm, "release"));
-      out.push_back(move(arm, "retreat", retreat, false, 1u << arm));
-      return true;
-    }
-    return false;
-  };
-
-  const auto vacuum = best_first(vacuum_grasps, params_.max_grasps);
-  const auto fingers = best_first(finger_grasps, params_.max_finger_grasps);
+  const auto vacuum = detail::best_first(vacuum_grasps, params_.max_grasps);
+  const auto fingers = detail::best_first(finger_grasps, params_.max_finger_grasps);
   std::vector<std::pair<const Grasp*, Pick>> picks;
   // pick–place: the left arm picks (unless it holds the object already) and places.
   const auto place_directly = [&](const Grasp* g, const Pick& p) {
@@ -681,32 +306,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     for (int h = 0; h < params_.handoff_samples; ++h) {
       if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
       ++search.stats.handoffs_tried;
-      // The object's orientation at the handoff: part of the way (all, half, none) from its
-      // orientation after the lift to a target placement's, turned about the vertical by a random
-      // angle; every fourth sample uniformly random.
-      Eigen::Isometry3d T_handoff = Eigen::Isometry3d::Identity();
-      if (h % 4 == 3) {
-        Eigen::Vector4d quat;
-        std::normal_distribution<double> normal;
-        for (int k = 0; k < 4; ++k) quat[k] = normal(search.rng);
-        T_handoff.linear() =
-            Eigen::Quaterniond(quat[0], quat[1], quat[2], quat[3]).normalized().toRotationMatrix();
-      } else {
-        const Placement& target = placements[(h / 4) % placements.size()];
-        const Eigen::Quaterniond lifted(
-            (robot_.tip_pose(kLeft, p.q_lift) * p.T_tool_object).linear());
-        const Eigen::Quaterniond placed(target.T_world_object.linear());
-        const double share = h % 4 == 0 ? 1.0 : h % 4 == 1 ? 0.5 : 0.0;
-        std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
-        T_handoff.linear() = (Eigen::AngleAxisd(yaw(search.rng), Eigen::Vector3d::UnitZ()) *
-                              lifted.slerp(share, placed))
-                                 .toRotationMatrix();
-      }
-      for (int k = 0; k < 3; ++k) {
-        std::uniform_real_distribution<double> u(-1.0, 1.0);
-        T_handoff.translation()[k] =
-            params_.handoff_centre[k] + params_.handoff_half_extent[k] * u(search.rng);
-      }
+      const Eigen::Isometry3d T_handoff = handoff.sample_pose(h, p, placements);
       ObjectState held_left;
       held_left.geometry = carry;
       held_left.attached_arm = kLeft;
@@ -719,35 +319,17 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         std::vector<Eigen::VectorXd> to_handoff;
         for (const Grasp* f : fingers) {
           if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
-          const Eigen::Isometry3d T_right_tip = T_handoff * f->T_object_tool;
-          ObjectState both = held_left;
-          both.gripper_contact_arms = 1u << kRight;
-          for (const auto& q_rh : search.ik(kRight, T_right_tip, &q_right)) {
+          for (const auto& q_rh : search.ik(kRight, T_handoff * f->T_object_tool, &q_right)) {
             if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
-            if (!search.state_free({q_lh, q_rh}, both)) continue;
-            auto back = search.cartesian_line(
-                kRight, q_rh, along_tool_z(T_right_tip, -params_.approach_distance));
-            if (back.empty()) continue;
-            std::reverse(back.begin(), back.end());
-            const std::vector<Eigen::VectorXd> scene_lh{q_lh, q_right};
-            if (!search.path_free(kRight, back, scene_lh, both)) continue;
-            // The left arm lets go and backs off while the right arm holds the object.
-            ObjectState held_right;
-            held_right.geometry = carry;
-            held_right.attached_arm = kRight;
-            held_right.pose = robot_.tip_pose(kRight, q_rh).inverse() * T_handoff;
-            ObjectState leaving = held_right;
-            leaving.gripper_contact_arms = 1u << kLeft;
-            auto left_back = search.cartesian_line(
-                kLeft, q_lh, along_tool_z(T_left_tool, -params_.approach_distance));
-            if (left_back.empty() || !search.path_free(kLeft, left_back, {q_lh, q_rh}, leaving))
-              continue;
+            const auto exchange = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, *f);
+            if (!exchange) continue;
             std::vector<Action> tail;
             bool placed = false;
             for (const auto& placement : placements) {
               if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
               tail.clear();
-              if (place(kRight, q_rh, left_back.back(), held_right.pose, placement, tail)) {
+              if (place(kRight, q_rh, exchange->left_retreat.back(), exchange->T_right_tool_object,
+                        placement, tail)) {
                 result.plan.placement = placement;
                 placed = true;
                 break;
@@ -761,21 +343,24 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
               left_reaches = true;
             }
             if (to_handoff.empty()) break;
-            auto right_to = search.roadmap_path(kRight, q_right, back.front(), scene_lh, held_left);
+            auto right_to = search.roadmap_path(kRight, q_right, exchange->right_approach.front(),
+                                                {q_lh, q_right}, held_left);
             if (right_to.empty()) continue;
             result.plan.mode = "hoff-place";
             result.plan.actions = p.actions;
             auto& acts = result.plan.actions;
-            acts.push_back(move(kLeft, "to_handoff", to_handoff, true));
-            acts.push_back(move(kRight, "to_prehandoff", right_to, false));
-            acts.push_back(move(kRight, "approach", back, false, 1u << kRight));
-            acts.push_back(event(ActionType::kHandoff, kRight, "handoff", *f));
-            acts.push_back(move(kLeft, "retreat", left_back, false, 1u << kLeft));
+            acts.push_back(detail::move(kLeft, "to_handoff", to_handoff, true));
+            acts.push_back(detail::move(kRight, "to_prehandoff", right_to, false));
+            acts.push_back(
+                detail::move(kRight, "approach", exchange->right_approach, false, 1u << kRight));
+            acts.push_back(detail::event(ActionType::kHandoff, kRight, "handoff", *f));
+            acts.push_back(
+                detail::move(kLeft, "retreat", exchange->left_retreat, false, 1u << kLeft));
             acts.insert(acts.end(), tail.begin(), tail.end());
             result.plan.vacuum_grasp = *g;
             result.plan.finger_grasp = *f;
             result.plan.T_left_tool_object = p.T_tool_object;
-            result.plan.T_right_tool_object = held_right.pose;
+            result.plan.T_right_tool_object = exchange->T_right_tool_object;
             return finish(PlanStatus::kSolved);
           }
         }
@@ -796,8 +381,7 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
   check_rigid_transform(T_world_object_goal, "T_world_object_goal");
   const int arm = held.gripper == GripperKind::kVacuum ? kLeft : kRight;
   const std::vector<Eigen::VectorXd> scene{q_left, q_right};
-  Search search{
-      robot_, *world_, roadmaps_, params_, Clock::now(), {}, std::mt19937_64(params_.seed)};
+  detail::Search search(robot_, *world_, roadmaps_, params_);
   PlanResult result;
   const auto finish = [&](PlanStatus status) { return search.finish(result, status); };
   ObjectState carried;
@@ -820,7 +404,7 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
       continue;
     }
     result.plan.mode = "view";
-    result.plan.actions.push_back(move(arm, "to_view", path, true));
+    result.plan.actions.push_back(detail::move(arm, "to_view", path, true));
     (arm == kLeft ? result.plan.T_left_tool_object : result.plan.T_right_tool_object) =
         carried.pose;
     (arm == kLeft ? result.plan.vacuum_grasp : result.plan.finger_grasp) = held;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -113,6 +114,44 @@ TEST_F(RobotModelTest, UnreachablePoseHasNoSolution) {
   IkParams params;
   params.max_attempts = 5;
   EXPECT_TRUE(robot.inverse_kinematics(0, far, params).empty());
+}
+
+TEST_F(RobotModelTest, CartesianPathMovesTheTipOnAStraightLine) {
+  const RobotModel robot = RobotModel::from_urdf(path_);
+  const Eigen::VectorXd q0 = robot.arm(0).spec.home;
+  const Eigen::Isometry3d start = robot.tip_pose(0, q0);
+  Eigen::Isometry3d goal = start;
+  goal.translation() += Eigen::Vector3d(0.05, -0.04, -0.10);
+  const auto path = robot.cartesian_path(0, q0, goal, 0.005);
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_EQ(path.front(), q0);
+  const double length = (goal.translation() - start.translation()).norm();
+  EXPECT_EQ(path.size(), 1u + static_cast<std::size_t>(std::ceil(length / 0.005)));
+  const Eigen::Vector3d direction = (goal.translation() - start.translation()).normalized();
+  double travelled = 0.0;
+  for (const auto& q : path) {
+    const Eigen::Isometry3d T = robot.tip_pose(0, q);
+    const Eigen::Vector3d offset = T.translation() - start.translation();
+    EXPECT_LT((offset - offset.dot(direction) * direction).norm(), 2e-4);  // on the line
+    EXPECT_GE(offset.dot(direction), travelled - 1e-6);                    // never back
+    travelled = offset.dot(direction);
+    EXPECT_TRUE(T.linear().isApprox(start.linear(), 2e-3));  // the orientation kept
+    EXPECT_TRUE(robot.within_limits(0, q));
+  }
+  EXPECT_LT((robot.tip_pose(0, path.back()).translation() - goal.translation()).norm(), 2e-4);
+  // A turn is spread over the line (slerp): half-way, half the angle.
+  Eigen::Isometry3d turned = goal;
+  turned.linear() = goal.linear() * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ());
+  const auto turning = robot.cartesian_path(0, q0, turned, 0.005);
+  ASSERT_GE(turning.size(), 3u);
+  const Eigen::Isometry3d middle = robot.tip_pose(0, turning[turning.size() / 2]);
+  EXPECT_NEAR(Eigen::AngleAxisd(start.linear().transpose() * middle.linear()).angle(),
+              0.4 * (turning.size() / 2) / (turning.size() - 1), 0.01);
+  // Out of reach: no path, and bad steps are refused by name.
+  Eigen::Isometry3d far = start;
+  far.translation().x() += 2.0;
+  EXPECT_TRUE(robot.cartesian_path(0, q0, far, 0.01).empty());
+  EXPECT_THROW(robot.cartesian_path(0, q0, goal, 0.0), std::invalid_argument);
 }
 
 TEST_F(RobotModelTest, RejectsBadInput) {

@@ -1,0 +1,82 @@
+#include <cmath>
+
+#include "task_search.h"
+
+namespace cplace::detail {
+
+PlaceStage::PlaceStage(Search& search, CollisionGeometryPtr carried)
+    : search_(search), carried_(std::move(carried)) {}
+
+bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
+                            const Eigen::Isometry3d& T_tool_object, const Placement& placement,
+                            std::vector<Action>& out) const {
+  ObjectState held;
+  held.geometry = carried_;
+  held.attached_arm = arm;
+  held.pose = T_tool_object;
+  std::vector<Eigen::VectorXd> scene = arm == kLeft ? std::vector<Eigen::VectorXd>{q_from, q_other}
+                                                    : std::vector<Eigen::VectorXd>{q_other, q_from};
+  const Eigen::Isometry3d T_tool_release =
+      raised(placement.T_world_object, search_.params.release_height) * T_tool_object.inverse();
+  const double raise = search_.preplace_raise(placement, carried_);
+  const Eigen::Isometry3d T_tool_preplace =
+      raised(T_tool_release, raise - search_.params.release_height);
+  const auto solutions = search_.ik(arm, T_tool_preplace, &q_from);
+  if (solutions.empty()) search_.reject("place: no IK at the pre-place pose");
+  for (const auto& q_pre : solutions) {
+    if (search_.out_of_time()) return false;
+    scene[arm] = q_pre;
+    if (!search_.state_free(scene, held)) {
+      search_.reject("place: collision at the pre-place pose");
+      continue;
+    }
+    auto insert = search_.cartesian_line(arm, q_pre, T_tool_release);
+    if (insert.empty()) {
+      search_.reject("place: no straight insertion");
+      continue;
+    }
+    // Down as far as the arm fits through the opening; released there, the object drops the
+    // rest of the way, which it may only do once it is inside the opening.
+    const std::size_t free = search_.free_prefix(arm, insert, scene, held);
+    if (free < insert.size()) {
+      const auto back_off = static_cast<std::size_t>(
+          std::ceil(search_.params.insertion_clearance / search_.params.cartesian_step - 1e-9));
+      insert.resize(free > back_off ? free - back_off : 0);
+      const bool deep_enough =
+          insert.size() >= 2 &&
+          search_.lowest_point(carried_,
+                               search_.robot.tip_pose(arm, insert.back()) * T_tool_object) <=
+              search_.table_top(placement.T_world_object.translation()) -
+                  search_.params.insertion_depth;
+      if (!deep_enough) {
+        search_.reject("place: insertion blocked above the opening");
+        continue;
+      }
+    }
+    ObjectState released;
+    released.geometry = carried_;
+    released.pose = search_.robot.tip_pose(arm, insert.back()) * T_tool_object;
+    released.gripper_contact_arms = 1u << arm;
+    auto retreat = search_.cartesian_line(arm, insert.back(),
+                                          along_tool_z(search_.robot.tip_pose(arm, insert.back()),
+                                                       -search_.params.approach_distance));
+    if (retreat.empty() || !search_.path_free(arm, retreat, scene, released)) {
+      search_.reject("place: retreat fails");
+      continue;
+    }
+    scene[arm] = q_from;
+    auto transfer = search_.roadmap_path(arm, q_from, q_pre, scene, held);
+    if (transfer.empty()) {
+      search_.reject("place: no roadmap path to the pre-place pose");
+      continue;
+    }
+    out.push_back(move(arm, "transfer", transfer, true));
+    out.push_back(move(arm, "insert", insert, true, 0, true, ActionType::kInsert));
+    out.push_back(event(ActionType::kDetach, arm, "release"));
+    out.push_back(move(arm, "retreat", retreat, false, 1u << arm));
+    return true;
+  }
+  return false;
+}
+
+}  // namespace cplace::detail

@@ -1,0 +1,208 @@
+#include "task_search.h"
+
+#include <fcl/geometry/collision_geometry.h>
+#include <fcl/geometry/octree/octree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace cplace::detail {
+
+Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance) {
+  Eigen::Isometry3d out = T;
+  out.translate(Eigen::Vector3d(0, 0, distance));
+  return out;
+}
+
+Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
+  Eigen::Isometry3d out = T;
+  out.translation().z() += height;
+  return out;
+}
+
+namespace {
+
+/// The lowest world z of the local bounding box of `geometry` at pose `T` (computeLocalAABB done).
+double lowest_box_point(const fcl::CollisionGeometry<double>& geometry,
+                        const Eigen::Isometry3d& T) {
+  const auto& box = geometry.aabb_local;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p((corner & 1) ? box.max_.x() : box.min_.x(),
+                            (corner & 2) ? box.max_.y() : box.min_.y(),
+                            (corner & 4) ? box.max_.z() : box.min_.z());
+    lowest = std::min(lowest, (T * p).z());
+  }
+  return lowest;
+}
+
+}  // namespace
+
+/// The occupied voxels of an octree geometry (centres and half sizes), for exact lowest points:
+/// the bounding box of a voxel set turned by the object's pose reaches far below its voxels.
+struct LowestPoints::Voxels {
+  Eigen::Matrix3Xd centres;
+  Eigen::VectorXd half_sizes;
+
+  explicit Voxels(const fcl::OcTree<double>& tree) {
+    const auto boxes = tree.toBoxes();
+    centres.resize(3, static_cast<Eigen::Index>(boxes.size()));
+    half_sizes.resize(static_cast<Eigen::Index>(boxes.size()));
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const auto& b = boxes[i];
+      centres.col(static_cast<Eigen::Index>(i)) = Eigen::Vector3d(b[0], b[1], b[2]);
+      half_sizes[static_cast<Eigen::Index>(i)] = 0.5 * b[3];
+    }
+  }
+
+  /// The lowest world z of any voxel's corner at pose `T`.
+  double lowest(const Eigen::Isometry3d& T) const {
+    if (centres.cols() == 0) return std::numeric_limits<double>::infinity();
+    const Eigen::RowVector3d up = T.linear().row(2);
+    const double reach = up.cwiseAbs().sum();
+    return ((up * centres).array() - reach * half_sizes.transpose().array()).minCoeff() +
+           T.translation().z();
+  }
+};
+
+double LowestPoints::operator()(const CollisionGeometryPtr& geometry, const Eigen::Isometry3d& T) {
+  const auto* tree = dynamic_cast<const fcl::OcTree<double>*>(geometry.get());
+  if (tree == nullptr) return lowest_box_point(*geometry, T);
+  auto it = voxels_.find(geometry.get());
+  if (it == voxels_.end()) {
+    it = voxels_.emplace(geometry.get(), std::make_shared<const Voxels>(*tree)).first;
+  }
+  return it->second->lowest(T);
+}
+
+std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
+  std::vector<const Grasp*> out;
+  for (const auto& g : grasps) out.push_back(&g);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const Grasp* a, const Grasp* b) { return a->score > b->score; });
+  if (static_cast<int>(out.size()) > limit) out.resize(limit);
+  return out;
+}
+
+Search::Search(const RobotModel& robot_, const CollisionWorld& world_,
+               const std::vector<Roadmap>& roadmaps_, const PlannerParams& params_)
+    : robot(robot_),
+      world(world_),
+      roadmaps(roadmaps_),
+      params(params_),
+      start(Clock::now()),
+      rng(params_.seed),
+      checks_before(world_.collision_checks()) {}
+
+PlanResult Search::finish(PlanResult& result, PlanStatus status) const {
+  result.status = status;
+  result.stats = stats;
+  result.stats.collision_checks = world.collision_checks() - checks_before;
+  result.stats.planning_time = std::chrono::duration<double>(Clock::now() - start).count();
+  return result;
+}
+
+bool Search::out_of_time() const {
+  return std::chrono::duration<double>(Clock::now() - start).count() > params.time_limit;
+}
+
+std::vector<Eigen::VectorXd> Search::ik(int arm, const Eigen::Isometry3d& T,
+                                        const Eigen::VectorXd* seed) {
+  IkParams p = params.ik;
+  p.seed = params.seed + static_cast<std::uint64_t>(stats.ik_calls);
+  const std::uint64_t before = robot.ik_solver_calls();
+  auto solutions = robot.inverse_kinematics(arm, T, p, seed);
+  stats.ik_calls += robot.ik_solver_calls() - before;
+  return solutions;
+}
+
+std::vector<Eigen::VectorXd> Search::cartesian_line(int arm, const Eigen::VectorXd& q0,
+                                                    const Eigen::Isometry3d& T1) {
+  const std::uint64_t before = robot.ik_solver_calls();
+  auto path = robot.cartesian_path(arm, q0, T1, params.cartesian_step, params.ik);
+  stats.ik_calls += robot.ik_solver_calls() - before;
+  return path;
+}
+
+bool Search::path_free(int arm, const std::vector<Eigen::VectorXd>& path,
+                       const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const {
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object, params.query.check)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::vector<Eigen::VectorXd> Search::roadmap_path(int arm, const Eigen::VectorXd& from,
+                                                  const Eigen::VectorXd& to,
+                                                  const std::vector<Eigen::VectorXd>& scene,
+                                                  const ObjectState& object) {
+  ++stats.roadmap_queries;
+  RoadmapQueryParams q = params.query;
+  const double left =
+      params.time_limit - std::chrono::duration<double>(Clock::now() - start).count();
+  q.time_limit = std::max(0.01, std::min(q.time_limit, left));
+  const RoadmapQueryResult r = roadmaps[arm].query(world, from, to, scene, object, q);
+  stats.edges_invalidated += r.edges_invalidated;
+  return r.found ? r.path : std::vector<Eigen::VectorXd>{};
+}
+
+std::size_t Search::free_prefix(int arm, const std::vector<Eigen::VectorXd>& path,
+                                const std::vector<Eigen::VectorXd>& scene,
+                                const ObjectState& object) const {
+  std::vector<Eigen::VectorXd> q = scene;
+  q[arm] = path.front();
+  if (world.in_collision(q, object, arm)) return 0;
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object, params.query.check)) {
+      return i + 1;
+    }
+  }
+  return path.size();
+}
+
+double Search::table_top(const Eigen::Vector3d& position) const {
+  constexpr double kSurroundings = 0.3;
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto& box : world.environment().boxes) {
+    const Eigen::Vector3d local = box.pose.inverse() * position;
+    const Eigen::Vector3d half = 0.5 * box.size;
+    const double dx = std::max(0.0, std::abs(local.x()) - half.x());
+    const double dy = std::max(0.0, std::abs(local.y()) - half.y());
+    if (std::hypot(dx, dy) > kSurroundings) continue;
+    top = std::max(top, box.pose.translation().z() + 0.5 * box.size.z());
+  }
+  return std::isfinite(top) ? top : position.z();
+}
+
+double Search::preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry) {
+  return std::max(params.release_height, table_top(placement.T_world_object.translation()) +
+                                             params.preplace_clearance -
+                                             lowest_point(geometry, placement.T_world_object));
+}
+
+Action move(int arm, const std::string& label, std::vector<Eigen::VectorXd> path, bool carrying,
+            unsigned contact, bool against_env, ActionType type) {
+  Action a;
+  a.type = type;
+  a.arm = arm;
+  a.label = label;
+  a.path = std::move(path);
+  a.carrying = carrying;
+  a.gripper_contact = contact;
+  a.object_against_environment = against_env;
+  return a;
+}
+
+Action event(ActionType type, int arm, const std::string& label, const Grasp& grasp) {
+  Action a;
+  a.type = type;
+  a.arm = arm;
+  a.label = label;
+  a.grasp = grasp;
+  return a;
+}
+
+}  // namespace cplace::detail

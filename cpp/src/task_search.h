@@ -1,0 +1,187 @@
+#pragma once
+/// The task search of ManipulationPlanner (Sec. V) as stages, in the manner of MoveIt Task
+/// Constructor. A `Search` holds one plan call's robot, collision world, roadmaps, budget and
+/// statistics; `PickStage`, `HandoffStage` and `PlaceStage` each expand one step of the paper's
+/// pick–place and pick–handoff–place sequences and can be run, and tested, alone. The planner's
+/// search (manipulation_planner.cpp) only orders them: grasps best first, direct placement before
+/// handoffs. Internal: not installed, not part of the library's API.
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cplace/collision_world.h"
+#include "cplace/grasp.h"
+#include "cplace/manipulation_planner.h"
+#include "cplace/placement.h"
+#include "cplace/roadmap.h"
+#include "cplace/robot_model.h"
+
+namespace cplace::detail {
+
+using Clock = std::chrono::steady_clock;
+constexpr int kLeft = 0;
+constexpr int kRight = 1;
+
+/// `T` moved by `distance` along its own z axis (the tool's approach direction).
+Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance);
+/// `T` moved up (world z) by `height`.
+Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height);
+
+/// Lowest world z of collision geometries at a pose: exact for voxel sets (cached per geometry),
+/// the local bounding box's lowest corner for other shapes.
+class LowestPoints {
+ public:
+  double operator()(const CollisionGeometryPtr& geometry, const Eigen::Isometry3d& T);
+
+ private:
+  struct Voxels;
+  std::map<const void*, std::shared_ptr<const Voxels>> voxels_;
+};
+
+/// The grasps best first (stable in score), at most `limit`.
+std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit);
+
+/// One plan call: the scene, the budget (time limit from `start`), the statistics and the
+/// seeded random source of handoff samples.
+struct Search {
+  Search(const RobotModel& robot, const CollisionWorld& world, const std::vector<Roadmap>& roadmaps,
+         const PlannerParams& params);
+
+  const RobotModel& robot;
+  const CollisionWorld& world;
+  const std::vector<Roadmap>& roadmaps;
+  const PlannerParams& params;
+  Clock::time_point start;
+  PlanStats stats;
+  std::mt19937_64 rng;
+  std::uint64_t checks_before;
+  LowestPoints lowest_point;
+
+  /// `result` with `status` and the statistics of the search so far.
+  PlanResult finish(PlanResult& result, PlanStatus status) const;
+  /// Counts a candidate given up at `stage` (PlanStats::rejections).
+  void reject(const char* stage) { ++stats.rejections[stage]; }
+  bool out_of_time() const;
+  bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) const {
+    return !world.in_collision(q, object);
+  }
+  /// Inverse kinematics of `arm` at `T` (seeded restarts offset by the calls so far).
+  std::vector<Eigen::VectorXd> ik(int arm, const Eigen::Isometry3d& T,
+                                  const Eigen::VectorXd* seed = nullptr);
+  /// Joint path of `arm` moving its tool on a straight line from its pose at `q0` to `T1`
+  /// (RobotModel::cartesian_path at the planner's step); empty when a step fails or jumps.
+  std::vector<Eigen::VectorXd> cartesian_line(int arm, const Eigen::VectorXd& q0,
+                                              const Eigen::Isometry3d& T1);
+  /// Whether every motion between consecutive states of `path` is collision-free.
+  bool path_free(int arm, const std::vector<Eigen::VectorXd>& path,
+                 const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const;
+  /// A roadmap path of `arm` (empty when none within the query's and the search's budget).
+  std::vector<Eigen::VectorXd> roadmap_path(int arm, const Eigen::VectorXd& from,
+                                            const Eigen::VectorXd& to,
+                                            const std::vector<Eigen::VectorXd>& scene,
+                                            const ObjectState& object);
+  /// The number of leading states of `path` joined by collision-free motions (0 when the first
+  /// state collides, path.size() when the whole path is free).
+  std::size_t free_prefix(int arm, const std::vector<Eigen::VectorXd>& path,
+                          const std::vector<Eigen::VectorXd>& scene,
+                          const ObjectState& object) const;
+  /// The table top around `position`: the highest top of the static environment's boxes within
+  /// 30 cm horizontally (a wall or a shelf farther away does not count).
+  double table_top(const Eigen::Vector3d& position) const;
+  /// How far above its target pose the object starts its straight-down insertion.
+  double preplace_raise(const Placement& placement, const CollisionGeometryPtr& geometry);
+};
+
+/// A motion action of `arm` along `path`.
+Action move(int arm, const std::string& label, std::vector<Eigen::VectorXd> path, bool carrying,
+            unsigned contact = 0, bool against_env = true, ActionType type = ActionType::kMove);
+/// An action without motion (attach, detach, handoff).
+Action event(ActionType type, int arm, const std::string& label, const Grasp& grasp = {});
+
+/// A pick made: its actions, the left arm's configuration after the lift and the grasp as
+/// T_tool_object.
+struct Pick {
+  std::vector<Action> actions;
+  Eigen::VectorXd q_lift;
+  Eigen::Isometry3d T_tool_object = Eigen::Isometry3d::Identity();
+};
+
+/// Stage pick: the left arm picks the object where it stands with a vacuum grasp — a roadmap
+/// motion to the pre-grasp, the straight approach along the tool axis, attach, a straight lift-off
+/// until the object clears its support and the straight lift, all checked over S ∪ U.
+class PickStage {
+ public:
+  PickStage(Search& search, const PlanningObject& object, const Eigen::VectorXd& q_left,
+            const Eigen::VectorXd& q_right);
+  /// The pick of `grasp`, or nothing (each candidate given up is counted in the rejections).
+  std::optional<Pick> operator()(const Grasp& grasp) const;
+
+ private:
+  Search& search_;
+  const PlanningObject& object_;
+  Eigen::VectorXd q_left_, q_right_;
+  ObjectState standing_;
+  double lift_off_;
+};
+
+/// Stage place: the arm that carries the object (held as T_tool_object) moves on its roadmap to
+/// the pre-place pose above the opening, inserts the object straight down (as deep as the arm
+/// fits through the opening, and at least PlannerParams::insertion_depth below the table top when
+/// it must stop short), releases it and retreats along the tool axis.
+class PlaceStage {
+ public:
+  /// `carried`: the geometry the carried object is checked with (S ∪ U, or S when planning over S).
+  PlaceStage(Search& search, CollisionGeometryPtr carried);
+  /// Appends the place's actions (transfer, insert, release, retreat) to `out`; false when no
+  /// pre-place configuration leads to a release at `placement`.
+  bool operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
+                  const Eigen::Isometry3d& T_tool_object, const Placement& placement,
+                  std::vector<Action>& out) const;
+
+ private:
+  Search& search_;
+  CollisionGeometryPtr carried_;
+};
+
+/// The exchange at a handoff pose: the right arm's straight approach to its finger grasp, and
+/// the left arm's retreat once the right arm holds the object.
+struct Exchange {
+  std::vector<Eigen::VectorXd> right_approach;  ///< from the pre-handoff pose to the grasp
+  std::vector<Eigen::VectorXd> left_retreat;    ///< from the handoff pose, along the tool axis
+  Eigen::Isometry3d T_right_tool_object = Eigen::Isometry3d::Identity();
+};
+
+/// Stage handoff: object poses sampled between the arms, and the exchange of the object from the
+/// left arm's vacuum grasp to a finger grasp of the right arm there.
+class HandoffStage {
+ public:
+  HandoffStage(Search& search, CollisionGeometryPtr carried, const Eigen::VectorXd& q_right);
+  /// The `h`-th sampled handoff pose of the object for a pick: its orientation part of the way
+  /// (all, half, none) from its orientation after the lift to that of a target placement, turned
+  /// about the vertical by a random angle, every fourth sample uniformly random; its position
+  /// uniform in the handoff box (PlannerParams::handoff_centre, handoff_half_extent). Draws from
+  /// the search's random source.
+  Eigen::Isometry3d sample_pose(int h, const Pick& pick,
+                                const std::vector<Placement>& placements) const;
+  /// The exchange with the left arm at `q_left` holding the object (T_left_tool_object) at
+  /// `T_handoff` and the right arm at `q_right` at the finger grasp `finger`; nothing when the
+  /// approach or the retreat has no straight collision-free path.
+  std::optional<Exchange> exchange(const Eigen::Isometry3d& T_handoff,
+                                   const Eigen::Isometry3d& T_left_tool_object,
+                                   const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
+                                   const Grasp& finger) const;
+
+ private:
+  Search& search_;
+  CollisionGeometryPtr carried_;
+  Eigen::VectorXd q_right_home_;
+};
+
+}  // namespace cplace::detail

@@ -1,0 +1,89 @@
+#include <gtest/gtest.h>
+
+#include "task_search_fixture.h"
+
+namespace cplace {
+namespace {
+
+using detail::kLeft;
+using detail::kRight;
+
+class HandoffStageTest : public testing::TaskSearchTest {
+ protected:
+  detail::Pick picked(detail::Search& search) const {
+    const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+    auto p = pick(top_vacuum_grasp());
+    if (!p) throw std::runtime_error("the fixture's pick failed");
+    return *p;
+  }
+};
+
+TEST_F(HandoffStageTest, SamplesPosesInTheHandoffBoxTheSameWayForTheSameSeed) {
+  auto first = search();
+  auto second = search();
+  const detail::Pick p = picked(first);
+  const auto targets = placements();
+  ASSERT_FALSE(targets.empty());
+  const detail::HandoffStage a(first, box_.conservative, q_home_[kRight]);
+  const detail::HandoffStage b(second, box_.conservative, q_home_[kRight]);
+  for (int h = 0; h < 12; ++h) {
+    const Eigen::Isometry3d T = a.sample_pose(h, p, targets);
+    EXPECT_TRUE(T.isApprox(b.sample_pose(h, p, targets), 0.0)) << h;
+    const Eigen::Vector3d offset = T.translation() - params_.handoff_centre;
+    EXPECT_TRUE((offset.cwiseAbs().array() <= params_.handoff_half_extent.array() + 1e-12).all());
+    EXPECT_TRUE((T.linear() * T.linear().transpose()).isIdentity(1e-9));
+    if (h % 4 == 0) {
+      // All the way to the target's orientation, turned about the vertical only: the object's
+      // axes have the target's vertical components.
+      const auto& target = targets[(h / 4) % targets.size()];
+      EXPECT_TRUE(T.linear().row(2).isApprox(target.T_world_object.linear().row(2), 1e-9)) << h;
+    }
+  }
+}
+
+TEST_F(HandoffStageTest, ExchangesTheObjectFromTheCupToTheFingers) {
+  auto search = this->search();
+  const detail::Pick p = picked(search);
+  const detail::HandoffStage handoff(search, box_.conservative, q_home_[kRight]);
+  const auto targets = placements();
+  const auto fingers = bottom_finger_grasps();
+  std::optional<detail::Exchange> found;
+  Eigen::Isometry3d T_handoff;
+  Grasp finger;
+  Eigen::VectorXd q_left;
+  for (int h = 0; h < params_.handoff_samples && !found; ++h) {
+    T_handoff = handoff.sample_pose(h, p, targets);
+    for (const auto& q_lh : search.ik(kLeft, T_handoff * p.T_tool_object.inverse(), &p.q_lift)) {
+      for (const auto& f : fingers) {
+        for (const auto& q_rh : search.ik(kRight, T_handoff * f.T_object_tool, &q_home_[kRight])) {
+          found = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, f);
+          if (found) break;
+        }
+        if (found) {
+          finger = f;
+          q_left = q_lh;
+          break;
+        }
+      }
+      if (found) break;
+    }
+  }
+  ASSERT_TRUE(found.has_value()) << "no handoff exchange among the samples";
+  // The right arm's approach ends at its finger grasp of the object at the handoff pose, and the
+  // object as the right hand holds it is where the left hand held it.
+  const Eigen::Isometry3d T_grasp = T_handoff * finger.T_object_tool;
+  const Eigen::VectorXd& q_rh = found->right_approach.back();
+  EXPECT_LT((robot_->tip_pose(kRight, q_rh).translation() - T_grasp.translation()).norm(), 1e-3);
+  EXPECT_TRUE(
+      (robot_->tip_pose(kRight, q_rh) * found->T_right_tool_object).isApprox(T_handoff, 1e-9));
+  // The left tool backs off along its own axis by the approach distance.
+  const Eigen::Isometry3d left_start = robot_->tip_pose(kLeft, found->left_retreat.front());
+  const Eigen::Isometry3d left_end = robot_->tip_pose(kLeft, found->left_retreat.back());
+  const Eigen::Vector3d moved = left_end.translation() - left_start.translation();
+  EXPECT_NEAR(moved.norm(), params_.approach_distance, 2e-3);
+  EXPECT_GT(-moved.dot(left_start.linear().col(2)), params_.approach_distance - 2e-3);
+  EXPECT_LT((found->left_retreat.front() - q_left).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+}  // namespace
+}  // namespace cplace

@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include "task_search_fixture.h"
+
+namespace cplace {
+namespace {
+
+using detail::kLeft;
+using detail::kRight;
+
+class PickStageTest : public testing::TaskSearchTest {};
+
+TEST_F(PickStageTest, PicksTheStandingBoxFromAbove) {
+  auto search = this->search();
+  const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+  const Grasp grasp = top_vacuum_grasp();
+  const auto picked = pick(grasp);
+  ASSERT_TRUE(picked.has_value());
+  std::vector<std::string> labels;
+  for (const auto& a : picked->actions) labels.push_back(a.label);
+  EXPECT_EQ(labels,
+            (std::vector<std::string>{"to_pregrasp", "approach", "attach", "lift_off", "lift"}));
+  for (const auto& a : picked->actions) EXPECT_EQ(a.arm, kLeft) << a.label;
+  testing::expect_continuous(picked->actions, q_home_);
+  // The approach ends with the tool at the grasp; from there the object moves with the tool.
+  const Eigen::VectorXd& at_grasp = picked->actions[1].path.back();
+  const Eigen::Isometry3d T_grasp = box_.T_world_object * grasp.T_object_tool;
+  EXPECT_LT((robot_->tip_pose(kLeft, at_grasp).translation() - T_grasp.translation()).norm(), 1e-3);
+  EXPECT_LT((held_pose(kLeft, at_grasp, picked->T_tool_object).translation() -
+             box_.T_world_object.translation())
+                .norm(),
+            1e-9);
+  // The approach is straight along the tool axis, the lift straight up by the lift height.
+  const auto& approach = picked->actions[1].path;
+  const Eigen::Vector3d axis = T_grasp.linear().col(2);
+  for (const auto& q : approach) {
+    const Eigen::Vector3d offset = robot_->tip_pose(kLeft, q).translation() - T_grasp.translation();
+    EXPECT_LT((offset - offset.dot(axis) * axis).norm(), 1e-3);
+  }
+  const Eigen::Isometry3d lifted = held_pose(kLeft, picked->q_lift, picked->T_tool_object);
+  EXPECT_NEAR(lifted.translation().z() - box_.T_world_object.translation().z(), params_.lift_height,
+              2e-3);
+  EXPECT_LT((lifted.translation() - box_.T_world_object.translation()).head<2>().norm(), 2e-3);
+  EXPECT_EQ(picked->q_lift, picked->actions.back().path.back());
+  EXPECT_TRUE(search.stats.rejections.empty());
+}
+
+TEST_F(PickStageTest, GivesUpAGraspThroughTheTableAndSaysWhy) {
+  auto search = this->search();
+  const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+  Grasp from_below = top_vacuum_grasp();
+  from_below.T_object_tool = testing::translation(0.0, 0.0, -kBox.z() / 2);  // tool z up
+  EXPECT_FALSE(pick(from_below).has_value());
+  int rejected = 0;
+  for (const auto& [stage, count] : search.stats.rejections) {
+    EXPECT_EQ(stage.rfind("pick: ", 0), 0u) << stage;
+    rejected += count;
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+}  // namespace
+}  // namespace cplace

@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include "task_search_fixture.h"
+
+namespace cplace {
+namespace {
+
+using detail::kLeft;
+using detail::kRight;
+
+class PlaceStageTest : public testing::TaskSearchTest {
+ protected:
+  /// The box in the left hand after the pick of the top grasp.
+  detail::Pick picked(detail::Search& search) const {
+    const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+    auto p = pick(top_vacuum_grasp());
+    if (!p) throw std::runtime_error("the fixture's pick failed");
+    return *p;
+  }
+};
+
+TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
+  auto search = this->search();
+  const detail::Pick p = picked(search);
+  const detail::PlaceStage place(search, box_.conservative);
+  std::vector<Action> actions;
+  const Placement* placed = nullptr;
+  for (const auto& placement : placements()) {
+    if (place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, placement, actions)) {
+      placed = &placement;
+      break;
+    }
+  }
+  ASSERT_NE(placed, nullptr) << "no placement of the box was reached";
+  std::vector<std::string> labels;
+  for (const auto& a : actions) labels.push_back(a.label);
+  EXPECT_EQ(labels, (std::vector<std::string>{"transfer", "insert", "release", "retreat"}));
+  EXPECT_EQ(actions[1].type, ActionType::kInsert);
+  EXPECT_TRUE(actions[0].carrying && actions[1].carrying && !actions[3].carrying);
+  testing::expect_continuous(actions, {p.q_lift, q_home_[kRight]});
+  // Straight down: the object keeps its x, y and orientation and only descends.
+  const auto& insert = actions[1].path;
+  const Eigen::Isometry3d first = held_pose(kLeft, insert.front(), p.T_tool_object);
+  double previous_z = first.translation().z();
+  for (const auto& q : insert) {
+    const Eigen::Isometry3d T = held_pose(kLeft, q, p.T_tool_object);
+    EXPECT_LT((T.translation() - first.translation()).head<2>().norm(), 2e-3);
+    EXPECT_LT(T.translation().z(), previous_z + 1e-6);
+    previous_z = T.translation().z();
+  }
+  // Released at the target's x, y and orientation, above it by no more than the fall that a
+  // shortened insertion allows, and with the box's lowest point inside the opening.
+  const Eigen::Isometry3d released = held_pose(kLeft, insert.back(), p.T_tool_object);
+  EXPECT_LT((released.translation() - placed->T_world_object.translation()).head<2>().norm(), 2e-3);
+  EXPECT_TRUE(released.linear().isApprox(placed->T_world_object.linear(), 2e-3));
+  EXPECT_GE(released.translation().z(), placed->T_world_object.translation().z() - 1e-3);
+  const double lowest = search.lowest_point(box_.conservative, released);
+  EXPECT_LT(lowest, kTableTop - params_.insertion_depth + 1e-6);
+}
+
+TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {
+  auto search = this->search();
+  const detail::Pick p = picked(search);
+  const detail::PlaceStage place(search, box_.conservative);
+  Placement far;
+  far.T_world_object = testing::translation(2.5, 0.0, kTableTop - 0.1);
+  std::vector<Action> actions;
+  EXPECT_FALSE(place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, far, actions));
+  EXPECT_TRUE(actions.empty());
+  EXPECT_EQ(search.stats.rejections.count("place: no IK at the pre-place pose"), 1u);
+}
+
+}  // namespace
+}  // namespace cplace
