@@ -37,7 +37,7 @@ def main():
 
             def depth_and_labels(world=world, poses=poses, state=state):
                 # Move the arm between frames so link poses change, as in a stream.
-                world._targets["right"] = poses[state["i"] % len(poses)]
+                world.motion.targets["right"] = poses[state["i"] % len(poses)]
                 state["i"] += 1
                 world.step()
                 world.capture(rgb=False)

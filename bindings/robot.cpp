@@ -76,19 +76,29 @@ namespace {}  // namespace
 void bind_robot(py::module_& m) {
   py::class_<ArmSpec>(m, "ArmSpec", "One arm: the URDF chain from base_link to tip_link.")
       .def(py::init([](std::string name, std::string base_link, std::string tip_link,
-                       std::vector<std::string> gripper_links, const py::object& home) {
-             ArmSpec spec{std::move(name), std::move(base_link), std::move(tip_link),
-                          std::move(gripper_links), Eigen::VectorXd()};
+                       std::vector<std::string> contact_links, const py::object& home,
+                       std::string gripper, std::vector<std::string> joints) {
+             ArmSpec spec;
+             spec.name = std::move(name);
+             spec.base_link = std::move(base_link);
+             spec.tip_link = std::move(tip_link);
+             spec.contact_links = std::move(contact_links);
              if (!home.is_none()) spec.home = joint_vector(home, "home");
+             spec.gripper = std::move(gripper);
+             spec.joints = std::move(joints);
              return spec;
            }),
-           "name"_a, "base_link"_a, "tip_link"_a, "gripper_links"_a = std::vector<std::string>{},
-           "home"_a = py::none())
+           "name"_a, "base_link"_a, "tip_link"_a, "contact_links"_a = std::vector<std::string>{},
+           "home"_a = py::none(), "gripper"_a = "", "joints"_a = std::vector<std::string>{})
       .def_readonly("name", &ArmSpec::name)
       .def_readonly("base_link", &ArmSpec::base_link)
-      .def_readonly("tip_link", &ArmSpec::tip_link)
-      .def_readonly("gripper_links", &ArmSpec::gripper_links)
+      .def_readonly("tip_link", &ArmSpec::tip_link, "the tool frame: grasps are its poses")
+      .def_readonly("contact_links", &ArmSpec::contact_links,
+                    "links that may touch the object while it is grasped")
       .def_readonly("home", &ArmSpec::home)
+      .def_readonly("gripper", &ArmSpec::gripper, "'vacuum', 'fingers' or ''")
+      .def_readonly("joints", &ArmSpec::joints, "the chain's moving joints (when listed)")
+      .def_readonly("gripper_links", &ArmSpec::gripper_links, "every link of the gripper")
       .def("__repr__", [](const ArmSpec& s) {
         return "ArmSpec(name='" + s.name + "', base_link='" + s.base_link + "', tip_link='" +
                s.tip_link + "')";
@@ -115,13 +125,18 @@ void bind_robot(py::module_& m) {
           [](const std::string& path, const std::optional<std::vector<ArmSpec>>& arms,
              const py::object& T_world_root) {
             const auto root = optional_pose_from_array(T_world_root, "T_world_root");
-            return RobotModel::from_urdf(path, arms ? *arms : RobotModel::dual_panda_arms(),
-                                         root ? *root : Eigen::Isometry3d::Identity());
+            const Eigen::Isometry3d T = root ? *root : Eigen::Isometry3d::Identity();
+            return arms ? RobotModel::from_urdf(path, *arms, T) : RobotModel::from_urdf(path, T);
           },
           "path"_a, "arms"_a = py::none(), "T_world_root"_a = py::none(),
-          "Reads the URDF; arms default to cplace's dual Panda (left: torso -> left_tool_tip,\n"
-          "right: torso -> right_tcp). T_world_root places the URDF's root link (default I).")
-      .def_static("dual_panda_arms", &RobotModel::dual_panda_arms)
+          "Reads the URDF with `arms`, by default those of the robot description beside it\n"
+          "(RobotModel.arms_path(path)). T_world_root places the URDF's root link (default I).")
+      .def_static("arms_from_file", &RobotModel::arms_from_file, "path"_a,
+                  "The arms of a robot description file (see python/cplace/data/dual_panda.arms).")
+      .def_static("arms_path", &RobotModel::arms_path, "urdf_path"_a,
+                  "The robot description beside a URDF: the same path with the extension .arms.")
+      .def("arm_with_gripper", &RobotModel::arm_with_gripper, "gripper"_a,
+           "Index of the arm that carries the gripper ('vacuum', 'fingers').")
       .def_property_readonly("urdf_path", &RobotModel::urdf_path)
       .def_property_readonly("num_arms", &RobotModel::num_arms)
       .def_property_readonly("arm_names",

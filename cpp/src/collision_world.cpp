@@ -408,7 +408,7 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Environment& envir
   const int n = static_cast<int>(impl_->robot_bodies.size());
   impl_->gripper.assign(robot.num_arms(), std::vector<bool>(n, false));
   for (int a = 0; a < robot.num_arms(); ++a) {
-    for (const auto& name : robot.arm(a).gripper_links) {
+    for (const auto& name : robot.arm(a).contact_links) {
       const int l = robot.link_index(name);
       if (l >= 0 && body_of_link[l] >= 0) impl_->gripper[a][body_of_link[l]] = true;
     }

@@ -165,18 +165,78 @@ void IkParams::validate() const {
   if (max_iterations < 1) throw std::invalid_argument("max_iterations must be at least 1");
 }
 
-std::vector<ArmSpec> RobotModel::dual_panda_arms() {
-  // Home: the simulator's (cplace.sim.robot.ARM_SPECS), arms folded beside the torso.
-  Eigen::VectorXd left_home(7), right_home(7);
-  left_home << 1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785;
-  right_home << -1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785;
-  ArmSpec left{"left", "torso", "left_tool_tip", {"left_suction_cup", "left_tool_tip"}, left_home};
-  ArmSpec right{"right",
-                "torso",
-                "right_tcp",
-                {"right_panda_leftfinger", "right_panda_rightfinger", "right_tcp"},
-                right_home};
-  return {left, right};
+std::string RobotModel::arms_path(const std::string& urdf_path) {
+  return std::filesystem::path(urdf_path).replace_extension(".arms").string();
+}
+
+std::vector<ArmSpec> RobotModel::arms_from_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("arms: cannot read the robot description '" + path + "'");
+  std::vector<ArmSpec> arms;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    const auto where = [&] { return "arms: " + path + ":" + std::to_string(number) + ": "; };
+    line = line.substr(0, line.find('#'));
+    std::istringstream words(line);
+    std::string key;
+    if (!(words >> key)) continue;
+    std::vector<std::string> values;
+    for (std::string w; words >> w;) values.push_back(w);
+    if (key == "arm") {
+      if (values.size() != 1) throw std::invalid_argument(where() + "expected 'arm NAME'");
+      arms.push_back(ArmSpec{});
+      arms.back().name = values[0];
+      continue;
+    }
+    if (arms.empty()) throw std::invalid_argument(where() + "'" + key + "' before any 'arm'");
+    ArmSpec& arm = arms.back();
+    const auto single = [&]() -> const std::string& {
+      if (values.size() != 1) throw std::invalid_argument(where() + "expected '" + key + " NAME'");
+      return values[0];
+    };
+    if (key == "base_link") {
+      arm.base_link = single();
+    } else if (key == "tip_link") {
+      arm.tip_link = single();
+    } else if (key == "gripper") {
+      arm.gripper = single();
+    } else if (key == "joints") {
+      arm.joints = values;
+    } else if (key == "contact_links") {
+      arm.contact_links = values;
+    } else if (key == "gripper_links") {
+      arm.gripper_links = values;
+    } else if (key == "home") {
+      arm.home.resize(static_cast<Eigen::Index>(values.size()));
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        try {
+          std::size_t used = 0;
+          arm.home[static_cast<Eigen::Index>(k)] = std::stod(values[k], &used);
+          if (used != values[k].size()) throw std::invalid_argument(values[k]);
+        } catch (const std::exception&) {
+          throw std::invalid_argument(where() + "home: '" + values[k] + "' is not a number");
+        }
+      }
+    } else {
+      throw std::invalid_argument(where() + "unknown key '" + key + "'");
+    }
+  }
+  if (arms.empty()) throw std::invalid_argument("arms: " + path + " describes no arm");
+  for (const auto& arm : arms) {
+    if (arm.base_link.empty() || arm.tip_link.empty()) {
+      throw std::invalid_argument("arms: " + path + ": arm '" + arm.name +
+                                  "' needs a base_link and a tip_link");
+    }
+  }
+  return arms;
+}
+
+RobotModel RobotModel::from_urdf(const std::string& urdf_path,
+                                 const Eigen::Isometry3d& T_world_root) {
+  if (!std::ifstream(urdf_path)) {
+    throw std::invalid_argument("urdf_path: cannot read '" + urdf_path + "'");
+  }
+  return from_urdf(urdf_path, arms_from_file(arms_path(urdf_path)), T_world_root);
 }
 
 RobotModel::RobotModel(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -347,6 +407,12 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
       throw std::invalid_argument(arg + ": the chain from '" + spec.base_link + "' to '" +
                                   spec.tip_link + "' has no moving joint");
     }
+    if (!spec.joints.empty() && spec.joints != arm.info.joint_names) {
+      std::string chain;
+      for (const auto& name : arm.info.joint_names) chain += " " + name;
+      throw std::invalid_argument(arg +
+                                  ": the description lists other joints than the chain's:" + chain);
+    }
     impl->arms.push_back(std::move(arm));
     ArmChain& stored = impl->arms.back();
     // Links moved by this arm: the subtree below the first moving joint's child.
@@ -365,19 +431,19 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
         stored.info.link_names.push_back(impl->links[l].name);
       }
     }
-    if (spec.gripper_links.empty()) {
+    if (spec.contact_links.empty()) {
       for (std::size_t l = 0; l < impl->links.size(); ++l) {
         int k = impl->links[l].parent;
         while (k >= 0 && k != last_moving_child) k = impl->links[k].parent;
-        if (k == last_moving_child) stored.info.gripper_links.push_back(impl->links[l].name);
+        if (k == last_moving_child) stored.info.contact_links.push_back(impl->links[l].name);
       }
     } else {
-      for (const auto& name : spec.gripper_links) {
+      for (const auto& name : spec.contact_links) {
         if (!impl->link_index.count(name)) {
-          throw std::invalid_argument(arg + ": no gripper link '" + name + "' in the URDF");
+          throw std::invalid_argument(arg + ": no contact link '" + name + "' in the URDF");
         }
       }
-      stored.info.gripper_links = spec.gripper_links;
+      stored.info.contact_links = spec.contact_links;
     }
     const int dof = stored.info.dof();
     if (spec.home.size() == 0) {
@@ -395,7 +461,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
   // arm's chain) are modelled at their upper limit, the hand fully open: the envelope it sweeps
   // when it opens to let go, and more than it takes when closed on an object.
   for (const auto& chain : impl->arms) {
-    for (const auto& name : chain.info.gripper_links) {
+    for (const auto& name : chain.info.contact_links) {
       LinkNode& node = impl->links[impl->link_index.at(name)];
       if (node.arm < 0 && node.motion == LinkNode::Motion::kPrismatic) {
         node.passive_value = node.passive_upper;
@@ -415,6 +481,13 @@ const ArmInfo& RobotModel::arm(int index) const {
     throw std::invalid_argument("arm: index " + std::to_string(index) + " out of range");
   }
   return impl_->arms[index].info;
+}
+
+int RobotModel::arm_with_gripper(const std::string& gripper) const {
+  for (int a = 0; a < num_arms(); ++a) {
+    if (arm(a).spec.gripper == gripper) return a;
+  }
+  throw std::invalid_argument("gripper: no arm carries a '" + gripper + "' gripper");
 }
 
 int RobotModel::arm_index(const std::string& name, const std::string& argument) const {

@@ -977,7 +977,7 @@ class ArmSpec:
     """
     One arm: the URDF chain from base_link to tip_link.
     """
-    def __init__(self, name: str, base_link: str, tip_link: str, gripper_links: collections.abc.Sequence[str] = [], home: typing.Any = None) -> None:
+    def __init__(self, name: str, base_link: str, tip_link: str, contact_links: collections.abc.Sequence[str] = [], home: typing.Any = None, gripper: str = '', joints: collections.abc.Sequence[str] = []) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -985,17 +985,36 @@ class ArmSpec:
     def base_link(self) -> str:
         ...
     @property
+    def contact_links(self) -> list[str]:
+        """
+        links that may touch the object while it is grasped
+        """
+    @property
+    def gripper(self) -> str:
+        """
+        'vacuum', 'fingers' or ''
+        """
+    @property
     def gripper_links(self) -> list[str]:
-        ...
+        """
+        every link of the gripper
+        """
     @property
     def home(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    @property
+    def joints(self) -> list[str]:
+        """
+        the chain's moving joints (when listed)
+        """
     @property
     def name(self) -> str:
         ...
     @property
     def tip_link(self) -> str:
-        ...
+        """
+        the tool frame: grasps are its poses
+        """
 class IkParams:
     """
     Inverse kinematics: damped least squares with seeded random restarts.
@@ -1092,16 +1111,27 @@ class RobotModel:
     The robot from its URDF (urdfdom), one kinematic chain per arm.
     """
     @staticmethod
-    def dual_panda_arms() -> list[ArmSpec]:
-        ...
+    def arms_from_file(path: str) -> list[ArmSpec]:
+        """
+        The arms of a robot description file (see python/cplace/data/dual_panda.arms).
+        """
+    @staticmethod
+    def arms_path(urdf_path: str) -> str:
+        """
+        The robot description beside a URDF: the same path with the extension .arms.
+        """
     @staticmethod
     def from_urdf(path: str, arms: collections.abc.Sequence[ArmSpec] | None = None, T_world_root: typing.Any = None) -> RobotModel:
         """
-        Reads the URDF; arms default to cplace's dual Panda (left: torso -> left_tool_tip,
-        right: torso -> right_tcp). T_world_root places the URDF's root link (default I).
+        Reads the URDF with `arms`, by default those of the robot description beside it
+        (RobotModel.arms_path(path)). T_world_root places the URDF's root link (default I).
         """
     def __repr__(self) -> str:
         ...
+    def arm_with_gripper(self, gripper: str) -> int:
+        """
+        Index of the arm that carries the gripper ('vacuum', 'fingers').
+        """
     def cartesian_path(self, arm: typing.Any, q0: typing.Any, T_world_tip_goal: typing.Any, step: typing.SupportsFloat | typing.SupportsIndex = 0.005, params: IkParams = ..., max_joint_jump: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         Joint path (K x dof, q0 first) moving the tip on a straight line to T_world_tip_goal

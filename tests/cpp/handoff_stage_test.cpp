@@ -8,20 +8,12 @@ namespace {
 using detail::kLeft;
 using detail::kRight;
 
-class HandoffStageTest : public testing::TaskSearchTest {
- protected:
-  detail::Pick picked(detail::Search& search) const {
-    const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
-    auto p = pick(top_vacuum_grasp());
-    if (!p) throw std::runtime_error("the fixture's pick failed");
-    return *p;
-  }
-};
+using HandoffStageTest = testing::TaskSearchTest;
 
 TEST_F(HandoffStageTest, SamplesPosesInTheHandoffBoxTheSameWayForTheSameSeed) {
   auto first = search();
   auto second = search();
-  const detail::Pick p = picked(first);
+  const detail::Pick p = pick_top(first);
   const auto targets = placements();
   ASSERT_FALSE(targets.empty());
   const detail::HandoffStage a(first, box_.conservative, q_home_[kRight]);
@@ -43,7 +35,7 @@ TEST_F(HandoffStageTest, SamplesPosesInTheHandoffBoxTheSameWayForTheSameSeed) {
 
 TEST_F(HandoffStageTest, ExchangesTheObjectFromTheCupToTheFingers) {
   auto search = this->search();
-  const detail::Pick p = picked(search);
+  const detail::Pick p = pick_top(search);
   const detail::HandoffStage handoff(search, box_.conservative, q_home_[kRight]);
   const auto targets = placements();
   const auto fingers = bottom_finger_grasps();

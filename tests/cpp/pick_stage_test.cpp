@@ -8,7 +8,7 @@ namespace {
 using detail::kLeft;
 using detail::kRight;
 
-class PickStageTest : public testing::TaskSearchTest {};
+using PickStageTest = testing::TaskSearchTest;
 
 TEST_F(PickStageTest, PicksTheStandingBoxFromAbove) {
   auto search = this->search();

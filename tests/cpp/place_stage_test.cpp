@@ -8,20 +8,11 @@ namespace {
 using detail::kLeft;
 using detail::kRight;
 
-class PlaceStageTest : public testing::TaskSearchTest {
- protected:
-  /// The box in the left hand after the pick of the top grasp.
-  detail::Pick picked(detail::Search& search) const {
-    const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
-    auto p = pick(top_vacuum_grasp());
-    if (!p) throw std::runtime_error("the fixture's pick failed");
-    return *p;
-  }
-};
+using PlaceStageTest = testing::TaskSearchTest;
 
 TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
   auto search = this->search();
-  const detail::Pick p = picked(search);
+  const detail::Pick p = pick_top(search);
   const detail::PlaceStage place(search, box_.conservative);
   std::vector<Action> actions;
   const Placement* placed = nullptr;
@@ -60,7 +51,7 @@ TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
 
 TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {
   auto search = this->search();
-  const detail::Pick p = picked(search);
+  const detail::Pick p = pick_top(search);
   const detail::PlaceStage place(search, box_.conservative);
   Placement far;
   far.T_world_object = testing::translation(2.5, 0.0, kTableTop - 0.1);

@@ -10,8 +10,9 @@
 
 namespace cplace::testing {
 
-/// Writes python/cplace/data/dual_panda.urdf.in with its mesh folder filled in and returns the
-/// path, or "" when the Panda meshes of pybullet_data (installed in .venv by make) are missing.
+/// Writes python/cplace/data/dual_panda.urdf.in with its mesh folder filled in, and the robot
+/// description dual_panda.arms beside it, and returns the URDF's path, or "" when the Panda meshes
+/// of pybullet_data (installed in .venv by make) are missing.
 inline std::string dual_panda_urdf() {
   const std::string meshes = CPLACE_TEST_PANDA_MESHES;
   if (meshes.empty() || !std::filesystem::exists(meshes)) return "";
@@ -25,6 +26,10 @@ inline std::string dual_panda_urdf() {
   }
   const auto path = std::filesystem::temp_directory_path() / "cplace_test_dual_panda.urdf";
   std::ofstream(path) << text;
+  std::filesystem::copy_file(
+      std::string(CPLACE_TEST_SOURCE_DIR) + "/python/cplace/data/dual_panda.arms",
+      std::filesystem::path(path).replace_extension(".arms"),
+      std::filesystem::copy_options::overwrite_existing);
   return path.string();
 }
 

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <stdexcept>
 
@@ -154,13 +156,49 @@ TEST_F(RobotModelTest, CartesianPathMovesTheTipOnAStraightLine) {
   EXPECT_THROW(robot.cartesian_path(0, q0, goal, 0.0), std::invalid_argument);
 }
 
+TEST_F(RobotModelTest, ReadsTheRobotDescriptionBesideTheUrdf) {
+  const auto arms = RobotModel::arms_from_file(RobotModel::arms_path(path_));
+  ASSERT_EQ(arms.size(), 2u);
+  EXPECT_EQ(arms[0].name, "left");
+  EXPECT_EQ(arms[0].gripper, "vacuum");
+  EXPECT_EQ(arms[1].gripper, "fingers");
+  EXPECT_EQ(arms[1].tip_link, "right_tcp");
+  EXPECT_EQ(arms[0].contact_links, (std::vector<std::string>{"left_suction_cup", "left_tool_tip"}));
+  ASSERT_EQ(arms[0].home.size(), 7);
+  EXPECT_DOUBLE_EQ(arms[0].home[0], 1.35);
+  const RobotModel robot = RobotModel::from_urdf(path_);
+  EXPECT_EQ(robot.arm_with_gripper("vacuum"), robot.arm_index("left"));
+  EXPECT_EQ(robot.arm_with_gripper("fingers"), robot.arm_index("right"));
+  EXPECT_THROW(robot.arm_with_gripper("magnet"), std::invalid_argument);
+  EXPECT_EQ(robot.arm(0).joint_names, arms[0].joints);
+  EXPECT_TRUE(robot.home()[1].isApprox(arms[1].home));
+  // Malformed descriptions are refused with the file and the line.
+  const auto bad = std::filesystem::temp_directory_path() / "cplace_bad.arms";
+  std::ofstream(bad) << "arm left\nbase_link torso\ntip_link left_tool_tip\nhome 1 x 3\n";
+  try {
+    RobotModel::arms_from_file(bad.string());
+    ADD_FAILURE() << "a home with a word in it was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cplace_bad.arms:4"), std::string::npos) << e.what();
+  }
+  std::ofstream(bad) << "tip_link left_tool_tip\n";
+  EXPECT_THROW(RobotModel::arms_from_file(bad.string()), std::invalid_argument);
+  std::ofstream(bad) << "arm left\nbase_link torso\ntip_link x\ncolour red\n";
+  EXPECT_THROW(RobotModel::arms_from_file(bad.string()), std::invalid_argument);
+  EXPECT_THROW(RobotModel::arms_from_file("/nonexistent.arms"), std::invalid_argument);
+}
+
 TEST_F(RobotModelTest, RejectsBadInput) {
   EXPECT_THROW(RobotModel::from_urdf("/nonexistent.urdf"), std::invalid_argument);
-  std::vector<ArmSpec> arms = RobotModel::dual_panda_arms();
+  const std::vector<ArmSpec> described = RobotModel::arms_from_file(RobotModel::arms_path(path_));
+  std::vector<ArmSpec> arms = described;
   arms[0].tip_link = "no_such_link";
   EXPECT_THROW(RobotModel::from_urdf(path_, arms), std::invalid_argument);
-  arms = RobotModel::dual_panda_arms();
+  arms = described;
   arms[1].home = Eigen::VectorXd::Zero(3);
+  EXPECT_THROW(RobotModel::from_urdf(path_, arms), std::invalid_argument);
+  arms = described;
+  std::swap(arms[0].joints[0], arms[0].joints[1]);  // not the chain's order
   EXPECT_THROW(RobotModel::from_urdf(path_, arms), std::invalid_argument);
   const RobotModel robot = RobotModel::from_urdf(path_);
   EXPECT_THROW(robot.check_configuration(0, Eigen::VectorXd::Zero(6), "q"), std::invalid_argument);

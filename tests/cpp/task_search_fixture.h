@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "cplace/collision_world.h"
@@ -79,6 +80,14 @@ class TaskSearchTest : public ::testing::Test {
       grasps.push_back(g);
     }
     return grasps;
+  }
+
+  /// The box in the left hand after the pick of the top grasp (the start of the later stages).
+  detail::Pick pick_top(detail::Search& search) const {
+    const detail::PickStage pick(search, box_, q_home_[detail::kLeft], q_home_[detail::kRight]);
+    auto picked = pick(top_vacuum_grasp());
+    if (!picked) throw std::runtime_error("the fixture's pick of the box failed");
+    return *picked;
   }
 
   /// The generator's placements of the box in the opening.

@@ -9,7 +9,7 @@ import cplace
 from cplace.pipeline import ExecutionConfig
 from cplace.pipeline.executor import ContactDetector, Executor, Held, straight_line
 from cplace.sim import SimulatedRobot, World
-from cplace.sim.world import _runs_between_corners
+from cplace.sim.motion import _runs_between_corners
 
 
 def test_paths_are_cut_at_sharp_corners_only():

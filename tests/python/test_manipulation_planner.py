@@ -193,10 +193,10 @@ def test_not_solvable_when_no_placement_fits(setup):
     result = planner.plan(
         box_standing(), [top_vacuum_grasp()], bottom_finger_grasps(), none_fit, *home(robot)
     )
-    assert result.status == "not_solvable"
+    assert result.status == cplace.PlanStatus.NOT_SOLVABLE
     # Distinct from a search that runs out of candidates: no grasp at all.
     result = planner.plan(box_standing(), [], [], placements(False), *home(robot))
-    assert result.status == "no_solution"
+    assert result.status == cplace.PlanStatus.NO_SOLUTION
 
 
 def test_roadmap_reloaded_from_the_cache_is_identical_and_plans_the_same(setup):
@@ -282,7 +282,7 @@ def test_rejections_say_why_no_plan_was_found(setup):
     # The box out of every reach: 3 m in front of the robot.
     far = cplace.PlanningObject.box(BOX, translation(3.0, 0.0, TABLE_TOP + BOX[2] / 2))
     result = planner.plan(far, [top_vacuum_grasp()], [], placements(False), q_left, q_right)
-    assert result.status == "no_solution"
+    assert result.status == cplace.PlanStatus.NO_SOLUTION
     assert dict(result.stats.rejections) == {"pick: no IK at the grasp": 1}
 
 

@@ -73,16 +73,12 @@ def _settles(shape, pose, steps=120):
             pb.GEOM_BOX, halfExtents=[1, 1, 0.01], physicsClientId=client
         )
         pb.createMultiBody(0, plane, basePosition=[0, 0, -0.01], physicsClientId=client)
-        lines, offset = [], 1
-        for i, mesh in enumerate(shape.part_meshes):
-            lines.append(f"o p{i}")
-            lines += [f"v {x} {y} {z}" for x, y, z in mesh.vertices]
-            lines += [f"f {a + offset} {b + offset} {c + offset}" for a, b, c in mesh.faces]
-            offset += len(mesh.vertices)
         import tempfile
 
+        from cplace.sim.scene import parts_obj_text
+
         with tempfile.NamedTemporaryFile("w", suffix=".obj", delete=False) as f:
-            f.write("\n".join(lines) + "\n")
+            f.write(parts_obj_text(shape))
         col = pb.createCollisionShape(pb.GEOM_MESH, fileName=f.name, physicsClientId=client)
         T = pose.T_support_object.copy()
         T[2, 3] += 0.0005

@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 from planning_fixtures import random_configuration, urdf_path
@@ -84,3 +86,28 @@ def test_bad_input_raises_value_error(robot, tmp_path):
     with pytest.raises(ValueError, match="max_attempts"):
         cplace.IkParams(max_attempts=0)
     assert "max_solutions=4" in repr(cplace.IkParams())
+
+
+def test_the_robot_description_beside_the_urdf_says_which_arm_holds_what(tmp_path):
+    """One description of the robot: the URDF and its .arms file, read by the core and the
+    simulator alike."""
+    from cplace.sim.robot import ARM_SPECS
+
+    path = urdf_path(tmp_path)
+    robot = cplace.RobotModel.from_urdf(path)
+    arms = cplace.RobotModel.arms_from_file(cplace.RobotModel.arms_path(path))
+    assert [a.name for a in arms] == robot.arm_names == ["left", "right"]
+    assert robot.arm_names[robot.arm_with_gripper("vacuum")] == "left"
+    assert robot.arm_names[robot.arm_with_gripper("fingers")] == "right"
+    for arm in arms:
+        spec = ARM_SPECS[arm.name]
+        assert spec.tool_link == arm.tip_link and spec.gripper == arm.gripper
+        assert spec.joints == tuple(arm.joints)
+        np.testing.assert_array_equal(robot.home(arm.name), spec.home)
+        assert set(arm.contact_links) <= set(arm.gripper_links) | {arm.tip_link}
+    with pytest.raises(ValueError, match="gripper"):
+        robot.arm_with_gripper("magnet")
+    bad = tmp_path / "other.urdf"
+    bad.write_text(Path(path).read_text())
+    with pytest.raises(ValueError, match="arms"):
+        cplace.RobotModel.from_urdf(str(bad))  # no other.arms beside it

@@ -42,7 +42,7 @@ def teleport_down(world, offset_xy, yaw=0.0):
     world.judge.reset_insertion()
     for z in np.arange(start, stop, -0.002):
         T[2, 3] = z
-        world._set_object_pose(T)  # the simulator's hand of god: this is a test of the judge
+        world.scene.set_object_pose(T)  # the simulator's hand of god: this is a test of the judge
         world.step()
     world.step(240)
     return world.judge.judge_placement()
@@ -94,6 +94,6 @@ def test_opening_is_what_the_pipeline_is_told():
     with make_world("wide") as world:
         opening = world.opening
         a, _, c = world.judge.object_shape.canonical_dimensions
-        assert (opening.width, opening.length) == pytest.approx((a + 0.02, c + 0.02))
+        assert (opening.size[1], opening.size[0]) == pytest.approx((a + 0.02, c + 0.02))
         assert opening.depth >= c
         assert opening.T_world_opening[2, 3] == pytest.approx(world.table_height)

@@ -1,12 +1,15 @@
-"""`cplace scene`: the picture and the facts it prints; the world's configuration checks."""
+"""`cplace scene`: the picture and the facts it prints; the world's configuration checks; the
+simulated cell is the robot's."""
 
 import numpy as np
+import pybullet as pb
 import pytest
 from PIL import Image
 
 from cplace.cli import main
 from cplace.config import from_dict
-from cplace.sim import World, WorldConfig
+from cplace.sim import SimulatedRobot, World, WorldConfig
+from cplace.sim.physics import pose_matrix
 
 
 def test_scene_command_writes_rgb_and_depth_side_by_side(tmp_path, capsys):
@@ -54,9 +57,61 @@ def test_same_seed_same_scene_other_seed_other_scene():
         ({"object": {"mesh": "/nonexistent.obj"}}, "object.size: required"),
         ({"scene": {"opening_yaw_deg": 45.0}}, "opening_yaw_deg"),
         ({"scene": {"opening_center": [0.1, 0.0]}}, "opening_center"),
+        ({"scene": {"backdrop_x": 0.0}}, "backdrop_x"),
         ({"speed_scale": 2.0}, "speed_scale"),
     ],
 )
 def test_bad_configuration_is_rejected(data, match):
     with pytest.raises(ValueError, match=match):
         World(from_dict(WorldConfig, {"camera": {"width": 32, "height": 24}, **data}))
+
+
+def _body_of(box_name: str) -> str:
+    """The simulator's body that holds the robot's box of this name."""
+    if box_name.startswith("table_"):
+        return "table"
+    if box_name == "receptacle_floor":
+        return "receptacle_floor"
+    if box_name.startswith("receptacle_"):
+        return "receptacle_walls"
+    assert box_name.startswith("wall_"), box_name
+    return "backdrop"
+
+
+def _box_corners(box) -> np.ndarray:
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+    return (0.5 * signs * np.asarray(box.size)) @ box.pose[:3, :3].T + box.pose[:3, 3]
+
+
+@pytest.mark.parametrize(
+    "scene",
+    [
+        {"opening": "wide"},
+        {"opening": "narrow"},
+        {"opening": "wide", "opening_yaw_deg": 90.0, "opening_center": [0.6, 0.1]},
+    ],
+)
+def test_the_simulated_cell_is_the_robots_environment(scene):
+    config = from_dict(WorldConfig, {"camera": {"width": 32, "height": 24}, "scene": scene})
+    with World(config) as world:
+        boxes = SimulatedRobot(world).environment().boxes
+        bodies = world.scene.bodies
+        client = world.physics.client
+        assert {_body_of(b.name) for b in boxes} == set(bodies) - {"floor"}
+        for name, body in bodies.items():
+            if name == "floor":
+                continue
+            members = [b for b in boxes if _body_of(b.name) == name]
+            corners = np.vstack([_box_corners(b) for b in members])
+            lower, upper = pb.getAABB(body, physicsClientId=client)
+            assert lower == pytest.approx(corners.min(axis=0), abs=1e-12), name
+            assert upper == pytest.approx(corners.max(axis=0), abs=1e-12), name
+            # Box by box: each of the robot's boxes is one box of the body, at its pose.
+            children = pb.getCollisionShapeData(body, -1, physicsClientId=client)
+            assert len(children) == len(members), name
+            for box in members:
+                assert any(
+                    np.allclose(child[3], box.size, atol=1e-12)
+                    and np.allclose(pose_matrix(child[5], child[6]), box.pose, atol=1e-12)
+                    for child in children
+                ), box.name

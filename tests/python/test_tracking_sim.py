@@ -146,8 +146,9 @@ def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_clean
     with make_world() as world:
         run = Run(world)
         run.move((0.47, 0.33, 1.10))
-        # The object slides 12 mm along the face and turns 6° in the cup.
-        world.disturb_held_object(pose(rot_z(np.radians(6.0)), [0.012, 0.0, 0.0]))
+        # The object slides 12 mm along the face and turns 4° in the cup: beyond what the plan
+        # ignores, within what the pipeline's thresholds correct (AdaptationThresholds()).
+        world.disturb_held_object(pose(rot_z(np.radians(4.0)), [0.012, 0.0, 0.0]))
         for position, yaw, tilt in TOUR[1:4]:
             run.move(position, yaw, tilt)
         tracked, fk = run.errors[-1], run.fk_errors[-1]

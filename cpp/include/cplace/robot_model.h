@@ -20,11 +20,20 @@ struct ArmSpec {
   /// Tool frame (TCP) at the end of the chain; grasps are poses of this frame.
   std::string tip_link;
   /// Links of the gripper that may touch the object while grasping it (the suction cup, the
-  /// fingers). Empty: every link below the child of the last moving joint of the chain.
-  std::vector<std::string> gripper_links;
+  /// fingers, the tool frame). Empty: every link below the child of the last moving joint of the
+  /// chain.
+  std::vector<std::string> contact_links;
   /// Home configuration (one value per moving joint of the chain). Empty: the middle of the
   /// joint limits.
   Eigen::VectorXd home;
+  /// The gripper the arm carries: "vacuum", "fingers", or "" when not said.
+  std::string gripper;
+  /// The chain's moving joints, base first, when the description lists them (checked against
+  /// the URDF); empty: not checked.
+  std::vector<std::string> joints;
+  /// Every link of the gripper (the simulator labels them in its camera and lets them touch a
+  /// held object); the planner uses contact_links.
+  std::vector<std::string> gripper_links;
 };
 
 /// Settings of the inverse kinematics: damped least squares on the geometric Jacobian, started
@@ -57,7 +66,7 @@ struct ArmInfo {
   Eigen::VectorXd upper;                ///< position limits
   Eigen::VectorXd velocity;             ///< velocity limits, rad/s (m/s)
   std::vector<std::string> link_names;  ///< links moved by the arm's joints
-  std::vector<std::string> gripper_links;  ///< resolved ArmSpec::gripper_links
+  std::vector<std::string> contact_links;  ///< resolved ArmSpec::contact_links
 
   int dof() const { return static_cast<int>(joint_names.size()); }
 };
@@ -65,17 +74,26 @@ struct ArmInfo {
 /// A robot read from a URDF with one chain per arm. Cheap to copy (shares immutable data).
 class RobotModel {
  public:
-  /// Reads `urdf_path` (mesh file names: absolute, or relative to the URDF's folder). The URDF's
-  /// root link is placed at `T_world_root`. Throws std::invalid_argument naming the argument when
-  /// the file cannot be read or parsed, an arm names a missing link, a chain has no moving joint,
-  /// or a home configuration has the wrong size or lies outside the limits.
+  /// Reads `urdf_path` (mesh file names: absolute, or relative to the URDF's folder) with the
+  /// arms `arms`. The URDF's root link is placed at `T_world_root`. Throws std::invalid_argument
+  /// naming the argument when the file cannot be read or parsed, an arm names a missing link, a
+  /// chain has no moving joint or other joints than the arm lists, or a home configuration has the
+  /// wrong size or lies outside the limits.
   static RobotModel from_urdf(
-      const std::string& urdf_path, const std::vector<ArmSpec>& arms = dual_panda_arms(),
+      const std::string& urdf_path, const std::vector<ArmSpec>& arms,
       const Eigen::Isometry3d& T_world_root = Eigen::Isometry3d::Identity());
+  /// The same with the arms of the description beside the URDF (`arms_path(urdf_path)`).
+  static RobotModel from_urdf(const std::string& urdf_path, const Eigen::Isometry3d& T_world_root =
+                                                                Eigen::Isometry3d::Identity());
 
-  /// The arms of cplace's dual-arm URDF: "left" (torso → left_tool_tip, vacuum) and "right"
-  /// (torso → right_tcp, Panda hand), home as the simulator's (arms folded beside the torso).
-  static std::vector<ArmSpec> dual_panda_arms();
+  /// The arms of a robot description file (cplace's own: python/cplace/data/dual_panda.arms):
+  /// blocks that start with a line "arm NAME", then one "KEY VALUE..." line per field —
+  /// base_link, tip_link, gripper, joints, gripper_links, contact_links and home (radians); '#'
+  /// starts a comment. Throws std::invalid_argument naming the file and the line of anything
+  /// else.
+  static std::vector<ArmSpec> arms_from_file(const std::string& path);
+  /// The robot description beside a URDF: the URDF's path with the extension ".arms".
+  static std::string arms_path(const std::string& urdf_path);
 
   const std::string& urdf_path() const;
   /// The URDF text as read (hashed into roadmap cache keys).
@@ -86,6 +104,9 @@ class RobotModel {
   const ArmInfo& arm(int index) const;
   /// Index of the arm called `name`; throws std::invalid_argument naming `argument` otherwise.
   int arm_index(const std::string& name, const std::string& argument = "arm") const;
+  /// Index of the arm that carries the gripper `gripper` ("vacuum", "fingers"); throws
+  /// std::invalid_argument when no arm does.
+  int arm_with_gripper(const std::string& gripper) const;
   /// Home configurations of every arm.
   std::vector<Eigen::VectorXd> home() const;
 

@@ -125,6 +125,8 @@ class Executor:
     ) -> None:
         self.robot = robot
         self.kinematics = kinematics
+        # Which arm carries the vacuum, as the robot's own description says.
+        self.vacuum_arm = kinematics.arm_names[kinematics.arm_with_gripper("vacuum")]
         self.model = model
         self.config = config
         self.on_frame = on_frame
@@ -234,7 +236,9 @@ class Executor:
         predicted = False
         if result is None:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            sealed = held.arm == "left" and self._gripper_holds()  # a rigid, sealed vacuum grasp
+            sealed = (
+                held.arm == self.vacuum_arm and self._gripper_holds()
+            )  # a rigid, sealed vacuum grasp
             if sealed or any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
@@ -290,7 +294,7 @@ class Executor:
         nothing."""
         if self.held is None:
             return False
-        if self.held.arm == "left":
+        if self.held.arm == self.vacuum_arm:
             return bool(self.robot.vacuum_holding)
         return self.robot.finger_width() >= FINGERS_EMPTY_WIDTH
 
@@ -359,7 +363,7 @@ class Executor:
                 self.held = Held(arm, action.grasp, np.asarray(plan.T_right_tool_object), tracker)
                 self._start_tracking()
             elif kind == "detach":
-                if arm == "left":
+                if arm == self.vacuum_arm:
                     self.robot.suction(False)
                 else:
                     self.robot.open_fingers()
@@ -367,9 +371,9 @@ class Executor:
             else:
                 raise ValueError(f"plan: unknown action type {kind!r}")
             self.log.actions[-1]["end"] = self.robot.time
-            if kind in ("move", "attach") and self.held is not None and self.held.arm == "left":
-                if not self.robot.vacuum_holding:
-                    return ExecutionReport("pick_failure", i + 1, "the vacuum lost the object")
+            on_vacuum = self.held is not None and self.held.arm == self.vacuum_arm
+            if kind in ("move", "attach") and on_vacuum and not self.robot.vacuum_holding:
+                return ExecutionReport("pick_failure", i + 1, "the vacuum lost the object")
             if stop_after is not None and action.label == stop_after:
                 return ExecutionReport("stopped", i + 1, insertion_contact=contact)
         if self.held is None:  # released: let the object come to rest before anyone looks
@@ -381,7 +385,7 @@ class Executor:
         held = self.held
         return (
             held is not None
-            and held.arm == "left"
+            and held.arm == self.vacuum_arm
             and held.load is not None
             and held.load >= self.config.heavy_load
         )
@@ -390,14 +394,14 @@ class Executor:
         """After the first motion with the object in the cup (the lift, still now): its weight
         is the change of the wrist force since before the seal."""
         held = self.held
-        if held is not None and held.arm == arm == "left" and held.load is None:
+        if held is not None and held.arm == arm == self.vacuum_arm and held.load is None:
             held.load = float(np.linalg.norm(self.robot.wrist_wrench(arm)[:3] - self._unloaded))
 
     def _carry_scale(self, arm: str, carrying: bool) -> float | None:
         """On the vacuum, a load not weighed yet (the lift) and a heavy load are carried slowly;
         otherwise the robot's own speed."""
         held = self.held
-        if carrying and arm == "left" and held is not None and held.arm == "left":
+        if carrying and held is not None and held.arm == arm == self.vacuum_arm:
             if held.load is None or self.heavy():
                 return self.config.heavy_carry_speed
         return None

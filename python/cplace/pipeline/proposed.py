@@ -462,7 +462,7 @@ class ProposedPipeline:
                     u = self.believes_unobserved
                     fingers = (
                         run.finger_sampler.sample(model, u, self.seed)
-                        if held.arm == "left" and self.handoffs
+                        if held.arm == executor.vacuum_arm and self.handoffs
                         else []
                     )
                     targets = self._for_the_load(

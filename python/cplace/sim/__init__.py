@@ -1,4 +1,10 @@
-"""The simulated world (PyBullet): robot, grippers, RGB-D sensor, opening, outcome judge."""
+"""The simulated world (PyBullet): robot, grippers, RGB-D sensor, opening, outcome judge.
+
+A `World` (world.py) is made of its parts: the physics server and clock (physics.py), the robot's
+body (robot.py), the scene with the cell and the object (scene.py), the grippers (grippers.py),
+the arms' motion (motion.py), the RGB-D sensor (sensor.py and camera.py) and the judge (judge.py).
+`SimulatedRobot` (interface.py) is all of it that the pipeline sees.
+"""
 
 from .camera import CameraFrame, look_at
 from .config import (
@@ -12,9 +18,10 @@ from .config import (
 )
 from .interface import SimulatedRobot
 from .judge import Judge, Judgement, SafetyViolation
+from .motion import ExecutionResult
 from .openings import admitted_approach_directions, opening_size
 from .robot import ARM_SPECS, RobotModel, resolved_urdf_path, robot_model
-from .world import ExecutionResult, World
+from .world import World
 
 __all__ = [
     "ARM_SPECS",

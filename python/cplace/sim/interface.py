@@ -15,8 +15,10 @@ import numpy as np
 
 from .. import _core
 from .camera import CameraFrame
+from .motion import ExecutionResult
 from .robot import resolved_urdf_path
-from .world import TABLE_THICKNESS, ExecutionResult, World
+from .scene import cell_environment
+from .world import World
 
 
 class SimulatedRobot:
@@ -41,21 +43,9 @@ class SimulatedRobot:
     def environment(self, with_opening: bool = True) -> _core.Environment:
         """The cell's static geometry as the robot knows it: the table with the task's opening
         and the receptacle below, and the wall behind the robot. `with_opening=False`: the cell
-        without the task (a solid table), which is the same for every opening."""
-        scene = self.__world.config.scene
-        (x0, x1), (y0, y1) = scene.table_x, scene.table_y
-        T_top = np.eye(4)
-        T_top[:3, 3] = (0.5 * (x0 + x1), 0.5 * (y0 + y1), self.table_height)
-        size = (x1 - x0, y1 - y0)
-        if with_opening:
-            env = _core.Environment.table_with_opening(T_top, size, TABLE_THICKNESS, self.opening)
-        else:
-            env = _core.Environment.table(T_top, size, TABLE_THICKNESS)
-        for i, box in enumerate(self.__world.backdrop):
-            T = np.eye(4)
-            T[:3, 3] = box.centre
-            env.add_box(f"wall_{i}", T, box.size)
-        return env
+        without the task (a solid table), which is the same for every opening. The simulator
+        builds its cell from the same function."""
+        return cell_environment(self.__world.config.scene, self.opening if with_opening else None)
 
     def urdf_path(self) -> str:
         """The robot's own description (the URDF the simulator loaded)."""

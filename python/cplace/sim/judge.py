@@ -63,7 +63,7 @@ class Judge:
 
     def object_pose(self) -> np.ndarray:
         """The object's true pose T_world_object (canonical frame)."""
-        return self._world._object_pose()
+        return self._world.scene.object_pose()
 
     def reset_insertion(self) -> None:
         """Forgets rim and wall contacts: call before an insertion starts."""
@@ -88,25 +88,26 @@ class Judge:
 
     def observe(self, contacts_of_object, contacts_of_robot, time: float) -> None:
         """One physics step's contacts, as the World hands them over (see World._observe)."""
-        w = self._world
-        allowed = w._allowed_object_contact_links()
-        opening = w.opening
+        robot, scene = self._world.robot, self._world.scene
+        allowed = (
+            self._world.vacuum.object_contact_links() | self._world.fingers.object_contact_links()
+        )
         for body, link, position in contacts_of_object:
-            if body == w._robot:
+            if body == robot.body:
                 if link not in allowed:
-                    self._record("robot_object", w._link_name(link), "object", time)
-            elif body == w._bodies["table"]:
-                if self._near_hole(opening, position):
+                    self._record("robot_object", robot.link_name(link), "object", time)
+            elif body == scene.bodies["table"]:
+                if self._near_hole(scene.opening, position):
                     self.touched_rim = True
-            elif body == w._bodies["receptacle_walls"]:
+            elif body == scene.bodies["receptacle_walls"]:
                 self.touched_walls = True
         for link, body, other_link in contacts_of_robot:
-            if body in w._environment_names:
+            if body in scene.body_names:
                 self._record(
-                    "robot_environment", w._link_name(link), w._environment_names[body], time
+                    "robot_environment", robot.link_name(link), scene.body_names[body], time
                 )
-            elif body == w._robot and w._arm_of_link(link) != w._arm_of_link(other_link):
-                a, b = sorted((w._link_name(link), w._link_name(other_link)))
+            elif body == robot.body and robot.arm_of_link(link) != robot.arm_of_link(other_link):
+                a, b = sorted((robot.link_name(link), robot.link_name(other_link)))
                 self._record("arm_arm", a, b, time)
 
     def _near_hole(self, opening: Opening, position) -> bool:

@@ -2,9 +2,12 @@
 
 The URDF is package data (``cplace/data/dual_panda.urdf.in``) whose mesh paths name the Franka
 meshes that pybullet_data ships; `resolved_urdf_path` writes the standalone URDF with absolute
-mesh paths, which PyBullet and the C++ planner (urdfdom) both read. `RobotModel` is the URDF's
-kinematics in numpy (forward kinematics and a damped-least-squares inverse kinematics) for
-scripting the simulator; it does not need a physics client.
+mesh paths, which PyBullet and the C++ planner (urdfdom) both read, and beside it the robot
+description ``dual_panda.arms`` (which chain is which arm, its gripper, its home), which the core
+and `ARM_SPECS` both read. `RobotModel` is the URDF's kinematics in numpy (forward kinematics,
+joint limits, visuals) for the simulator's bookkeeping and as an independent check of the core's
+kinematics; inverse kinematics comes from the core. `RobotBody` is the URDF loaded into a world's
+physics: its links and joints and the state the robot measures.
 
 LEFT arm: a narrow cylindrical vacuum tool (2 cm diameter, 14 cm from flange to the cup's face),
 tool frame ``left_tool_tip`` at the cup's face with z along the tool axis, pointing out.
@@ -24,6 +27,9 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
+import pybullet as pb
+
+from .physics import Physics, pose_matrix
 
 ARMS = ("left", "right")
 TABLE_HEIGHT = 0.75  # the torso's top, where the arms are mounted, is flush with the table
@@ -37,31 +43,39 @@ class ArmSpec:
     joints: tuple[str, ...]
     tool_link: str
     gripper: str  # "vacuum" or "fingers"
-    gripper_links: tuple[str, ...]  # links of the gripper (contacts with the object allowed)
-    contact_links: tuple[str, ...]  # the gripper's contact surfaces (cup face, finger pads)
+    gripper_links: tuple[
+        str, ...
+    ]  # every link of the gripper (contacts with a held object allowed)
+    contact_links: tuple[str, ...]  # the links that may touch the object while it is grasped
     home: tuple[float, ...]  # joint positions that keep the arm out of the camera's view
 
 
-ARM_SPECS = {
-    "left": ArmSpec(
-        side="left",
-        joints=tuple(f"left_panda_joint{i}" for i in range(1, 8)),
-        tool_link="left_tool_tip",
-        gripper="vacuum",
-        gripper_links=("left_vacuum_tool", "left_suction_cup", "left_tool_tip"),
-        contact_links=("left_suction_cup",),
-        home=(1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785),
-    ),
-    "right": ArmSpec(
-        side="right",
-        joints=tuple(f"right_panda_joint{i}" for i in range(1, 8)),
-        tool_link="right_tcp",
-        gripper="fingers",
-        gripper_links=("right_panda_hand", "right_panda_leftfinger", "right_panda_rightfinger"),
-        contact_links=("right_panda_leftfinger", "right_panda_rightfinger"),
-        home=(-1.35, -1.0, 0.0, -2.8, 0.0, 2.0, 0.785),
-    ),
-}
+def arms_description_path() -> Path:
+    """The robot description beside the URDF template: which chain is which arm, its gripper, its
+    gripper and contact links, its home (``cplace/data/dual_panda.arms``)."""
+    return Path(str(resources.files("cplace").joinpath("data/dual_panda.arms")))
+
+
+def _arm_specs() -> dict[str, ArmSpec]:
+    """The arms as the robot description says, read by the core's own reader (the planner reads
+    the same file beside the resolved URDF)."""
+    from cplace import _core
+
+    specs = {}
+    for arm in _core.RobotModel.arms_from_file(str(arms_description_path())):
+        specs[arm.name] = ArmSpec(
+            side=arm.name,
+            joints=tuple(arm.joints),
+            tool_link=arm.tip_link,
+            gripper=arm.gripper,
+            gripper_links=tuple(arm.gripper_links),
+            contact_links=tuple(arm.contact_links),
+            home=tuple(float(v) for v in arm.home),
+        )
+    return specs
+
+
+ARM_SPECS = _arm_specs()
 FINGER_JOINTS = ("right_panda_finger_joint1", "right_panda_finger_joint2")
 FINGER_MAX_OPENING = 0.08  # metres between the pads, fully open
 
@@ -91,7 +105,9 @@ def resolved_urdf_text() -> str:
 
 
 def resolved_urdf_path(out_dir: str | Path | None = None) -> Path:
-    """Writes the standalone URDF (absolute mesh paths) and returns its path.
+    """Writes the standalone URDF (absolute mesh paths), and the robot description beside it
+    (the same name with ``.arms``, which `cplace.RobotModel.from_urdf` reads), and returns the
+    URDF's path.
 
     The default folder is a per-user cache in the temporary directory; the file name carries a
     hash of the content, so differently installed copies never overwrite each other's file.
@@ -101,11 +117,18 @@ def resolved_urdf_path(out_dir: str | Path | None = None) -> Path:
     folder = Path(out_dir) if out_dir is not None else Path(tempfile.gettempdir()) / "cplace-urdf"
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"cplace_dual_panda-{digest}.urdf"
+    _write_if_changed(path, text)
+    _write_if_changed(path.with_suffix(".arms"), arms_description_path().read_text("utf-8"))
+    return path
+
+
+def _write_if_changed(path: Path, text: str) -> None:
+    """Writes `text` to `path` unless it holds it already, atomically (processes share the
+    folder)."""
     if not path.exists() or path.read_text("utf-8") != text:
-        scratch = folder / f".{path.name}.{os.getpid()}"
+        scratch = path.parent / f".{path.name}.{os.getpid()}"
         scratch.write_text(text, "utf-8")
         os.replace(scratch, path)
-    return path
 
 
 def _origin(element: ET.Element | None) -> np.ndarray:
@@ -265,3 +288,98 @@ def _check_q(q) -> np.ndarray:
 @cache
 def robot_model() -> RobotModel:
     return RobotModel()
+
+
+class RobotBody:
+    """The robot in a world's physics: the URDF's body, its link and joint indices, the wrist
+    force/torque sensors, and what the robot measures of itself (joint positions, link poses,
+    wrist wrenches)."""
+
+    def __init__(self, physics: Physics) -> None:
+        self._physics = physics
+        self.model = robot_model()
+        flags = pb.URDF_USE_SELF_COLLISION | pb.URDF_USE_SELF_COLLISION_EXCLUDE_ALL_PARENTS
+        self.body: int = physics(
+            pb.loadURDF, str(resolved_urdf_path()), useFixedBase=True, flags=flags
+        )
+        self._links: dict[str, int] = {physics(pb.getBodyInfo, self.body)[0].decode(): -1}
+        self._joints: dict[str, int] = {}
+        for j in range(physics(pb.getNumJoints, self.body)):
+            info = physics(pb.getJointInfo, self.body, j)
+            self._joints[info[1].decode()] = j
+            self._links[info[12].decode()] = j
+        self._link_names = {i: n for n, i in self._links.items()}
+        self._link_arm = {
+            index: next((a for a in ARMS if name.startswith(a + "_")), "torso")
+            for name, index in self._links.items()
+        }
+        # Wrist force/torque sensors: the fixed joints between each flange and its gripper.
+        self._wrist_joints = {"left": self._links["left_vacuum_tool"],
+                              "right": self._links["right_panda_hand"]}  # fmt: skip
+        for joint in self._wrist_joints.values():
+            physics(pb.enableJointForceTorqueSensor, self.body, joint, 1)
+
+    def link_index(self, link: str) -> int:
+        """PyBullet's index of the named link (-1: the torso, the base)."""
+        if link not in self._links:
+            raise ValueError(f"link: no robot link named {link!r}")
+        return self._links[link]
+
+    @property
+    def link_indices(self) -> tuple[int, ...]:
+        """Every link's index, the base's (-1) first."""
+        return tuple(sorted(self._links.values()))
+
+    def link_name(self, index: int) -> str:
+        return self._link_names.get(index, str(index))
+
+    def arm_of_link(self, index: int) -> str:
+        """The arm the link belongs to: 'left', 'right' or 'torso'."""
+        return self._link_arm.get(index, "torso")
+
+    def joint_indices(self, joints) -> list[int]:
+        """PyBullet's indices of the named joints."""
+        return [self._joints[n] for n in joints]
+
+    def joint_positions(self, arm: str) -> np.ndarray:
+        joints = self.joint_indices(arm_spec(arm).joints)
+        states = self._physics(pb.getJointStates, self.body, joints)
+        return np.array([s[0] for s in states])
+
+    def tool_pose(self, arm: str) -> np.ndarray:
+        """T_world_tool of the arm's tool frame (vacuum cup face / hand TCP), as simulated."""
+        return self.link_pose(arm_spec(arm).tool_link)
+
+    def wrist_wrench(self, arm: str) -> np.ndarray:
+        """The arm's wrist force/torque sensor (between flange and gripper): (Fx, Fy, Fz, Mx, My,
+        Mz) in newtons and newton-metres, in the gripper's frame. It carries the gripper's and the
+        held object's weight and every contact force on them."""
+        joint = self._wrist_joints[arm_spec(arm).side]
+        state = self._physics(pb.getJointState, self.body, joint)
+        return np.array(state[2], dtype=np.float64)
+
+    def link_pose(self, link: str) -> np.ndarray:
+        """T_world_link of the URDF link frame."""
+        index = self.link_index(link)
+        if index < 0:
+            return np.eye(4)
+        state = self._physics(pb.getLinkState, self.body, index, computeForwardKinematics=1)
+        return pose_matrix(state[4], state[5])
+
+    def link_poses(self, indices) -> dict[int, np.ndarray]:
+        """T_world_link of the links with these indices (none the base's), in one call."""
+        states = self._physics(
+            pb.getLinkStates, self.body, list(indices), computeForwardKinematics=1
+        )
+        return {
+            index: pose_matrix(state[4], state[5])
+            for index, state in zip(indices, states, strict=True)
+        }
+
+    def link_inertial_pose(self, link: str) -> np.ndarray:
+        """T_world of the link's centre-of-mass frame: PyBullet's constraint frames are given
+        relative to it, not to the URDF link frame of `link_pose`."""
+        state = self._physics(
+            pb.getLinkState, self.body, self.link_index(link), computeForwardKinematics=1
+        )
+        return pose_matrix(state[0], state[1])

@@ -1,0 +1,270 @@
+"""The grippers: the vacuum cup on the left arm, the parallel-jaw hand on the right."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pybullet as pb
+
+from .config import FingerConfig, VacuumConfig
+from .physics import Physics, matrix_to_pose
+from .robot import ARM_SPECS, FINGER_JOINTS, FINGER_MAX_OPENING, RobotBody
+from .scene import Scene
+
+CUP_LINK = "left_suction_cup"
+
+
+def _object_contact_links(robot: RobotBody, arm: str, engaged: bool) -> set[int]:
+    """Links of the arm that may touch the object: its gripper's contact surfaces, and the whole
+    gripper while it is `engaged` (holding or closed)."""
+    spec = ARM_SPECS[arm]
+    names = spec.contact_links + (spec.gripper_links if engaged else ())
+    return {robot.link_index(n) for n in names}
+
+
+class Vacuum:
+    """The suction cup of the vacuum grasps (paper Sec. V): it seals on a surface that its face
+    meets squarely and holds the object by that seal, which complies, and breaks when the pull,
+    shear and moment on it exceed its capacity for long enough (the object drops)."""
+
+    def __init__(self, physics: Physics, config: VacuumConfig, robot: RobotBody, scene: Scene):
+        self._physics = physics
+        self._config = config
+        self._robot = robot
+        self._scene = scene
+        self._cup = robot.link_index(CUP_LINK)
+        self.on = False  # the vacuum is switched on
+        self._constraint: int | None = None  # the seal, while it holds the object
+        self._attached_at = 0.0  # simulated time the seal formed
+        self._overload = 0.0  # seconds the seal has been overloaded without a break
+        self.load = 0.0  # the seal's load at the last step: 1 is its capacity
+        self.drops = 0  # seals broken by an overload
+        # A seal broken by an overload leaks: the cup seals again only when the vacuum is
+        # switched on anew (else it would re-seal at once while the object still touches it).
+        self._broken = False
+
+    @property
+    def holding(self) -> bool:
+        """The cup holds the object (its pressure sensor)."""
+        return self._constraint is not None
+
+    def object_contact_links(self) -> set[int]:
+        """The left arm's links that may touch the object now."""
+        return _object_contact_links(self._robot, "left", self.holding)
+
+    def suction(self, on: bool) -> bool:
+        """Switches the vacuum on or off; returns whether an object is held afterwards."""
+        if not isinstance(on, bool):
+            raise TypeError(f"on: expected a bool, got {type(on).__name__}")
+        self.on = on
+        self._broken = False
+        if not on:
+            self._release()
+        else:
+            self._try_attach()
+        return self.holding
+
+    def _release(self) -> None:
+        if self._constraint is not None:
+            self._physics(pb.removeConstraint, self._constraint)
+            self._constraint = None
+        self._overload = 0.0
+
+    def _seal(self, cup_point, object_point, q_object_cup) -> None:
+        """Fixes the object to the cup: `cup_point` in the cup's inertial frame coincides with
+        `object_point` in the object's, with the cup turned by `q_object_cup` in the object's."""
+        self._constraint = self._physics(
+            pb.createConstraint,
+            self._robot.body,
+            self._cup,
+            self._scene.truth.body,
+            -1,
+            pb.JOINT_FIXED,
+            [0, 0, 0],
+            list(cup_point),
+            list(object_point),
+            [0, 0, 0, 1],
+            list(q_object_cup),
+        )
+        self._physics(
+            pb.changeConstraint, self._constraint, maxForce=5.0 * self._config.holding_force
+        )
+
+    def _try_attach(self) -> None:
+        v = self._config
+        points = self._physics(
+            pb.getClosestPoints,
+            self._robot.body,
+            self._scene.truth.body,
+            v.attach_distance,
+            linkIndexA=self._cup,
+        )
+        if not points:
+            return
+        T_tip = self._robot.tool_pose("left")
+        axis = T_tip[:3, 2]
+        best = min(points, key=lambda c: c[8])
+        outward = np.asarray(best[7])  # contactNormalOnB: from B (the object) towards A (the cup)
+        # The cup's axis must point into the surface: against the surface's outward normal.
+        angle = math.degrees(math.acos(np.clip(np.dot(axis, -outward), -1, 1)))
+        if angle > v.max_axis_angle_deg:
+            return
+        # The face of the cup must be what touches: the contact lies near the tool axis' tip.
+        contact = np.asarray(best[6])
+        offset = contact - T_tip[:3, 3]
+        if (
+            abs(np.dot(offset, axis)) > v.attach_distance + 0.002
+            or np.linalg.norm(offset - np.dot(offset, axis) * axis) > 0.012
+        ):
+            return
+        T_world_cup = self._robot.link_inertial_pose(CUP_LINK)
+        T_world_obj_inertial = self._scene.object_inertial_pose()
+        pivot_cup = np.linalg.inv(T_world_cup) @ np.append(contact, 1.0)
+        T_inertial_world = np.linalg.inv(T_world_obj_inertial)
+        pivot_obj = T_inertial_world @ np.append(contact, 1.0)
+        R_rel = T_inertial_world[:3, :3] @ T_world_cup[:3, :3]
+        _, q_rel = matrix_to_pose(np.block([[R_rel, np.zeros((3, 1))], [np.zeros((1, 3)), 1]]))
+        self._seal(pivot_cup[:3], pivot_obj[:3], q_rel)
+        self._attached_at = self._physics.time
+        self._overload = 0.0
+
+    def disturb_held_object(self, T_cup_delta: np.ndarray) -> None:
+        """Makes the object held by the vacuum slip in the cup: moves it by `T_cup_delta` (a rigid
+        motion in the suction cup's frame, e.g. a slide along the face and a turn about the cup's
+        axis) and re-seals it there. A disturbance of the simulated world, for experiments on
+        in-hand motion; the pipeline never calls it."""
+        T = np.asarray(T_cup_delta, dtype=np.float64)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise ValueError("T_cup_delta: expected a finite 4x4 rigid transform")
+        if self._constraint is None:
+            raise RuntimeError("disturb_held_object: the vacuum holds no object")
+        T_world_cup = self._robot.link_pose(CUP_LINK)
+        moved = T_world_cup @ T @ np.linalg.inv(T_world_cup) @ self._scene.object_pose()
+        self._physics(pb.removeConstraint, self._constraint)
+        self._scene.set_object_pose(moved)
+        # Re-seal with the cup where it is now relative to the object (the seal itself is kept:
+        # this is a slip, not a release).
+        T_inertial_cup = np.linalg.inv(
+            self._scene.object_inertial_pose()
+        ) @ self._robot.link_inertial_pose(CUP_LINK)
+        position, quaternion = matrix_to_pose(T_inertial_cup)
+        self._seal([0, 0, 0], position, quaternion)
+
+    def update(self) -> None:
+        """After a physics step: seals when the vacuum is on and the cup meets a surface; judges
+        the seal's load and breaks it after a sustained overload."""
+        if not self.on:
+            return
+        if self._constraint is None:
+            if not self._broken:
+                self._try_attach()
+            return
+        v = self._config
+        state = np.asarray(self._physics(pb.getConstraintState, self._constraint))
+        force, moment = state[:3], state[3:]
+        axis = self._robot.tool_pose("left")[:3, 2]
+        # The constraint force acts on the cup (parent): pulling it along its axis is tension.
+        pull = max(0.0, float(np.dot(force, axis)))
+        shear = float(np.linalg.norm(force - np.dot(force, axis) * axis))
+        load = (
+            pull / v.holding_force
+            + shear / (v.shear_coefficient * v.holding_force)
+            + float(np.linalg.norm(moment)) / v.moment_capacity
+        )
+        self.load = load
+        if self._physics.time - self._attached_at < v.seal_time:
+            return  # the seal is still forming; the constraint settles the contact meanwhile
+        if load > 1.0:
+            self._overload += self._physics.time_step
+            if self._overload >= v.overload_time:
+                self._release()
+                self._broken = True
+                self.drops += 1
+        else:
+            self._overload = 0.0
+
+
+class Fingers:
+    """The parallel-jaw hand of the finger grasps (paper Sec. V): two position-controlled fingers
+    that close with the configured force and stop where they meet the object."""
+
+    def __init__(
+        self,
+        physics: Physics,
+        config: FingerConfig,
+        robot: RobotBody,
+        step: Callable[[], None],
+    ) -> None:
+        self._physics = physics
+        self._config = config
+        self._robot = robot
+        self._step = step  # one physics step of the world
+        self._joints = robot.joint_indices(FINGER_JOINTS)
+        self._target = 0.5 * FINGER_MAX_OPENING  # each finger's joint position, metres
+        self._closed = False
+        pads = [robot.link_index(n) for n in ("right_panda_leftfinger", "right_panda_rightfinger")]
+        physics(pb.setCollisionFilterPair, robot.body, robot.body, *pads, 0)
+        for link in pads:
+            physics(
+                pb.changeDynamics,
+                robot.body,
+                link,
+                lateralFriction=config.friction,
+                spinningFriction=0.01,
+            )
+        for joint in self._joints:
+            physics(pb.resetJointState, robot.body, joint, self._target)
+
+    @property
+    def closed(self) -> bool:
+        """The hand was last commanded closed (it grips, or closed on nothing)."""
+        return self._closed
+
+    def object_contact_links(self) -> set[int]:
+        """The right arm's links that may touch the object now."""
+        return _object_contact_links(self._robot, "right", self._closed)
+
+    def apply_control(self) -> None:
+        """Commands the fingers' joints to the target with the configured force and speed."""
+        for joint in self._joints:
+            self._physics(
+                pb.setJointMotorControl2,
+                self._robot.body,
+                joint,
+                pb.POSITION_CONTROL,
+                targetPosition=self._target,
+                force=self._config.force,
+                maxVelocity=self._config.speed,
+            )
+
+    def width(self) -> float:
+        """Distance between the Panda hand's finger pads, metres."""
+        states = self._physics(pb.getJointStates, self._robot.body, self._joints)
+        return float(sum(s[0] for s in states))
+
+    def _run(self, target_width: float, timeout: float) -> float:
+        self._target = 0.5 * target_width
+        still, last = 0, self.width()
+        for _ in range(int(timeout / self._physics.time_step)):
+            self._step()
+            width = self.width()
+            still = still + 1 if abs(width - last) < 2e-5 else 0
+            last = width
+            if still >= 12:
+                break
+        return self.width()
+
+    def close(self, timeout: float = 1.5) -> float:
+        """Closes the hand with the configured force until the fingers stop; returns the width
+        (0 when nothing is between them)."""
+        self._closed = True
+        return self._run(0.0, timeout)
+
+    def open(self, width: float = FINGER_MAX_OPENING, timeout: float = 1.5) -> float:
+        """Opens the hand to `width` metres between the pads; returns the width reached."""
+        if not 0 <= width <= FINGER_MAX_OPENING:
+            raise ValueError(f"width: expected [0, {FINGER_MAX_OPENING}] metres, got {width!r}")
+        self._closed = False
+        return self._run(width, timeout)
