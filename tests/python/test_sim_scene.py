@@ -59,6 +59,9 @@ def test_same_seed_same_scene_other_seed_other_scene():
         ({"scene": {"opening_center": [0.1, 0.0]}}, "opening_center"),
         ({"scene": {"backdrop_x": 0.0}}, "backdrop_x"),
         ({"speed_scale": 2.0}, "speed_scale"),
+        ({"time_step": 0.0}, "time_step"),
+        ({"seed": -1}, "seed: expected a non-negative integer"),
+        ({"corner_angle_deg": 0.0}, "corner_angle_deg"),
     ],
 )
 def test_bad_configuration_is_rejected(data, match):

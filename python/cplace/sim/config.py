@@ -109,3 +109,19 @@ class WorldConfig:
     camera: CameraConfig = field(default_factory=CameraConfig)
     vacuum: VacuumConfig = field(default_factory=VacuumConfig)
     fingers: FingerConfig = field(default_factory=FingerConfig)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed: expected a non-negative integer, got {self.seed!r}")
+        if not 0 < self.time_step <= 0.01:
+            raise ValueError(f"time_step: expected (0, 0.01] seconds, got {self.time_step}")
+        if not 0 < self.speed_scale <= 1:
+            raise ValueError(f"speed_scale: expected (0, 1], got {self.speed_scale}")
+        if not self.acceleration_time > 0:
+            raise ValueError(
+                f"acceleration_time: expected > 0 seconds, got {self.acceleration_time}"
+            )
+        if not 0 < self.corner_angle_deg < 180:
+            raise ValueError(
+                f"corner_angle_deg: expected (0, 180) degrees, got {self.corner_angle_deg}"
+            )

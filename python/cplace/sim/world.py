@@ -42,10 +42,8 @@ class World:
 
     def __init__(self, config: WorldConfig | None = None, shape: ObjectShape | None = None) -> None:
         self.config = config = config if config is not None else WorldConfig()
-        if not 0 < config.time_step <= 0.01:
-            raise ValueError(f"time_step: expected (0, 0.01] seconds, got {config.time_step}")
-        if not 0 < config.speed_scale <= 1:
-            raise ValueError(f"speed_scale: expected (0, 1], got {config.speed_scale}")
+        if not isinstance(config, WorldConfig):
+            raise TypeError(f"config: expected a WorldConfig, got {type(config).__name__}")
         self._rng = np.random.default_rng(config.seed)
         self.physics = Physics(config.time_step)
         self._tmp = tempfile.TemporaryDirectory(prefix="cplace-world-")
