@@ -16,7 +16,8 @@ TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
   const detail::PlaceStage place(search, box_.conservative);
   std::vector<Action> actions;
   const Placement* placed = nullptr;
-  for (const auto& placement : placements()) {
+  const std::vector<Placement> candidates = placements();
+  for (const auto& placement : candidates) {
     if (place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, placement, actions)) {
       placed = &placement;
       break;
