@@ -52,7 +52,7 @@ void assign_field(V& target, const py::handle& value, const std::string& name) {
                           std::string(py::repr(value)));
   };
   const bool is_bool = py::isinstance<py::bool_>(value) ||
-                       py::str(py::type::of(value).attr("__name__")).cast<std::string>() == "bool_";
+                       py::isinstance(value, py::module_::import("numpy").attr("bool_"));
   if constexpr (std::is_same_v<V, bool>) {
     if (!is_bool) fail();
     target = value.cast<bool>();
