@@ -168,6 +168,8 @@ if(BUILD_TESTING)
     tests/cpp/handoff_stage_test.cpp
     tests/cpp/placement_generator_test.cpp
     tests/cpp/enclosing_box_test.cpp
+    tests/cpp/grasp_sampler_test.cpp
+    tests/cpp/roadmap_test.cpp
   )
   # fcl: the object-model test checks its collision geometry with fcl::collide.
   target_link_libraries(cplace_tests PRIVATE cplace_core fcl GTest::gtest_main)

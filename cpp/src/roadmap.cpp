@@ -128,6 +128,7 @@ bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::Vect
                          const Eigen::VectorXd& to, const std::vector<Eigen::VectorXd>& scene,
                          const ObjectState& object, const MotionCheckParams& check,
                          std::uint64_t* states_checked) {
+  check.validate();  // a zero step would check the end points only
   const RobotModel& robot = world.robot();
   const Eigen::VectorXd delta = to - from;
   const int n = std::max(
@@ -282,6 +283,7 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
                                   const ObjectState& object,
                                   const RoadmapQueryParams& query) const {
   const auto t0 = Clock::now();
+  query.validate();
   RoadmapQueryResult result;
   const RobotModel& robot = world.robot();
   robot.check_configuration(arm_, start, "start");

@@ -7,6 +7,7 @@ import sys
 from collections.abc import Sequence
 
 import cplace
+from cplace.pipeline import METHODS
 
 
 def _print_info() -> None:
@@ -231,7 +232,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--method",
         action="append",
-        choices=["proposed", "baseline", "handoff"],
+        choices=list(METHODS),
         help="a method to run (repeat for several; default: proposed)",
     )
     bench.add_argument(

@@ -181,3 +181,26 @@ def test_the_baselines_pick_without_the_task_then_take_four_views_about_world_z(
         assert "handoff" not in [a.type for a in executed]
     # No plan over S | U, ever: the baselines take what they saw for the whole object.
     assert "over S u U" not in kinds
+
+
+def test_a_method_is_a_checked_description_and_the_paper_has_three():
+    from cplace.pipeline import BASELINE, METHODS, PROPOSED, Method, Pipeline
+
+    assert sorted(METHODS) == ["baseline", "handoff", "proposed"]
+    assert PROPOSED.conservative and not BASELINE.conservative
+    assert (BASELINE.pick, BASELINE.views, BASELINE.handoffs) == ("task-agnostic", "turns", False)
+    assert Pipeline(method=METHODS["handoff"]).name == "handoff"
+    # A new combination runs on the same loop (the paper's belief with its baselines' views).
+    custom = Method("proposed-turns", views="turns", turns=2)
+    assert Pipeline(method=custom).method.conservative
+    for kwargs, name in (
+        ({"belief": "U"}, "belief"),
+        ({"pick": "random"}, "pick"),
+        ({"views": "all"}, "views"),
+        ({"handoffs": 1}, "handoffs"),
+        ({"turns": 0}, "turns"),
+    ):
+        with pytest.raises(ValueError, match=name):
+            Method("m", **kwargs)
+    with pytest.raises(TypeError, match="method"):
+        Pipeline(method="proposed")

@@ -14,12 +14,8 @@ from pathlib import Path
 from typing import Literal
 
 from ..config import from_dict, to_dict
-from ..pipeline import (
-    BaselinePipeline,
-    HandoffBaselinePipeline,
-    PipelineConfig,
-    ProposedPipeline,
-)
+from ..pipeline import METHODS as METHOD_DESCRIPTIONS
+from ..pipeline import Pipeline, PipelineConfig
 from ..sim import SimulatedRobot, World, WorldConfig
 
 Outcome = Literal[
@@ -33,12 +29,7 @@ Outcome = Literal[
     "not_solvable",
 ]
 Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place"]
-PIPELINES = {
-    "proposed": ProposedPipeline,
-    "baseline": BaselinePipeline,
-    "handoff": HandoffBaselinePipeline,
-}
-METHODS = tuple(PIPELINES)
+METHODS = tuple(METHOD_DESCRIPTIONS)
 
 
 @dataclass(frozen=True)
@@ -99,9 +90,10 @@ def _opening_name(scene) -> str:
 
 
 def make_pipeline(config: TrialConfig):
-    if config.method not in PIPELINES:
+    if config.method not in METHOD_DESCRIPTIONS:
         raise ValueError(f"method: no pipeline named {config.method!r}")
-    return PIPELINES[config.method](config.pipeline, seed=config.world.seed)
+    method = METHOD_DESCRIPTIONS[config.method]
+    return Pipeline(config.pipeline, seed=config.world.seed, method=method)
 
 
 class TrialObserver:

@@ -21,10 +21,15 @@ from .config import (
     default_roadmap_cache,
 )
 from .executor import ExecutionReport, Executor
-from .proposed import ModelSnapshot, PipelineResult, ProposedPipeline
+from .method import BASELINE, HANDOFF_BASELINE, METHODS, PROPOSED, Method
+from .proposed import ModelSnapshot, Pipeline, PipelineResult, ProposedPipeline
 from .tracking import InHandTracker, object_frame_points, segment_points
 
 __all__ = [
+    "BASELINE",
+    "HANDOFF_BASELINE",
+    "METHODS",
+    "PROPOSED",
     "AdaptationDecision",
     "AdaptationThresholds",
     "BaselinePipeline",
@@ -34,7 +39,9 @@ __all__ = [
     "GraspConfig",
     "HandoffBaselinePipeline",
     "InHandTracker",
+    "Method",
     "ModelSnapshot",
+    "Pipeline",
     "PipelineConfig",
     "PipelineResult",
     "ProposedPipeline",

@@ -99,7 +99,7 @@ class ExecutionLog:
 
     tracking_frames: int = 0
     tracking_seconds: float = 0.0
-    model_updates: int = 0
+    model_updates: int = 0  # during motion (from a new viewpoint); sensing actions not counted
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
@@ -145,13 +145,21 @@ class Executor:
         return self.kinematics.tip_pose(arm, self.robot.joint_positions(arm))
 
     def object_pose(self) -> np.ndarray:
-        """The held object's pose: the grasp's prediction while the gripper holds firmly, else
-        the tracked pose (see trusted_pose)."""
+        """The held object's pose as the robot believes it now: the grasp's prediction while the
+        gripper holds firmly, else the tracked pose (see trusted_pose). The belief is kept in
+        one place, the model's pose (`model.T_world_object`), which the executor alone moves
+        while the object is in a gripper (after every plan it runs and at every view); planners
+        and pipelines read it there."""
         if self.held is None:
             raise RuntimeError("object_pose: no object is held")
         tracker = self.held.tracker
         pose = self.trusted_pose(tracker.results[-1] if tracker and tracker.results else None)
         return pose if pose is not None else self.tool_pose(self.held.arm) @ self.held.T_tool_object
+
+    def _locate(self) -> None:
+        """The model's pose becomes the believed pose of the held object (see object_pose)."""
+        if self.held is not None:
+            self.model.T_world_object = self.object_pose()
 
     # --------------------------------------------------------------------------- tracking
     def _start_tracking(self) -> None:
@@ -279,15 +287,32 @@ class Executor:
             return result.T_world_object
         return None
 
-    def sensing_pose(self, frame):
-        """The pose for updating the model from `frame` (tracked on it first; see trusted_pose)."""
+    def observe(self, frame) -> bool:
+        """A frame at a viewpoint: the held object tracked on it and, at a trusted pose (see
+        trusted_pose), S and U updated from it (the robot's pixels never carve); the model's
+        pose becomes that pose. False, with the model left at the believed pose, when the
+        object hardly shows or its pose is in doubt."""
         held = self.held
-        if np.count_nonzero(frame.target_mask) < MIN_VIEW_PIXELS:
-            return None
-        if held.tracker is None:
-            return self.tool_pose(held.arm) @ held.T_tool_object
-        self._track(frame, update=False)
-        return self.trusted_pose(held.tracker.results[-1])
+        if held is None:
+            raise RuntimeError("observe: no object is held")
+        T = None
+        if np.count_nonzero(frame.target_mask) >= MIN_VIEW_PIXELS:
+            if held.tracker is None:
+                T = self.tool_pose(held.arm) @ held.T_tool_object
+            else:
+                self._track(frame, update=False)
+                T = self.trusted_pose(held.tracker.results[-1])
+        if T is None:
+            self._locate()
+            return False
+        if held.tracker is not None:
+            held.tracker.update_model(frame, T)  # the model, and the tracker's target with it
+        else:
+            self.model.update(
+                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
+                occluder_mask=frame.robot_mask,
+            )  # fmt: skip
+        return True
 
     def _gripper_holds(self) -> bool:
         """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
@@ -313,7 +338,12 @@ class Executor:
         `accept_corrections` is set (no re-plans left): then it goes on."""
         start = time.perf_counter()
         try:
-            return self._run(plan, stop_after, accept_corrections)
+            report = self._run(plan, stop_after, accept_corrections)
+            if report.status == "replan":
+                # Re-planning starts from the grasp as tracking observed it.
+                self.held.T_tool_object = np.asarray(report.decision.T_tool_object)
+            self._locate()
+            return report
         finally:
             self.log.wall_seconds += time.perf_counter() - start
 

@@ -34,6 +34,7 @@ from scipy.spatial.transform import Rotation
 from .. import _core
 from .config import PipelineConfig
 from .executor import ExecutionReport, Executor
+from .method import PROPOSED, Method
 
 # Planning time is the wall clock of these stages: grasps and placements, viewpoint scores, plans.
 PLANNING_STAGES = ("grasps_and_placements", "next_best_view", "planning")
@@ -158,19 +159,31 @@ class GravityRankedVacuumSampler:
         return self.sampler.tool_points(grasp)
 
 
-class ProposedPipeline:
-    """The task-driven loop of perception and manipulation planning."""
+class Pipeline:
+    """The loop of perception and manipulation planning that runs a `Method` (which belief,
+    which pick, which views, handoffs or not) on a robot interface.
 
-    name = "proposed"
-    # The proposed pipeline plans over S | U; a baseline that treats what it saw as the whole
-    # object sets this False (plans over S, with S standing for the object).
-    believes_unobserved = True
+    method: the description to run; by default the class's (`ProposedPipeline`: the paper's
+    method; `BaselinePipeline`, `HandoffBaselinePipeline`: its baselines).
+    """
 
-    def __init__(self, config: PipelineConfig | None = None, seed: int = 0) -> None:
+    method: Method = PROPOSED
+
+    def __init__(
+        self, config: PipelineConfig | None = None, seed: int = 0, method: Method | None = None
+    ) -> None:
         self.config = config if config is not None else PipelineConfig()
         if not isinstance(self.config, PipelineConfig):
             raise TypeError(f"config: expected a PipelineConfig, got {type(config).__name__}")
+        if method is not None:
+            if not isinstance(method, Method):
+                raise TypeError(f"method: expected a Method, got {type(method).__name__}")
+            self.method = method
         self.seed = int(seed)
+
+    @property
+    def name(self) -> str:
+        return self.method.name
 
     # --------------------------------------------------------------------------- helpers
     @contextmanager
@@ -266,93 +279,161 @@ class ProposedPipeline:
         executor.robot_clear = lambda q_left, q_right: not planner.colliding_pairs(q_left, q_right)
         return RunContext(model=model, executor=executor, **tools)
 
-    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
-        cfg = self.config
-        # 1. The first view.
-        run = self._begin(robot, on_frame, kinematics, result)
-        planner, model, executor = run.planner, run.model, run.executor
-        vacuum_sampler, finger_sampler = run.vacuum_sampler, run.finger_sampler
-        q = self._q(robot)
+    def planning_object(self, model):
+        """What the planner is told the object is: the model (S and S | U), or S alone when
+        the method believes S is the whole object."""
+        if self.method.conservative:
+            return model
+        return _core.PlanningObject.from_model(model, conservative=False)
 
+    def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
+        run = self._begin(robot, on_frame, kinematics, result)
+        if self.method.pick == "task-aware":
+            held_grasp = self._task_aware_pick(run, robot, result)
+        else:
+            held_grasp = self._task_agnostic_pick(run, robot, result)
+        if held_grasp is not None:
+            self._sense_and_place(run, robot, held_grasp, result)
+
+    def _task_aware_pick(self, run: RunContext, robot, result: PipelineResult):
+        """The first plan over the method's belief, executed when it exists (modes "place",
+        "hoff-place"); else, believing S | U, the pick of a plan over S (is the task solvable at
+        all, and which pick is safe?). Returns the held vacuum grasp when the pick was made and
+        the task goes on; None when the run has ended."""
+        m, model, planner = self.method, run.model, run.planner
+        u = m.conservative
+        q = self._q(robot)
         with self._stage(result, "grasps_and_placements"):
-            vacuum = vacuum_sampler.sample(model, True, self.seed)
-            fingers = finger_sampler.sample(model, True, self.seed)
-            targets = run.placements.generate(model, run.opening, True)
+            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
+            fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
+            targets = run.placements.generate(model, run.opening, u)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
         with self._stage(result, "planning"):
-            planned = planner.plan(model, vacuum, fingers, targets, *q, True)
-        self._record(result, "over S u U", planned)
+            planned = planner.plan(self.planning_object(model), vacuum, fingers, targets, *q, u)
+        self._record(result, "over S u U" if u else "over S", planned)
         if planned.solved:
             self._execute(planned.plan, run, result, "")
-            return
+            return None
+        if not u:
+            self._unsolved(result, model, run, "no plan over S")
+            return None
 
-        # 2. Over S: is the task solvable at all, and which pick is safe?
         with self._stage(result, "grasps_and_placements"):
             targets_s = run.placements.generate(model, run.opening, False)
-            fingers_s = finger_sampler.sample(model, False, self.seed) if targets_s else []
+            fingers_s = (
+                run.finger_sampler.sample(model, False, self.seed)
+                if targets_s and m.handoffs
+                else []
+            )
         if not targets_s:
             result.status = "not_solvable"
             result.detail = "no placement of the observed part S fits the opening"
-            return
+            return None
         with self._stage(result, "planning"):
             planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
         self._record(result, "over S", planned_s)
         if not planned_s.solved:
             result.status = "no_solution"
             result.detail = "no plan over S"
-            return
-
-        # 3. The pick of the plan over S, then sensing actions until a plan over S | U.
-        report = executor.run(planned_s.plan, stop_after="lift")
+            return None
+        report = run.executor.run(planned_s.plan, stop_after="lift")
         result.executed_plans.append((planned_s.plan, report.actions_done))
         if report.status != "stopped":
-            self._finish(result, report, executor, model)
-            return
-        held_grasp = planned_s.plan.vacuum_grasp
-        tool = vacuum_sampler.tool_points(held_grasp)
-        for _ in range(cfg.sensing.max_actions):
-            view = self._next_view(model, executor, planner, robot, held_grasp, result)
-            if view is None:
-                result.detail = "no reachable viewpoint shows unobserved voxels"
-                break
+            self._finish(result, report, run.executor, model)
+            return None
+        return planned_s.plan.vacuum_grasp
+
+    def _task_agnostic_pick(self, run: RunContext, robot, result: PipelineResult):
+        """The first feasible vacuum grasp on the first view, chosen without the task."""
+        model = run.model
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = run.vacuum_sampler.sample(model, self.method.conservative, self.seed)
+        result.vacuum_grasps = list(vacuum)
+        with self._stage(result, "planning"):
+            picked = run.planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
+        self._record(result, "pick", picked)
+        if not picked.solved:
+            result.status = "no_solution"
+            result.detail = "no feasible pick"
+            return None
+        if not self._show(picked.plan, run.executor, model, result):
+            return None
+        return picked.plan.vacuum_grasp
+
+    def _sense_and_place(self, run: RunContext, robot, held_grasp, result: PipelineResult) -> None:
+        """Sensing actions with the object in the hand, each view merged into the model, and a
+        plan from the hand (after each view for next-best views; after the last for turns)."""
+        m, model, executor = self.method, run.model, run.executor
+        tool = run.vacuum_sampler.tool_points(held_grasp)
+        every_view = m.views == "next-best"
+        if every_view:
+            count = self.config.sensing.max_actions
+        else:
+            count = m.turns
+            R0 = model.T_world_object[:3, :3]
+        for k in range(count):
+            if every_view:
+                view = self._next_view(run, robot, held_grasp, result)
+                if view is None:
+                    result.detail = "no reachable viewpoint shows unobserved voxels"
+                    break
+            else:
+                view = self._turn_view(k, R0, run, robot, held_grasp, result)
+                if view is None:
+                    continue
             T_view, view_plan = view
             if not self._show(view_plan, executor, model, result):
                 return
             result.sensing_actions += 1
             result.views.append(T_view)
             with self._stage(result, "perception"):
-                if not self._sense(robot, executor, model):
-                    result.detail = (
-                        "at a viewpoint, the held object was hidden or its pose in doubt"
-                    )
-                    continue
-            with self._stage(result, "grasps_and_placements"):
-                fingers = finger_sampler.sample(model, True, self.seed, tool)
-                targets = self._for_the_load(
-                    run.placements.generate(model, run.opening, True), executor, held_grasp
-                )
-            with self._stage(result, "planning"):
-                planned = planner.plan_holding(
-                    model, held_grasp, fingers, targets, *self._q(robot), True
-                )
-            self._record(result, "from the hand", planned)
-            if planned.solved:
-                self._execute(planned.plan, run, result, "sense-")
+                sensed = executor.observe(robot.capture())
+            if not sensed:
+                result.detail = "at a viewpoint, the held object was hidden or its pose in doubt"
+                continue
+            if every_view and self._place_from_hand(run, robot, held_grasp, tool, result):
                 return
-            if not run.placements.generate(model, run.opening, False):
-                result.status = "not_solvable"
-                result.detail = "after sensing, no placement of S fits the opening"
-                self._finish(result, None, executor, model)
-                return
-        result.status = "no_solution"
-        result.detail = result.detail or "no plan over S u U within the sensing actions"
-        self._finish(result, None, executor, model)
+        if not every_view and self._place_from_hand(run, robot, held_grasp, tool, result):
+            return
+        self._unsolved(
+            result, model, run,
+            result.detail or f"no plan over {m.belief} after {result.sensing_actions} views",
+        )  # fmt: skip
 
-    handoffs = True  # the baseline without handoffs sets this False
+    def _place_from_hand(self, run: RunContext, robot, held_grasp, tool, result) -> bool:
+        """Grasps and placements over the method's belief, a plan from the hand, executed when it
+        exists. True when the run has ended: executed, or no placement of S fits any more."""
+        m, model = self.method, run.model
+        u = m.conservative
+        with self._stage(result, "grasps_and_placements"):
+            fingers = run.finger_sampler.sample(model, u, self.seed, tool) if m.handoffs else []
+            targets = self._for_the_load(
+                run.placements.generate(model, run.opening, u), run.executor, held_grasp
+            )
+        if not result.finger_grasps:
+            result.finger_grasps = list(fingers)
+        with self._stage(result, "planning"):
+            planned = run.planner.plan_holding(
+                self.planning_object(model), held_grasp, fingers, targets, *self._q(robot), u
+            )
+        self._record(result, "from the hand", planned)
+        if planned.solved:
+            self._execute(planned.plan, run, result, "sense-")
+            return True
+        if not run.placements.generate(model, run.opening, False):
+            result.status = "not_solvable"
+            result.detail = "after sensing, no placement of S fits the opening"
+            self._finish(result, None, run.executor, model)
+            return True
+        return False
 
-    def planning_object(self, model):
-        """What the planner is told the object is: the model (S and S | U)."""
-        return model
+    def _unsolved(self, result, model, run: RunContext, detail: str) -> None:
+        """The run ends without a plan: not solvable when no placement of S fits the opening."""
+        fits = bool(run.placements.generate(model, run.opening, False))
+        result.status = "no_solution" if fits else "not_solvable"
+        result.detail = detail if fits else "no placement of S fits the opening"
+        if run.executor.held is not None:
+            self._finish(result, None, run.executor, model)
 
     def _q(self, robot) -> list[np.ndarray]:
         """The measured joint positions, clipped to the limits (a controller at a limit
@@ -362,24 +443,6 @@ class ProposedPipeline:
             np.clip(robot.joint_positions(arm), k.lower_limits(arm), k.upper_limits(arm))
             for arm in ("left", "right")
         ]
-
-    def _sense(self, robot, executor: Executor, model) -> bool:
-        """A frame at the viewpoint updates S and U at the held object's pose (the robot's pixels
-        never carve); the model's pose becomes it. False when the pose is in doubt (no update)."""
-        frame = robot.capture()
-        T = executor.sensing_pose(frame)
-        if T is None:
-            return False
-        held = executor.held
-        if held.tracker is not None:
-            held.tracker.update_model(frame, T)  # the model, and the tracker's target with it
-        else:
-            model.update(
-                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
-                occluder_mask=frame.robot_mask,
-            )  # fmt: skip
-        model.T_world_object = T
-        return True
 
     def view_candidates(self, T_world_object: np.ndarray) -> list[np.ndarray]:
         """The pre-defined viewpoints: each position with each turn of the current orientation."""
@@ -394,10 +457,10 @@ class ProposedPipeline:
                 out.append(T)
         return out
 
-    def _next_view(self, model, executor, planner, robot, held_grasp, result):
+    def _next_view(self, run: RunContext, robot, held_grasp, result):
         """The reachable viewpoint that exposes the most U (Sec. IV), with its motion."""
-        T_now = executor.object_pose()
-        model.T_world_object = T_now
+        model, executor = run.model, run.executor
+        T_now = model.T_world_object
         candidates = self.view_candidates(T_now)
         T_camera_world = np.linalg.inv(robot.T_world_camera)
         with self._stage(result, "next_best_view"):
@@ -415,13 +478,26 @@ class ProposedPipeline:
             if scores[i] < self.config.sensing.min_score:
                 break
             with self._stage(result, "planning"):
-                planned = planner.plan_move_holding(
-                    model, held_grasp, candidates[i], *self._q(robot)
+                planned = run.planner.plan_move_holding(
+                    self.planning_object(model), held_grasp, candidates[i], *self._q(robot)
                 )
             self._record(result, "to a viewpoint", planned)
             if planned.solved:
                 return candidates[i], planned.plan
         return None
+
+    def _turn_view(self, k: int, R0, run: RunContext, robot, held_grasp, result):
+        """The k-th of the turns about world Z at the first sensing position (the orientation at
+        the pick, `R0`, turned by k pi/2), with its motion; None when it is out of reach."""
+        T_view = np.eye(4)
+        T_view[:3, :3] = Rotation.from_euler("z", k * np.pi / 2).as_matrix() @ R0
+        T_view[:3, 3] = np.asarray(self.config.sensing.positions[0], dtype=np.float64)
+        with self._stage(result, "planning"):
+            moved = run.planner.plan_move_holding(
+                self.planning_object(run.model), held_grasp, T_view, *self._q(robot)
+            )
+        self._record(result, "to a viewpoint", moved)
+        return (T_view, moved.plan) if moved.solved else None
 
     @staticmethod
     def _for_the_load(targets, executor: Executor, held_grasp) -> list:
@@ -456,13 +532,12 @@ class ProposedPipeline:
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
                 held = executor.held
-                # Re-plan from the pose tracking observed (the correction).
-                model.T_world_object = executor.tool_pose(held.arm) @ report.decision.T_tool_object
+                # Re-plan from the pose tracking observed (the executor moved the model there).
                 with self._stage(result, "planning"):
-                    u = self.believes_unobserved
+                    u = self.method.conservative
                     fingers = (
                         run.finger_sampler.sample(model, u, self.seed)
-                        if held.arm == executor.vacuum_arm and self.handoffs
+                        if held.arm == executor.vacuum_arm and self.method.handoffs
                         else []
                     )
                     targets = self._for_the_load(
@@ -497,3 +572,9 @@ class ProposedPipeline:
         result.execution = dataclasses.asdict(executor.log)
         result.tracked = list(executor.tracked)
         result.final_model = ModelSnapshot.of(model)
+
+
+class ProposedPipeline(Pipeline):
+    """The paper's method: belief S | U, task-aware pick, next-best views, handoffs."""
+
+    method = PROPOSED
