@@ -74,6 +74,11 @@ void bind_planning(py::module_& m) {
              "a shortened insertion must bring the object's lowest point this far below the top"),
        param("insertion_clearance", &P::insertion_clearance,
              "a shortened insertion ends this far above the first colliding pose"),
+       param("max_release_height", &P::max_release_height,
+             "the release sought: the object at most this far above its placement when let go "
+             "(higher solutions are kept while none meets it; inf: the first solution)"),
+       param("release_search_placements", &P::release_search_placements,
+             "with a higher solution in hand, the search tries this many more placements"),
        param("max_grasps", &P::max_grasps, "vacuum grasps tried, best first"),
        param("max_finger_grasps", &P::max_finger_grasps, "finger grasps tried per handoff pose"),
        param("handoff_samples", &P::handoff_samples,
@@ -134,8 +139,13 @@ void bind_planning(py::module_& m) {
       .def_property_readonly(
           "T_right_tool_object", [](const Plan& p) { return pose_to_array(p.T_right_tool_object); },
           "the object in the right tip's frame after the handoff (hoff-place)")
+      .def_readonly("release_height", &Plan::release_height,
+                    "the object's lowest point above its placement when let go, metres")
       .def("__repr__", [](const Plan& p) {
-        return "Plan(mode='" + p.mode + "', " + std::to_string(p.actions.size()) + " actions)";
+        std::ostringstream t;
+        t << "Plan(mode='" << p.mode << "', " << p.actions.size()
+          << " actions, release_height=" << p.release_height << ")";
+        return t.str();
       });
 
   py::class_<PlanStats>(m, "PlanStats", "Statistics of a plan call.")
@@ -146,6 +156,9 @@ void bind_planning(py::module_& m) {
       .def_readonly("roadmap_queries", &PlanStats::roadmap_queries)
       .def_readonly("grasps_tried", &PlanStats::grasps_tried)
       .def_readonly("handoffs_tried", &PlanStats::handoffs_tried)
+      .def_readonly("placements_tried", &PlanStats::placements_tried, "calls of the place stage")
+      .def_readonly("high_releases", &PlanStats::high_releases,
+                    "solutions found that released above max_release_height")
       .def_readonly("rejections", &PlanStats::rejections,
                     "Candidates given up, by the stage that rejected them.")
       .def("__repr__", [](const PlanStats& s) {
@@ -154,7 +167,8 @@ void bind_planning(py::module_& m) {
           << ", collision_checks=" << s.collision_checks
           << ", edges_invalidated=" << s.edges_invalidated
           << ", roadmap_queries=" << s.roadmap_queries << ", grasps_tried=" << s.grasps_tried
-          << ", handoffs_tried=" << s.handoffs_tried << ")";
+          << ", handoffs_tried=" << s.handoffs_tried << ", high_releases=" << s.high_releases
+          << ")";
         return t.str();
       });
 

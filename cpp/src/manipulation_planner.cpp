@@ -74,6 +74,12 @@ void PlannerParams::validate() const {
   if (max_grasps < 1) throw std::invalid_argument("max_grasps must be at least 1");
   if (max_finger_grasps < 1) throw std::invalid_argument("max_finger_grasps must be at least 1");
   if (handoff_samples < 0) throw std::invalid_argument("handoff_samples must be non-negative");
+  if (!(max_release_height >= 0.0)) {
+    throw std::invalid_argument("max_release_height: expected a height >= 0 (or infinity)");
+  }
+  if (release_search_placements < 0) {
+    throw std::invalid_argument("release_search_placements: expected a count >= 0");
+  }
   if (!handoff_centre.allFinite() || !handoff_half_extent.allFinite() ||
       (handoff_half_extent.array() < 0).any()) {
     throw std::invalid_argument("handoff_centre/handoff_half_extent must be finite, extent >= 0");
@@ -243,20 +249,53 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   const auto vacuum = detail::best_first(vacuum_grasps, params_.max_grasps);
   const auto fingers = detail::best_first(finger_grasps, params_.max_finger_grasps);
   std::vector<std::pair<const Grasp*, Pick>> picks;
+
+  // The lowest release wins (PlannerParams::max_release_height): a solution that releases within
+  // the limit ends the search; one that releases higher is kept while the search goes on, and a
+  // later candidate is completed (its roadmap queries made) only if it lets go a centimetre lower,
+  // for at most PlannerParams::release_search_placements more placements after the first.
+  constexpr double kLowerBy = 0.01;
+  std::optional<Plan> best;
+  const auto bar = [&] {
+    return best ? std::max(params_.max_release_height, best->release_height - kLowerBy)
+                : std::numeric_limits<double>::infinity();
+  };
+  // True when `plan` is good enough to return (it is then the result's plan).
+  const auto offer = [&](Plan plan, double height) {
+    plan.release_height = height;
+    if (height <= params_.max_release_height) {
+      result.plan = std::move(plan);
+      return true;
+    }
+    ++search.stats.high_releases;
+    if (!best) search.hurry(params_.release_search_placements);
+    if (!best || height < best->release_height) best = std::move(plan);
+    return false;
+  };
+  // The search is over: the lowest solution found, if any.
+  const auto conclude = [&] {
+    if (!best) return finish(PlanStatus::kNoSolution);
+    result.plan = *best;
+    return finish(PlanStatus::kSolved);
+  };
+
   // pick–place: the left arm picks (unless it holds the object already) and places.
   const auto place_directly = [&](const Grasp* g, const Pick& p) {
     for (const auto& placement : placements) {
-      std::vector<Action> tail;
-      if (place(kLeft, p.q_lift, q_right, p.T_tool_object, placement, tail)) {
-        result.plan.mode = "place";
-        result.plan.actions = p.actions;
-        result.plan.actions.insert(result.plan.actions.end(), tail.begin(), tail.end());
-        result.plan.placement = placement;
-        result.plan.vacuum_grasp = *g;
-        result.plan.T_left_tool_object = p.T_tool_object;
-        return true;
-      }
       if (search.out_of_time()) return false;
+      std::vector<Action> tail;
+      double height = 0.0;
+      if (!place(kLeft, p.q_lift, q_right, p.T_tool_object, placement, tail, bar(), &height)) {
+        continue;
+      }
+      Plan plan;
+      plan.mode = "place";
+      plan.actions = p.actions;
+      plan.actions.insert(plan.actions.end(), tail.begin(), tail.end());
+      plan.placement = placement;
+      plan.vacuum_grasp = *g;
+      plan.T_left_tool_object = p.T_tool_object;
+      if (offer(std::move(plan), height)) return true;
     }
     return false;
   };
@@ -265,18 +304,21 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     const Eigen::Isometry3d T_tool_object =
         robot_.tip_pose(kRight, q_right).inverse() * object.T_world_object;
     for (const auto& placement : placements) {
-      std::vector<Action> tail;
-      if (place(kRight, q_right, q_left, T_tool_object, placement, tail)) {
-        result.plan.mode = "place";
-        result.plan.actions = tail;
-        result.plan.placement = placement;
-        result.plan.finger_grasp = *held;
-        result.plan.T_right_tool_object = T_tool_object;
-        return finish(PlanStatus::kSolved);
-      }
       if (search.out_of_time()) break;
+      std::vector<Action> tail;
+      double height = 0.0;
+      if (!place(kRight, q_right, q_left, T_tool_object, placement, tail, bar(), &height)) {
+        continue;
+      }
+      Plan plan;
+      plan.mode = "place";
+      plan.actions = tail;
+      plan.placement = placement;
+      plan.finger_grasp = *held;
+      plan.T_right_tool_object = T_tool_object;
+      if (offer(std::move(plan), height)) return finish(PlanStatus::kSolved);
     }
-    return finish(PlanStatus::kNoSolution);
+    return conclude();
   }
   if (held != nullptr) {
     Pick p;
@@ -286,7 +328,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     if (place_directly(held, p)) return finish(PlanStatus::kSolved);
   }
   for (const Grasp* g : vacuum) {
-    if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+    if (search.out_of_time()) return conclude();
     ++search.stats.grasps_tried;
     auto p = pick(*g);
     if (!p) continue;
@@ -299,12 +341,11 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       return finish(PlanStatus::kSolved);
     }
     if (place_directly(g, *p)) return finish(PlanStatus::kSolved);
-    if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
   }
   // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
   for (auto& [g, p] : picks) {
     for (int h = 0; h < params_.handoff_samples; ++h) {
-      if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+      if (search.out_of_time()) return conclude();
       ++search.stats.handoffs_tried;
       const Eigen::Isometry3d T_handoff = handoff.sample_pose(h, p, placements);
       ObjectState held_left;
@@ -313,29 +354,29 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       held_left.pose = p.T_tool_object;
       const Eigen::Isometry3d T_left_tool = T_handoff * p.T_tool_object.inverse();
       for (const auto& q_lh : search.ik(kLeft, T_left_tool, &p.q_lift)) {
-        if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+        if (search.out_of_time()) return conclude();
         if (!search.state_free({q_lh, q_right}, held_left)) continue;
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
         for (const Grasp* f : fingers) {
-          if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+          if (search.out_of_time()) return conclude();
           for (const auto& q_rh : search.ik(kRight, T_handoff * f->T_object_tool, &q_right)) {
-            if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+            if (search.out_of_time()) return conclude();
             const auto exchange = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, *f);
             if (!exchange) continue;
             std::vector<Action> tail;
-            bool placed = false;
+            const Placement* placed = nullptr;
+            double height = 0.0;
             for (const auto& placement : placements) {
-              if (search.out_of_time()) return finish(PlanStatus::kNoSolution);
+              if (search.out_of_time()) return conclude();
               tail.clear();
               if (place(kRight, q_rh, exchange->left_retreat.back(), exchange->T_right_tool_object,
-                        placement, tail)) {
-                result.plan.placement = placement;
-                placed = true;
+                        placement, tail, bar(), &height)) {
+                placed = &placement;
                 break;
               }
             }
-            if (!placed) continue;
+            if (placed == nullptr) continue;
             // Motions to the handoff, found last (roadmap queries are the expensive part).
             if (!left_reaches) {
               to_handoff =
@@ -346,9 +387,11 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
             auto right_to = search.roadmap_path(kRight, q_right, exchange->right_approach.front(),
                                                 {q_lh, q_right}, held_left);
             if (right_to.empty()) continue;
-            result.plan.mode = "hoff-place";
-            result.plan.actions = p.actions;
-            auto& acts = result.plan.actions;
+            Plan plan;
+            plan.mode = "hoff-place";
+            plan.placement = *placed;
+            plan.actions = p.actions;
+            auto& acts = plan.actions;
             acts.push_back(detail::move(kLeft, "to_handoff", to_handoff, true));
             acts.push_back(detail::move(kRight, "to_prehandoff", right_to, false));
             acts.push_back(
@@ -357,17 +400,17 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
             acts.push_back(
                 detail::move(kLeft, "retreat", exchange->left_retreat, false, 1u << kLeft));
             acts.insert(acts.end(), tail.begin(), tail.end());
-            result.plan.vacuum_grasp = *g;
-            result.plan.finger_grasp = *f;
-            result.plan.T_left_tool_object = p.T_tool_object;
-            result.plan.T_right_tool_object = exchange->T_right_tool_object;
-            return finish(PlanStatus::kSolved);
+            plan.vacuum_grasp = *g;
+            plan.finger_grasp = *f;
+            plan.T_left_tool_object = p.T_tool_object;
+            plan.T_right_tool_object = exchange->T_right_tool_object;
+            if (offer(std::move(plan), height)) return finish(PlanStatus::kSolved);
           }
         }
       }
     }
   }
-  return finish(PlanStatus::kNoSolution);
+  return conclude();
 }
 
 PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, const Grasp& held,

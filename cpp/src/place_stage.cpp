@@ -1,4 +1,5 @@
 #include <cmath>
+#include <limits>
 
 #include "task_search.h"
 
@@ -9,7 +10,9 @@ PlaceStage::PlaceStage(Search& search, CollisionGeometryPtr carried)
 
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
                             const Eigen::Isometry3d& T_tool_object, const Placement& placement,
-                            std::vector<Action>& out) const {
+                            std::vector<Action>& out, double max_release_height,
+                            double* release_height) const {
+  ++search_.stats.placements_tried;
   ObjectState held;
   held.geometry = carried_;
   held.attached_arm = arm;
@@ -56,6 +59,13 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     ObjectState released;
     released.geometry = carried_;
     released.pose = search_.robot.tip_pose(arm, insert.back()) * T_tool_object;
+    // The drop after the release: the object's lowest point above where it comes to rest.
+    const double height = search_.lowest_point(carried_, released.pose) -
+                          search_.lowest_point(carried_, placement.T_world_object);
+    if (height > max_release_height) {
+      search_.reject("place: released higher than a solution found");
+      continue;
+    }
     released.gripper_contact_arms = 1u << arm;
     auto retreat = search_.cartesian_line(arm, insert.back(),
                                           along_tool_z(search_.robot.tip_pose(arm, insert.back()),
@@ -74,6 +84,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     out.push_back(move(arm, "insert", insert, true, 0, true, ActionType::kInsert));
     out.push_back(event(ActionType::kDetach, arm, "release"));
     out.push_back(move(arm, "retreat", retreat, false, 1u << arm));
+    if (release_height != nullptr) *release_height = height;
     return true;
   }
   return false;

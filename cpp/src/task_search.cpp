@@ -93,7 +93,8 @@ Search::Search(const RobotModel& robot_, const CollisionWorld& world_,
       params(params_),
       start(Clock::now()),
       rng(params_.seed),
-      checks_before(world_.collision_checks()) {}
+      checks_before(world_.collision_checks()),
+      placement_budget(std::numeric_limits<int>::max()) {}
 
 PlanResult Search::finish(PlanResult& result, PlanStatus status) const {
   result.status = status;
@@ -104,7 +105,16 @@ PlanResult Search::finish(PlanResult& result, PlanStatus status) const {
 }
 
 bool Search::out_of_time() const {
-  return std::chrono::duration<double>(Clock::now() - start).count() > params.time_limit;
+  return stats.placements_tried >= placement_budget || time_left() <= 0.0;
+}
+
+double Search::time_left() const {
+  return std::max(0.0,
+                  params.time_limit - std::chrono::duration<double>(Clock::now() - start).count());
+}
+
+void Search::hurry(int placements) {
+  placement_budget = std::min(placement_budget, stats.placements_tried + placements);
 }
 
 std::vector<Eigen::VectorXd> Search::ik(int arm, const Eigen::Isometry3d& T,
@@ -141,9 +151,7 @@ std::vector<Eigen::VectorXd> Search::roadmap_path(int arm, const Eigen::VectorXd
                                                   const ObjectState& object) {
   ++stats.roadmap_queries;
   RoadmapQueryParams q = params.query;
-  const double left =
-      params.time_limit - std::chrono::duration<double>(Clock::now() - start).count();
-  q.time_limit = std::max(0.01, std::min(q.time_limit, left));
+  q.time_limit = std::max(0.01, std::min(q.time_limit, time_left()));
   const RoadmapQueryResult r = roadmaps[arm].query(world, from, to, scene, object, q);
   stats.edges_invalidated += r.edges_invalidated;
   return r.found ? r.path : std::vector<Eigen::VectorXd>{};

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -66,9 +67,19 @@ struct Search {
 
   /// `result` with `status` and the statistics of the search so far.
   PlanResult finish(PlanResult& result, PlanStatus status) const;
+  /// The search gives up when PlanStats::placements_tried reaches this (no limit until a
+  /// solution is in hand: see `hurry`).
+  int placement_budget;
+
   /// Counts a candidate given up at `stage` (PlanStats::rejections).
   void reject(const char* stage) { ++stats.rejections[stage]; }
+  /// The budget is spent: PlannerParams::time_limit, or the placements allowed by `hurry`.
   bool out_of_time() const;
+  /// Seconds of PlannerParams::time_limit left (0 when it is spent).
+  double time_left() const;
+  /// From now on, at most `placements` more placements tried (the budget never grows). A count,
+  /// not a time: the same search on a slower machine ends with the same plan.
+  void hurry(int placements);
   bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) const {
     return !world.in_collision(q, object);
   }
@@ -132,18 +143,24 @@ class PickStage {
 };
 
 /// Stage place: the arm that carries the object (held as T_tool_object) moves on its roadmap to
-/// the pre-place pose above the opening, inserts the object straight down (as deep as the arm
-/// fits through the opening, and at least PlannerParams::insertion_depth below the table top when
-/// it must stop short), releases it and retreats along the tool axis.
+/// the pre-place pose above the opening, inserts the object straight down as deep as the robot
+/// allows (to PlannerParams::release_height above the placement, or, when the arm or the object
+/// would collide first, PlannerParams::insertion_clearance short of that, and then at least
+/// PlannerParams::insertion_depth below the table top), releases it and retreats along the tool
+/// axis.
 class PlaceStage {
  public:
   /// `carried`: the geometry the carried object is checked with (S ∪ U, or S when planning over S).
   PlaceStage(Search& search, CollisionGeometryPtr carried);
   /// Appends the place's actions (transfer, insert, release, retreat) to `out`; false when no
-  /// pre-place configuration leads to a release at `placement`.
+  /// pre-place configuration leads to a release at `placement` from at most `max_release_height`
+  /// above it (the carried geometry's lowest point over the placement's, metres; checked before
+  /// the roadmap query). The release height found goes to `release_height` when given.
   bool operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
                   const Eigen::Isometry3d& T_tool_object, const Placement& placement,
-                  std::vector<Action>& out) const;
+                  std::vector<Action>& out,
+                  double max_release_height = std::numeric_limits<double>::infinity(),
+                  double* release_height = nullptr) const;
 
  private:
   Search& search_;

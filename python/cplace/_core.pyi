@@ -1449,7 +1449,9 @@ class PlannerParams:
       release_height = 0.01: height above the target pose at which the object is released
       preplace_clearance = 0.02: clearance above the table top where the straight-down insertion starts
       insertion_depth = 0.03: a shortened insertion must bring the object's lowest point this far below the top
-      insertion_clearance = 0.01: a shortened insertion ends this far above the first colliding pose
+      insertion_clearance = 0.003: a shortened insertion ends this far above the first colliding pose
+      max_release_height = inf: the release sought: the object at most this far above its placement when let go (higher solutions are kept while none meets it; inf: the first solution)
+      release_search_placements = 300: with a higher solution in hand, the search tries this many more placements
       max_grasps = 100: vacuum grasps tried, best first
       max_finger_grasps = 10: finger grasps tried per handoff pose
       handoff_samples = 12: object poses sampled for handoffs per vacuum grasp
@@ -1462,7 +1464,7 @@ class PlannerParams:
       roadmap_build_resolution = 0.05: joint-space step of the edge checks while a roadmap is grown, radians
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution')
+    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution')
     def __copy__(self) -> PlannerParams:
         ...
     def __deepcopy__(self, arg0: dict) -> PlannerParams:
@@ -1471,7 +1473,7 @@ class PlannerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.01, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05) -> None:
+    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -1580,6 +1582,14 @@ class PlannerParams:
     def max_grasps(self, arg1: typing.Any) -> None:
         ...
     @property
+    def max_release_height(self) -> float:
+        """
+        the release sought: the object at most this far above its placement when let go (higher solutions are kept while none meets it; inf: the first solution)
+        """
+    @max_release_height.setter
+    def max_release_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def preplace_clearance(self) -> float:
         """
         clearance above the table top where the straight-down insertion starts
@@ -1602,6 +1612,14 @@ class PlannerParams:
         """
     @release_height.setter
     def release_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def release_search_placements(self) -> int:
+        """
+        with a higher solution in hand, the search tries this many more placements
+        """
+    @release_search_placements.setter
+    def release_search_placements(self, arg1: typing.Any) -> None:
         ...
     @property
     def roadmap_build_resolution(self) -> float:
@@ -1722,6 +1740,11 @@ class Plan:
     def placement(self) -> Placement:
         ...
     @property
+    def release_height(self) -> float:
+        """
+        the object's lowest point above its placement when let go, metres
+        """
+    @property
     def vacuum_grasp(self) -> Grasp:
         ...
 class PlanStats:
@@ -1743,8 +1766,18 @@ class PlanStats:
     def handoffs_tried(self) -> int:
         ...
     @property
+    def high_releases(self) -> int:
+        """
+        solutions found that released above max_release_height
+        """
+    @property
     def ik_calls(self) -> int:
         ...
+    @property
+    def placements_tried(self) -> int:
+        """
+        calls of the place stage
+        """
     @property
     def planning_time(self) -> float:
         ...

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "task_search_fixture.h"
 
 namespace cplace {
@@ -48,6 +50,41 @@ TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
   EXPECT_GE(released.translation().z(), placed->T_world_object.translation().z() - 1e-3);
   const double lowest = search.lowest_point(box_.conservative, released);
   EXPECT_LT(lowest, kTableTop - params_.insertion_depth + 1e-6);
+}
+
+TEST_F(PlaceStageTest, ReportsTheReleaseHeightAndRejectsAPlacementThatReleasesHigher) {
+  auto search = this->search();
+  const detail::Pick p = pick_top(search);
+  const detail::PlaceStage place(search, box_.conservative);
+  const std::vector<Placement> candidates = placements();
+  std::vector<Action> actions;
+  double height = -1.0;
+  const Placement* placed = nullptr;
+  for (const auto& placement : candidates) {
+    actions.clear();
+    if (place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, placement, actions,
+              std::numeric_limits<double>::infinity(), &height)) {
+      placed = &placement;
+      break;
+    }
+  }
+  ASSERT_NE(placed, nullptr);
+  // The box's drop: its lowest point at the release over its lowest point at the placement.
+  const Eigen::Isometry3d released = held_pose(kLeft, actions[1].path.back(), p.T_tool_object);
+  EXPECT_NEAR(height,
+              search.lowest_point(box_.conservative, released) -
+                  search.lowest_point(box_.conservative, placed->T_world_object),
+              1e-9);
+  EXPECT_GE(height, 0.0);
+  // Asked for a release lower than that one, the same placement is given up before its roadmap
+  // query, and nothing is appended.
+  std::vector<Action> none;
+  const int queries = search.stats.roadmap_queries;
+  EXPECT_FALSE(
+      place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, *placed, none, height - 1e-3));
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(search.stats.roadmap_queries, queries);
+  EXPECT_GE(search.stats.rejections["place: released higher than a solution found"], 1);
 }
 
 TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {

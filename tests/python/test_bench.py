@@ -133,45 +133,61 @@ def test_a_malformed_line_inside_the_records_is_an_error(tmp_path):
 
 
 # ------------------------------------------------------------------------------ the report
-def fake(method, name, outcome, mode=None, planning=1.0, move=10.0, sensing=0, seed=0):
-    return {
+def fake(method, name, outcome, mode=None, planning=1.0, move=10.0, sensing=0, seed=0,
+         paper=None, release=None):  # fmt: skip
+    record = {
         "method": method, "object": name, "opening": "wide", "seed": seed, "outcome": outcome,
         "mode": mode, "planning_time_s": planning, "move_time_s": move,
         "sensing_actions": sensing, "safety_violations": 0, "wall_time_s": 20.0,
+        "paper_outcome": paper or outcome, "release_height_m": release,
     }  # fmt: skip
+    return record
 
 
 def test_the_tables_follow_from_the_records(tmp_path):
     records = [
-        fake("proposed", "sugar_box", "success", "place", 1.0, 6.0, 0),
-        fake("proposed", "sugar_box", "marginal_success", "sense-place", 3.0, 8.0, 1),
-        fake("proposed", "chips_can", "success", "sense-place", 5.0, 10.0, 2),
+        fake("proposed", "sugar_box", "success", "place", 1.0, 6.0, 0, release=0.01),
+        # Grazed in the fall: marginal by the strict S, a success by the paper's.
+        fake(
+            "proposed",
+            "sugar_box",
+            "marginal_success",
+            "sense-place",
+            3.0,
+            8.0,
+            1,
+            paper="success",
+            release=0.05,
+        ),
+        fake("proposed", "chips_can", "success", "sense-place", 5.0, 10.0, 2, release=0.02),
         fake("proposed", "chips_can", "pick_failure"),
         fake("baseline", "sugar_box", "no_solution"),
-        fake("baseline", "sugar_box", "success", "sense-place", 2.0, 12.0, 4),
+        fake("baseline", "sugar_box", "success", "sense-place", 2.0, 12.0, 4, release=0.16),
         fake("baseline", "chips_can", "no_solution"),
         fake("baseline", "chips_can", "placement_failure", "sense-place"),
     ]
-    rows = {line.split("|")[1].strip(): line for line in table_i(records)[2:]}
-    # Columns: baseline S, S+MS, then proposed S, S+MS.
+    rows = {line.split("|")[1].strip(): line for line in table_i(records)[2:] if "|" in line}
+    # Columns: baseline S, paper S, S+MS, then proposed S, paper S, S+MS.
     cells = lambda row: [c.strip() for c in rows[row].split("|")[3:-1]]  # noqa: E731
-    assert cells("sugar_box") == ["50.00", "50.00", "50.00", "100.00"]
-    assert cells("chips_can") == ["0.00", "0.00", "50.00", "50.00"]
-    assert cells("**Overall**") == ["25.00", "25.00", "50.00", "75.00"]
+    assert cells("sugar_box") == ["50.00", "50.00", "50.00", "50.00", "100.00", "100.00"]
+    assert cells("chips_can") == ["0.00", "0.00", "0.00", "50.00", "50.00", "50.00"]
+    assert cells("**Overall**") == ["25.00", "25.00", "25.00", "50.00", "75.00", "75.00"]
     quality = {
         tuple(c.strip() for c in line.split("|")[1:3]): [c.strip() for c in line.split("|")[3:-1]]
         for line in table_ii(records)[2:]
     }
-    # Successful trials only: the proposed pipeline's sense-place trials are sensing 1 and 2.
+    # Successful trials only: the proposed pipeline's sense-place trials are sensing 1 and 2,
+    # released 5 and 2 cm above the floor.
     assert quality[("Proposed", "sense-place")] == [
         "2",
+        "3.5",
         "4.00 ± 1.41",
         "9.00 ± 1.41",
         "1.50 ± 0.71",
     ]
-    assert quality[("Proposed", "**overall**")][0] == "3"
-    assert quality[("Baseline (BL)", "**overall**")] == ["1", "2.00 ± 0.00", "12.00 ± 0.00",
-                                                         "4.00 ± 0.00"]  # fmt: skip
+    assert quality[("Proposed", "**overall**")][:2] == ["3", "2.0"]
+    assert quality[("Baseline (BL)", "**overall**")] == ["1", "16.0", "2.00 ± 0.00",
+                                                         "12.00 ± 0.00", "4.00 ± 0.00"]  # fmt: skip
     paths = write_report(tmp_path, records)
     assert paths["summary"].read_text() == summary_markdown(records)
     with Image.open(paths["outcomes"]) as image:
@@ -181,6 +197,20 @@ def test_the_tables_follow_from_the_records(tmp_path):
         assert np.any(np.all(np.abs(picture.astype(int) - colour) <= 2, axis=-1)), outcome
     with pytest.raises(ValueError, match="records"):
         summary_markdown([])
+
+
+def test_records_from_before_the_phases_are_reported_as_such():
+    old = fake("proposed", "sugar_box", "success", "place")
+    del old["paper_outcome"], old["release_height_m"]
+    new = fake("proposed", "sugar_box", "marginal_success", "place", paper="success",
+               release=0.02)  # fmt: skip
+    lines = table_i([old, new])
+    overall = next(line for line in lines if "**Overall**" in line)
+    # Neither S is guessed for the old record; S+MS means the same in both.
+    assert [c.strip() for c in overall.split("|")[3:-1]] == ["n/a", "n/a", "100.00"]
+    assert any("1 of 2 records were written before" in line for line in lines)
+    quality = next(line for line in table_ii([old, new]) if "overall" in line)
+    assert quality.split("|")[4].strip() == "n/a"
 
 
 def test_cplace_report_re_renders_the_folder(local_run, tmp_path, capsys):

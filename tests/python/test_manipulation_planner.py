@@ -298,3 +298,70 @@ def test_a_task_agnostic_pick_ends_with_the_object_lifted(setup):
     assert T_lifted[2, 3] > box_standing().T_world_object[2, 3] + 0.09
     with pytest.raises(ValueError, match="vacuum_grasps"):
         planner.plan_pick(box_standing(), bottom_finger_grasps(), q_left, q_right)
+
+
+# ------------------------------------------------------------------ the release height (issue 15)
+CRACKER = np.array([0.06, 0.158, 0.21])
+
+
+def lowest_point(T: np.ndarray, size) -> float:
+    """The lowest world z of a box of full sides `size` at pose `T`."""
+    return float(T[2, 3] - 0.5 * np.abs(T[2, :3]) @ np.asarray(size))
+
+
+def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
+    """A lying cracker box and the narrow opening ((b + 2 cm) x (a + 2 cm)): from a vacuum grasp
+    on its large face the cup is sideways over the opening and the tool meets the table with the
+    box partly in; the hand, holding the box by its far end, lets it go near the floor."""
+    robot, _, params = setup
+    narrow = cplace.Opening(translation(0.52, 0.0, TABLE_TOP), (0.178, 0.08), 0.26)
+    T_box = np.eye(4)
+    T_box[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # the box's x (its 6 cm) up
+    T_box[:3, 3] = (0.45, 0.3, TABLE_TOP + CRACKER[0] / 2)
+    box = cplace.PlanningObject.box(CRACKER, T_box)
+    T_cup = np.eye(4)
+    T_cup[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # the cup's axis into the +x face
+    T_cup[:3, 3] = (CRACKER[0] / 2, 0.0, 0.0)
+    vacuum = [cplace.Grasp("vacuum", T_cup, 1.0)]
+    # The hand closes across the box's 6 cm, 1.5 cm in from its +z end, approaching along -z.
+    fingers = [
+        cplace.Grasp(
+            "fingers",
+            translation(0, 0, CRACKER[2] / 2 - 0.015) @ np.diag([1.0, -1, -1, 1]) @ rotation_z(a),
+            1.0,
+            CRACKER[0],
+        )
+        for a in (0.0, np.pi / 2, np.pi, 1.5 * np.pi)
+    ]
+    candidates = cplace.PlacementGenerator().generate_for_box(np.eye(4), CRACKER, narrow)
+    assert candidates
+
+    def plan(max_release_height, finger_grasps):
+        p = cplace.PlannerParams(
+            roadmap_nodes=params.roadmap_nodes, cache_dir=params.cache_dir, seed=params.seed,
+            world=params.world, max_release_height=max_release_height,
+        )  # fmt: skip
+        env = cplace.Environment.table_with_opening(
+            translation(0.60, 0.0, TABLE_TOP), (0.80, 1.20), 0.04, narrow
+        )
+        planner = cplace.ManipulationPlanner(robot, env, p, environment())  # cached roadmaps
+        result = planner.plan(box, vacuum, finger_grasps, candidates, *home(robot))
+        assert result.solved, result.stats
+        assert planner.verify(result.plan, box, *home(robot)) == ""
+        # The plan's release height is the box's drop: its lowest point at the release over
+        # its lowest point at the placement.
+        released = lowest_point(released_object_pose(robot, result), CRACKER)
+        placed = lowest_point(result.plan.placement.T_world_object, CRACKER)
+        assert result.plan.release_height == pytest.approx(released - placed, abs=1e-6)
+        return result
+
+    first = plan(np.inf, [])  # the first direct placement found, whatever its height
+    direct = plan(0.03, [])  # the lowest direct placement the search finds
+    chosen = plan(0.03, fingers)
+    assert first.plan.mode == direct.plan.mode == "place"
+    assert direct.plan.release_height <= first.plan.release_height
+    # Held sideways by the cup the box cannot go deep: a direct placement drops it from high.
+    assert direct.plan.release_height > 0.1 and direct.stats.high_releases >= 1
+    # The handoff lets go lower than any direct placement from the same pick, within the limit.
+    assert chosen.plan.mode == "hoff-place"
+    assert chosen.plan.release_height <= min(0.03, direct.plan.release_height)

@@ -25,7 +25,8 @@ ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "
 NODES = 1500
 RECORD_KEYS = {
     "method", "object", "opening", "seed", "outcome", "mode", "planning_time_s", "move_time_s",
-    "sensing_actions", "safety_violations", "stage_seconds",
+    "sensing_actions", "safety_violations", "stage_seconds", "paper_outcome", "release_height_m",
+    "fall_height_m", "planned_release_height_m", "contacts",
 }  # fmt: skip
 MODES = {"place", "sense-place", "hoff-place", "sense-hoff-place"}
 
@@ -70,6 +71,13 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
     # the planning calls are on the record, the last one solved.
     assert record.plan_calls[-1]["status"] == "solved"
     assert record.sensing_actions == len(result.views)
+    # The judge measured the release the plan made: the true object lies inside S | U, whose
+    # lowest point the plan released at `planned_release_height_m` above the floor, so it was let
+    # go no lower than that (the tracker's error aside), and it came to rest on the floor.
+    assert record.planned_release_height_m is not None and record.release_height_m is not None
+    assert record.release_height_m >= record.planned_release_height_m - 0.01
+    assert any(c["boundary"] == "floor" for c in record.contacts)
+    assert record.paper_outcome in ("success", "marginal_success")
     if record.mode.startswith("sense-"):
         assert record.sensing_actions >= 1
         # Sensing shrank the unobserved part.

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -48,8 +49,20 @@ struct PlannerParams {
   /// the table top and drops the rest of the way; a placement that cannot reach that deep fails.
   double insertion_depth = 0.03;
   /// A shortened insertion ends this far (along its path) above the first pose at which the arm
-  /// would collide: the executed arm lags and sways by millimetres under load.
-  double insertion_clearance = 0.01;
+  /// or the object would collide (on top of the robot's mesh padding, `world.mesh_padding`): the
+  /// executed arm lags and sways by millimetres under load.
+  double insertion_clearance = 0.003;
+  /// The release the search looks for: the object's lowest point at most this far above its
+  /// placement (the receptacle's floor) when the gripper lets go. A solution that releases
+  /// higher is kept only while none meets it; the search then returns the lowest it found (a
+  /// handoff that lets the object go deeper is preferred over a direct placement that drops it).
+  /// Infinity (the default for now): the first solution found, whatever its height. 0.03 is the
+  /// value the task asks for; in simulation it trades drops for handoffs and heavy side picks that
+  /// the executor does not yet carry out reliably (issue 15's closing note has the numbers).
+  double max_release_height = std::numeric_limits<double>::infinity();
+  /// Once a solution that releases higher is in hand, the search goes on for a lower one for at
+  /// most this many more placements tried (PlanStats::placements_tried; within `time_limit`).
+  int release_search_placements = 300;
   /// Vacuum grasps tried (best first): a pick is cheap to reject, and the grasps that suit the
   /// placement are often far down the ranking.
   int max_grasps = 100;
@@ -131,6 +144,9 @@ struct Plan {
   /// T_tool_object of the carrying arm for the vacuum and finger grasps.
   Eigen::Isometry3d T_left_tool_object = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_right_tool_object = Eigen::Isometry3d::Identity();
+  /// The drop after the release: the object's lowest point (of the geometry it was planned with)
+  /// above its placement when the gripper lets go, metres (0 for plans without a placement).
+  double release_height = 0.0;
 };
 
 struct PlanStats {
@@ -141,6 +157,11 @@ struct PlanStats {
   int roadmap_queries = 0;
   int grasps_tried = 0;
   int handoffs_tried = 0;
+  /// Calls of the place stage (a placement tried from one carrying configuration).
+  int placements_tried = 0;
+  /// Solutions found that released higher than PlannerParams::max_release_height (the search
+  /// went on for a lower one).
+  int high_releases = 0;
   /// Candidates given up, by the stage that rejected them ("pick: approach collides", ...): why a
   /// search found no solution.
   std::map<std::string, int> rejections;

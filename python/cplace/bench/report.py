@@ -1,8 +1,9 @@
 """The benchmark's tables and figure from its trial records (paper Sec. VI).
 
-- Table I: per object and overall, S % and S+MS % per method.
-- Table II: per method and solution mode, over successful trials only: instances, task planning
-  time, move time and sensing actions, as mean ± std.
+- Table I: per object and overall, per method: S % (strict: no rim or wall contact while the
+  object was lowered or while it fell), the paper's S % (none while it was lowered) and S+MS %.
+- Table II: per method and solution mode, over successful trials only: instances, the median
+  release height, task planning time, move time and sensing actions, as mean ± std.
 - Fig. 7 (`outcomes.png`): the split of outcomes per method and object, as stacked bars.
 
 `cplace report DIR` re-renders all of it from `DIR/trials.jsonl`.
@@ -51,32 +52,69 @@ def _mean_std(values: Sequence[float]) -> str:
     return f"{statistics.mean(values):.2f} ± {std:.2f}"
 
 
+def _has_phases(record: dict) -> bool:
+    """Whether the judge that wrote `record` recorded contacts by phase (strict and paper S)."""
+    return record.get("paper_outcome") is not None
+
+
+def _share(records: Sequence[dict], key: str, value: str) -> str:
+    """The share of `records` whose `key` is `value`, in %; "n/a" when any record predates
+    the field (it is never guessed)."""
+    if records and not all(_has_phases(r) for r in records):
+        return "n/a"
+    return _percent(sum(r[key] == value for r in records), len(records))
+
+
 def table_i(records: Sequence[dict]) -> list[str]:
-    """Task success per object and overall: S % and S+MS % per method (markdown lines)."""
+    """Task success per object and overall: per method the strict S % (no contact while lowered
+    or falling), the paper's S % (no contact while lowered) and S+MS % (markdown lines)."""
     methods = _methods(records)
     head = "| Object | Trials | " + " | ".join(
-        f"{METHOD_LABELS[m]} S % | {METHOD_LABELS[m]} S+MS %" for m in methods
+        f"{METHOD_LABELS[m]} S % | {METHOD_LABELS[m]} paper S % | {METHOD_LABELS[m]} S+MS %"
+        for m in methods
     )
-    lines = [head + " |", "|---|---:|" + "---:|---:|" * len(methods)]
+    lines = [head + " |", "|---|---:|" + "---:|---:|---:|" * len(methods)]
     for name in [*_objects(records), None]:
         mine = [r for r in records if name is None or r["object"] == name]
         counts = [sum(r["method"] == m for r in mine) for m in methods]
         trials = str(counts[0]) if len(set(counts)) == 1 else "/".join(map(str, counts))
         cells = []
         for m, n in zip(methods, counts, strict=True):
-            outcomes = collections.Counter(r["outcome"] for r in mine if r["method"] == m)
-            succeeded = sum(outcomes[o] for o in SUCCESS)
-            cells += [_percent(outcomes["success"], n), _percent(succeeded, n)]
+            theirs = [r for r in mine if r["method"] == m]
+            succeeded = sum(r["outcome"] in SUCCESS for r in theirs)
+            cells += [
+                _share(theirs, "outcome", "success"),
+                _share(theirs, "paper_outcome", "success"),
+                _percent(succeeded, n),
+            ]
         label = "**Overall**" if name is None else name
         lines.append(f"| {label} | {trials} | " + " | ".join(cells) + " |")
+    old = sum(not _has_phases(r) for r in records)
+    if old:
+        lines += [
+            "",
+            f"n/a: {old} of {len(records)} records were written before the judge recorded "
+            "contacts by phase (no `paper_outcome`); their `success` meant no rim or wall "
+            "contact at any time, so neither S is shown for them.",
+        ]
     return lines
+
+
+def _median(values: Sequence[float | None]) -> str:
+    """The median of `values` in cm; "n/a" when any is missing."""
+    if not values:
+        return "-"
+    if any(v is None for v in values):
+        return "n/a"
+    return f"{100.0 * statistics.median(values):.1f}"
 
 
 def table_ii(records: Sequence[dict]) -> list[str]:
     """Solution quality per method and mode, successful trials only (markdown lines)."""
     lines = [
-        "| Method | Mode | Instances | Planning time (s) | Move time (s) | Sensing actions |",
-        "|---|---|---:|---:|---:|---:|",
+        "| Method | Mode | Instances | Release height (cm) | Planning time (s) | Move time (s) "
+        "| Sensing actions |",
+        "|---|---|---:|---:|---:|---:|---:|",
     ]
     for m in _methods(records):
         ok = [r for r in records if r["method"] == m and r["outcome"] in SUCCESS]
@@ -85,6 +123,7 @@ def table_ii(records: Sequence[dict]) -> list[str]:
             mine = [r for r in ok if mode is None or r["mode"] == mode]
             lines.append(
                 f"| {METHOD_LABELS[m]} | {'**overall**' if mode is None else mode} | {len(mine)} | "
+                f"{_median([r.get('release_height_m') for r in mine])} | "
                 f"{_mean_std([r['planning_time_s'] for r in mine])} | "
                 f"{_mean_std([r['move_time_s'] for r in mine])} | "
                 f"{_mean_std([float(r['sensing_actions']) for r in mine])} |"
@@ -124,8 +163,9 @@ def summary_markdown(records: Sequence[dict]) -> str:
         "",
         f"{len(records)} trials: methods {', '.join(_methods(records))}; objects "
         f"{', '.join(_objects(records))}; openings {', '.join(openings)}; world seeds "
-        f"{seeds[0]}..{seeds[-1]}. S: placed without touching the opening; MS: placed, grazing "
-        "its boundary.",
+        f"{seeds[0]}..{seeds[-1]}. S: placed without touching the rim or the walls while it was "
+        "lowered or while it fell after the release; paper S: without touching them while it "
+        "was lowered (the paper's definition); MS: placed, grazing them.",
         "",
         "## Table I: task success",
         "",
@@ -133,7 +173,9 @@ def summary_markdown(records: Sequence[dict]) -> str:
         "",
         "## Table II: solution quality (successful trials only)",
         "",
-        "Planning time: wall-clock seconds of grasp, placement and motion planning. Move time: "
+        "Release height: median of the object's true lowest point above the receptacle floor "
+        "when it was let go. Planning time: wall-clock seconds of grasp, placement and motion "
+        "planning. Move time: "
         "simulated seconds the arms moved. Sensing actions: re-configurations of the object for "
         "a new view. Mean ± std.",
         "",

@@ -63,6 +63,18 @@ class TrialRecord:
     wall_time_s: float  # the whole trial, world construction included
     detail: str = ""
     insertion_contact: bool = False  # the insertion ended at a sensed contact
+    # The paper's label: like `outcome`, but a graze in the fall after the release still counts
+    # as a success (only contacts while lowered make it marginal). None in records written
+    # before the judge recorded phases.
+    paper_outcome: Outcome | None = None
+    # The object's true lowest point above the receptacle floor when released, and how far it
+    # fell to the floor, metres (None when it was not released over the opening, or old records).
+    release_height_m: float | None = None
+    fall_height_m: float | None = None
+    # The release height the plan expected (its placement's), metres.
+    planned_release_height_m: float | None = None
+    # The object's contacts with the rim, the walls and the floor: boundary, phase, first time.
+    contacts: list[dict] = field(default_factory=list)
     violations: list[dict] = field(default_factory=list)
     plan_calls: list[dict] = field(default_factory=list)
     execution: dict = field(default_factory=dict)
@@ -128,10 +140,8 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         on_frame = observer.on_frame if observer is not None else None
         result = pipeline.run(SimulatedRobot(world), on_frame=on_frame)
         # ---- the wall: from here on, the judge's truth ----
-        if result.status == "executed":
-            outcome = world.judge.judge_placement().outcome
-        else:
-            outcome = result.status
+        judgement = world.judge.judge_placement() if result.status == "executed" else None
+        outcome = judgement.outcome if judgement else result.status
         violations = [asdict(v) for v in world.judge.violations]
         move_time = world.move_time
         if observer is not None:
@@ -154,6 +164,11 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         wall_time_s=time.perf_counter() - start,
         detail=result.detail,
         insertion_contact=result.insertion_contact,
+        paper_outcome=judgement.paper_outcome if judgement else outcome,
+        release_height_m=judgement.release_height if judgement else None,
+        fall_height_m=judgement.fall_height if judgement else None,
+        planned_release_height_m=result.planned_release_height,
+        contacts=[asdict(c) for c in judgement.contacts] if judgement else [],
         violations=violations,
         plan_calls=[c.as_dict() for c in result.plan_calls],
         execution=result.execution,

@@ -98,11 +98,6 @@ class ExecutionConfig:
     guarded_speed: float = 0.04  # tool speed of guarded moves (insertion, pressing), m/s
     press_distance: float = 0.012  # the cup goes on along its axis at most this far to seal, m
     settle_time: float = 0.6  # wait after a release before the outcome is judged, seconds
-    # After the planned insertion the object goes on down, guarded, until the model (S | U) is
-    # this far above the receptacle's floor or the arm would reach the cell (Executor._deepen):
-    # the object is released closer to the floor instead of dropped.
-    deepen_insertion: bool = True
-    floor_margin: float = 0.01  # metres
     # A heavy load on the vacuum: the wrist sensor weighs the object after the lift. Above this
     # force (a quarter of the cup's rated 30 N pull-off) the seal's margin is small: the arm
     # carries it slowly, shows it to the camera without tilting the cup further (sensing) and

@@ -103,7 +103,6 @@ class ExecutionLog:
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
-    deepened: float = 0.0  # metres lowered past the planned insertion (see Executor._deepen)
     wall_seconds: float = 0.0
 
 
@@ -136,9 +135,6 @@ class Executor:
         # lost). Kept apart from the log (it goes into recordings, not into trial records).
         self.tracked: list[tuple[float, np.ndarray, float, bool]] = []
         self._unloaded = np.zeros(3)  # the wrist force before the cup sealed
-        # (q_left, q_right) -> no robot link in collision with the cell or the other arm; set by
-        # the pipeline from its planner (lowering on past a planned insertion, see _deepen).
-        self.robot_clear: Callable | None = None
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -371,7 +367,7 @@ class Executor:
                 )  # fmt: skip
                 self._weigh(arm)
             elif kind == "insert":
-                contact = self._insert(arm, action.path) or self._deepen(arm)
+                contact = self._insert(arm, action.path)
             elif kind == "attach":
                 unloaded = self.robot.wrist_wrench(arm)[:3]
                 if not self.robot.suction(True) and not self._press(arm):
@@ -453,55 +449,15 @@ class Executor:
         return self.robot.vacuum_holding
 
     def _insert(self, arm: str, path) -> bool:
-        """Straight down along the planned insertion until its end (the joint limit or the
-        deepest collision-free pose) or a contact sensed by the wrist force/torque sensor."""
+        """Straight down along the planned insertion until its end (the planner's release: as
+        deep as the robot allows, see PlannerParams.max_release_height) or a contact sensed by
+        the wrist force/torque sensor."""
         contact = ContactDetector(self.robot, arm, self.config.contact_force)
         self.robot.execute(
             arm, path, on_frame=self._stream(True), guard=contact,
             speed_scale=self._guarded_scale(arm, path),
         )  # fmt: skip
         return contact.sensed
-
-    def _deepen(self, arm: str) -> bool:
-        """The paper lowers the object until a joint limit or a collision before it lets go; a
-        planned insertion ends at its placement's release depth. From there: on down, straight
-        and guarded, until the model (S and U: the object is inside it) is `floor_margin` above
-        the receptacle's floor, the robot's links would reach the cell (`robot_clear`, set by
-        the pipeline) or its tool tip would go below the table's surface, or the wrist feels a
-        contact. Straight down, the object stays inside the opening's footprint, as the planned
-        insertion verified. The object is then released closer to the floor instead of dropped.
-        Returns whether a contact was sensed."""
-        cfg = self.config
-        if not cfg.deepen_insertion or self.robot_clear is None or self.held is None:
-            return False
-        opening = self.robot.opening
-        floor = opening.T_world_opening[2, 3] - opening.depth
-        T = self.object_pose()
-        lowest = float(np.min(self.model.conservative_points() @ T[2, :3] + T[2, 3]))
-        distance = lowest - floor - cfg.floor_margin
-        # The gripper itself stays out of the hole: its tip no lower than the margin above the
-        # table (the planner's model of the tool is not the last millimetre of the real one).
-        table_top = opening.T_world_opening[2, 3]
-        distance = min(distance, self.tool_pose(arm)[2, 3] - table_top - cfg.floor_margin)
-        if distance < 0.005:
-            return False
-        q = self.robot.joint_positions(arm)
-        path = straight_line(self.kinematics, arm, q, distance, direction=(0.0, 0.0, -1.0))
-        if path is None:
-            return False
-        other = self.robot.joint_positions("right" if arm == "left" else "left")
-        free = 0
-        for q in path:
-            q_left, q_right = (q, other) if arm == "left" else (other, q)
-            if not self.robot_clear(q_left, q_right):
-                break
-            free += 1
-        if free < 3:
-            return False
-        start = self.tool_pose(arm)[:3, 3]
-        contact = self._insert(arm, path[:free])
-        self.log.deepened = float(np.linalg.norm(self.tool_pose(arm)[:3, 3] - start))
-        return contact
 
     def _guarded_scale(self, arm: str, path) -> float:
         """The fraction of the velocity limits at which the tool moves along `path` no faster

@@ -113,6 +113,9 @@ class PipelineResult:
     stage_seconds: dict[str, float] = field(default_factory=dict)
     plan_calls: list[PlanCall] = field(default_factory=list)
     insertion_contact: bool = False
+    # The executed plan's release height: the object's lowest point above its placement when the
+    # gripper lets go, as planned (metres; None when no placement was executed).
+    planned_release_height: float | None = None
     # For pictures: the first view and the model then, the grasps considered, the plans executed.
     first_frame: object = None
     first_model: ModelSnapshot | None = None
@@ -275,8 +278,6 @@ class Pipeline:
             tools = self._setup(robot, kinematics)
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
-        planner = tools["planner"]
-        executor.robot_clear = lambda q_left, q_right: not planner.colliding_pairs(q_left, q_right)
         return RunContext(model=model, executor=executor, **tools)
 
     def planning_object(self, model):
@@ -524,11 +525,15 @@ class Pipeline:
         where the plan expects it."""
         planner, model, executor = run.planner, run.model, run.executor
         replans = 0
+        handed_off = False  # a re-plan after the handoff is still a hoff-place
         while True:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
             report = executor.run(plan, accept_corrections=last_chance)
             result.executed_plans.append((plan, report.actions_done))
+            handed_off = handed_off or any(
+                a.type == "handoff" for a in plan.actions[: report.actions_done]
+            )
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
                 held = executor.held
@@ -559,7 +564,10 @@ class Pipeline:
             if report.status == "replan":
                 report = ExecutionReport("tracking_failure", report.actions_done,
                                          "the object kept moving in the hand")  # fmt: skip
-            result.mode = prefix + plan.mode if report.status == "done" else None
+            mode = "hoff-place" if handed_off else plan.mode
+            result.mode = prefix + mode if report.status == "done" else None
+            if report.status == "done":
+                result.planned_release_height = float(plan.release_height)
             self._finish(result, report, executor, model)
             return
 

@@ -1,10 +1,22 @@
 """The outcome judge: the only part of the system besides the simulator that knows the object.
 
-It watches every physics step's contacts and, after an insertion, decides the outcome in the
-paper's terms (Sec. VI): `success` (inside the receptacle, touching neither the rim nor the
-walls on the way), `marginal_success` (inside, but it grazed them), `placement_failure` (not
-inside). It also records safety violations during execution: a robot link touching the object
-other than the active gripper's, and a robot link touching the environment or the other arm.
+It watches every physics step's contacts and records each contact of the object with a boundary
+of the constrained space (the opening's rim, the receptacle's walls, its floor) with the phase it
+happened in:
+
+- `lowering`: the object is held (the vacuum's seal, or the closed hand touching it);
+- `fall`: released, and not yet on the receptacle's floor;
+- `settle`: on the floor since the release (tipping over, sliding to rest; also the object's
+  state before it is first picked).
+
+At the release it measures the object's true lowest point above the receptacle's floor (the
+release height) and, at its first touch of the floor, how far it fell. After an insertion it
+decides the outcome: `success` (inside the receptacle, and no rim or wall contact while it was
+lowered or while it fell), `marginal_success` (inside, but it grazed one), `placement_failure`
+(not inside). The paper's narrower S, no contact while lowered, is kept beside it
+(`Judgement.paper_outcome`). It also records safety violations during execution: a robot link
+touching the object other than the active gripper's, and a robot link touching the environment
+or the other arm.
 """
 
 from __future__ import annotations
@@ -17,6 +29,21 @@ import numpy as np
 from cplace import Opening
 
 OutcomeLabel = Literal["success", "marginal_success", "placement_failure"]
+Boundary = Literal["rim", "walls", "floor"]
+Phase = Literal["lowering", "fall", "settle"]
+# Contacts in these phases with these boundaries make a success marginal (the strict S).
+GRAZING_PHASES: tuple[Phase, ...] = ("lowering", "fall")
+SIDES: tuple[Boundary, ...] = ("rim", "walls")
+
+
+@dataclass(frozen=True)
+class BoundaryContact:
+    """The object touching a boundary of the constrained space in one phase."""
+
+    boundary: Boundary
+    phase: Phase
+    first_time: float  # simulated seconds
+    count: int  # physics steps in contact
 
 
 @dataclass(frozen=True)
@@ -30,11 +57,28 @@ class SafetyViolation:
 
 @dataclass(frozen=True)
 class Judgement:
+    """The outcome of a placement and what led to it.
+
+    outcome: the strict label (no rim or wall contact while lowered or while falling).
+    paper_outcome: the paper's label (no rim or wall contact while lowered; the fall may graze).
+    contacts: every boundary contact, by boundary and phase, in order of first time.
+    release_height: the object's lowest point above the receptacle floor when it was last
+        released, metres (None when it never was).
+    fall_height: how far its lowest point dropped from that release to its first touch of the
+        floor, metres (None when it has not reached the floor since).
+    """
+
     outcome: OutcomeLabel
+    paper_outcome: OutcomeLabel
     inside: bool  # the whole object is inside the receptacle
-    touched_rim: bool
-    touched_walls: bool
+    contacts: tuple[BoundaryContact, ...] = field(default=())
+    release_height: float | None = None
+    fall_height: float | None = None
     violations: tuple[SafetyViolation, ...] = field(default=())
+
+    def touched(self, boundaries=SIDES, phases=GRAZING_PHASES) -> bool:
+        """Whether the object touched any of `boundaries` in any of `phases`."""
+        return any(c.boundary in boundaries and c.phase in phases for c in self.contacts)
 
 
 @dataclass
@@ -53,9 +97,8 @@ class Judge:
         self._world = world
         self._truth = truth
         self._rim_margin = rim_margin
-        self.touched_rim = False
-        self.touched_walls = False
         self._violations: dict[tuple[str, str, str], list] = {}
+        self.reset_insertion()
 
     @property
     def object_shape(self):
@@ -66,9 +109,36 @@ class Judge:
         return self._world.scene.object_pose()
 
     def reset_insertion(self) -> None:
-        """Forgets rim and wall contacts: call before an insertion starts."""
-        self.touched_rim = False
-        self.touched_walls = False
+        """Forgets boundary contacts and the release: call before an insertion starts."""
+        self._contacts: dict[tuple[str, str], list] = {}
+        self._phase: Phase = "settle"
+        self._release_lowest: float | None = None
+        self._fall_height: float | None = None
+
+    @property
+    def phase(self) -> Phase:
+        return self._phase
+
+    @property
+    def contacts(self) -> tuple[BoundaryContact, ...]:
+        return tuple(
+            BoundaryContact(boundary, phase, first, count)  # type: ignore[arg-type]
+            for (boundary, phase), (first, count) in sorted(
+                self._contacts.items(), key=lambda item: item[1][0]
+            )
+        )
+
+    def _floor_height(self) -> float:
+        opening = self._world.scene.opening
+        return float(opening.T_world_opening[2, 3] - opening.depth)
+
+    def _lowest(self) -> float:
+        """The true object's lowest point, world z."""
+        return float(np.min(self._truth.shape.hull_points_world(self.object_pose())[:, 2]))
+
+    def _touch(self, boundary: str, time: float) -> None:
+        entry = self._contacts.setdefault((boundary, self._phase), [time, 0])
+        entry[1] += 1
 
     def reset_violations(self) -> None:
         self._violations.clear()
@@ -89,18 +159,41 @@ class Judge:
     def observe(self, contacts_of_object, contacts_of_robot, time: float) -> None:
         """One physics step's contacts, as the World hands them over (see World._observe)."""
         robot, scene = self._world.robot, self._world.scene
-        allowed = (
-            self._world.vacuum.object_contact_links() | self._world.fingers.object_contact_links()
+        vacuum, fingers = self._world.vacuum, self._world.fingers
+        hand = fingers.object_contact_links() if fingers.closed else set()
+        allowed = vacuum.object_contact_links() | fingers.object_contact_links()
+        held = vacuum.holding or any(
+            body == robot.body and link in hand for body, link, _ in contacts_of_object
         )
+        floor = scene.bodies["receptacle_floor"]
+        if held:
+            self._phase = "lowering"
+        elif self._phase == "lowering":  # released
+            self._phase = "fall"
+            self._release_lowest = self._lowest()
+            self._fall_height = None
+        if self._phase == "fall" and any(b == floor for b, _, _ in contacts_of_object):
+            self._phase = "settle"
+            self._fall_height = self._release_lowest - self._lowest()
+        touched: set[str] = set()
+        over_hole = None  # computed at most once a step, when the table is touched
         for body, link, position in contacts_of_object:
             if body == robot.body:
                 if link not in allowed:
                     self._record("robot_object", robot.link_name(link), "object", time)
             elif body == scene.bodies["table"]:
-                if self._near_hole(scene.opening, position):
-                    self.touched_rim = True
+                # The rim: the table near the hole, or anywhere while the object reaches over the
+                # hole (a box straddling the edge is reported at its far corners).
+                if over_hole is None and not self._near_hole(scene.opening, position):
+                    over_hole = self._over_hole(scene.opening)
+                if over_hole or self._near_hole(scene.opening, position):
+                    touched.add("rim")
             elif body == scene.bodies["receptacle_walls"]:
-                self.touched_walls = True
+                touched.add("walls")
+            elif body == floor:
+                touched.add("floor")
+        for boundary in sorted(touched):
+            self._touch(boundary, time)
         for link, body, other_link in contacts_of_robot:
             if body in scene.body_names:
                 self._record(
@@ -119,15 +212,30 @@ class Judge:
             and abs(local[1]) <= 0.5 * opening.size[1] + m
         )
 
+    def _over_hole(self, opening: Opening) -> bool:
+        """Whether any part of the true object lies over the hole (inside its footprint)."""
+        points = self._truth.shape.hull_points_world(self.object_pose())
+        local = points @ np.linalg.inv(opening.T_world_opening)[:3, :3].T
+        local += np.linalg.inv(opening.T_world_opening)[:3, 3]
+        half = 0.5 * np.asarray(opening.size)
+        return bool(np.any(np.all(np.abs(local[:, :2]) < half, axis=1)))
+
     def judge_placement(self, tolerance: float = 0.003) -> Judgement:
         """The outcome of the insertion, from the object's true pose now and the contacts seen."""
         points = self._truth.shape.hull_points_world(self.object_pose())
         inside = bool(np.all(self._world.opening.contains(points, tolerance)))
-        touched = self.touched_rim or self.touched_walls
-        if not inside:
-            outcome: OutcomeLabel = "placement_failure"
-        elif touched:
-            outcome = "marginal_success"
-        else:
-            outcome = "success"
-        return Judgement(outcome, inside, self.touched_rim, self.touched_walls, self.violations)
+        contacts = self.contacts
+
+        def label(phases) -> OutcomeLabel:
+            if not inside:
+                return "placement_failure"
+            grazed = any(c.boundary in SIDES and c.phase in phases for c in contacts)
+            return "marginal_success" if grazed else "success"
+
+        release = (
+            None if self._release_lowest is None else self._release_lowest - self._floor_height()
+        )
+        return Judgement(
+            label(GRAZING_PHASES), label(("lowering",)), inside, contacts, release,
+            self._fall_height, self.violations,
+        )  # fmt: skip
