@@ -97,6 +97,8 @@ class Judge:
         self._world = world
         self._truth = truth
         self._rim_margin = rim_margin
+        # The farthest a point of the object can be from any other (its box's diagonal).
+        self._reach = float(np.linalg.norm(truth.shape.extents))
         self._violations: dict[tuple[str, str, str], list] = {}
         self.reset_insertion()
 
@@ -184,9 +186,14 @@ class Judge:
             elif body == scene.bodies["table"]:
                 # The rim: the table near the hole, or anywhere while the object reaches over the
                 # hole (a box straddling the edge is reported at its far corners).
-                if over_hole is None and not self._near_hole(scene.opening, position):
-                    over_hole = self._over_hole(scene.opening)
-                if over_hole or self._near_hole(scene.opening, position):
+                # (The hull is looked at only for a contact within the object's reach of the
+                # hole: it rests on the table far from it for most of a trial's steps.)
+                near = self._near_hole(scene.opening, position, self._rim_margin)
+                if not near and over_hole is None:
+                    over_hole = self._near_hole(
+                        scene.opening, position, self._reach
+                    ) and self._over_hole(scene.opening)
+                if near or over_hole:
                     touched.add("rim")
             elif body == scene.bodies["receptacle_walls"]:
                 touched.add("walls")
@@ -203,10 +210,10 @@ class Judge:
                 a, b = sorted((robot.link_name(link), robot.link_name(other_link)))
                 self._record("arm_arm", a, b, time)
 
-    def _near_hole(self, opening: Opening, position) -> bool:
+    def _near_hole(self, opening: Opening, position, m: float) -> bool:
+        """Whether `position` lies within `m` of the hole's footprint."""
         T_inv = np.linalg.inv(opening.T_world_opening)
         local = T_inv[:3, :3] @ np.asarray(position) + T_inv[:3, 3]
-        m = self._rim_margin
         return (
             abs(local[0]) <= 0.5 * opening.size[0] + m
             and abs(local[1]) <= 0.5 * opening.size[1] + m
