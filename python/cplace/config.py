@@ -27,9 +27,11 @@ def is_core_params(cls: Any) -> bool:
     return isinstance(cls, type) and cls.__module__ == "cplace._core" and hasattr(cls, "_fields")
 
 
-def _core_params(cls: type, value: Any, path: str) -> Any:
+def _core_params(cls: type, value: Any, path: str, base: Any = None) -> Any:
     """The core's parameter struct `cls` from a mapping of its fields (nested structs as nested
-    mappings); the struct's own constructor checks types and ranges."""
+    mappings); the struct's own constructor checks types and ranges. Fields the mapping leaves
+    out keep `base`'s values (the field's own default, which may differ from the struct's: the
+    pipeline caches roadmaps where the core caches none), else the struct's defaults."""
     if isinstance(value, cls):
         return value
     if not isinstance(value, dict):
@@ -40,6 +42,14 @@ def _core_params(cls: type, value: Any, path: str) -> Any:
         raise ValueError(
             f"{where}unknown keys {unknown} for {cls.__name__}; known: {sorted(cls._fields)}"
         )
+    if base is not None:
+        merged = {name: getattr(base, name) for name in cls._fields}
+        for key, item in value.items():
+            inner = merged[key]
+            if isinstance(item, dict) and is_core_params(type(inner)):
+                item = _core_params(type(inner), item, f"{path}.{key}", base=inner)
+            merged[key] = item
+        value = merged
     try:
         return cls(**value)
     except (TypeError, ValueError) as error:
@@ -113,9 +123,15 @@ def _from_dict(cls: type[T], data: dict[str, Any], path: str) -> T:
         raise ValueError(
             f"{where}unknown keys {unknown} for {cls.__name__}; known: {sorted(names)}"
         )
+    fields = {f.name: f for f in dataclasses.fields(cls)}
     kwargs = {}
     for key, value in data.items():
-        kwargs[key] = _convert(value, hints[key], f"{path}.{key}" if path else key)
+        where = f"{path}.{key}" if path else key
+        factory = fields[key].default_factory
+        if is_core_params(hints[key]) and factory is not dataclasses.MISSING:
+            kwargs[key] = _core_params(hints[key], value, where, base=factory())
+        else:
+            kwargs[key] = _convert(value, hints[key], where)
     return cls(**kwargs)
 
 

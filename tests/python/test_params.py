@@ -149,9 +149,22 @@ def test_bad_configuration_names_the_key_path():
         from_dict(PipelineConfig, {"perception": {"resolution": -1.0}})
     with pytest.raises(ValueError, match=r"planning: unknown keys \['roadmap_cache'\]"):
         from_dict(PipelineConfig, {"planning": {"roadmap_cache": "/tmp"}})
-    with pytest.raises(ValueError, match=r"planning: world: seed"):
+    with pytest.raises(ValueError, match=r"planning.world: seed"):
         from_dict(PipelineConfig, {"planning": {"world": {"seed": -3}}})
     with pytest.raises(ValueError, match=r"execution.tracker: expected a mapping"):
         from_dict(PipelineConfig, {"execution": {"tracker": 0.3}})
     with pytest.raises(ValueError, match="max_actions"):
         from_dict(PipelineConfig, {"sensing": {"max_actions": -1}})
+
+
+def test_a_partial_mapping_keeps_the_pipelines_own_defaults():
+    # Setting one planner field must not drop the pipeline's roadmap cache (the core's default
+    # caches nowhere, and every trial would build its roadmaps again).
+    config = from_dict(
+        PipelineConfig, {"planning": {"max_release_height": 0.03, "query": {"time_limit": 3.0}}}
+    )
+    assert config.planning.cache_dir == str(default_roadmap_cache())
+    assert config.planning.max_release_height == 0.03
+    assert config.planning.query.time_limit == 3.0
+    assert config.planning.query.check == cplace.PlannerParams().query.check
+    assert from_dict(PipelineConfig, {"planning": {"cache_dir": ""}}).planning.cache_dir == ""
