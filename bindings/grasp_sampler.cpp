@@ -40,6 +40,7 @@ void bind_grasp_sampler(py::module_& m) {
                   param("finger_width", &F::finger_width, "finger extent along x"),
                   param("finger_thickness", &F::finger_thickness, "finger extent along y"),
                   param("finger_length", &F::finger_length, "finger extent along z"),
+                  param("tip_offset", &F::tip_offset, "fingertips' reach beyond the TCP"),
                   param("palm_width_x", &F::palm_width_x, "palm extent along x"),
                   param("palm_width_y", &F::palm_width_y, "palm extent along y"),
                   param("palm_depth", &F::palm_depth, "palm extent along z"),

@@ -234,6 +234,8 @@ void FingerGraspParams::validate() const {
   require(positive(finger_width), "finger_width", "> 0");
   require(positive(finger_thickness), "finger_thickness", "> 0");
   require(positive(finger_length), "finger_length", "> 0");
+  require(std::isfinite(tip_offset) && std::abs(tip_offset) < finger_length, "tip_offset",
+          "in (-finger_length, finger_length)");
   require(positive(palm_width_x), "palm_width_x", "> 0");
   require(positive(palm_width_y) && palm_width_y >= max_opening + 2 * finger_thickness,
           "palm_width_y", "> 0 and at least max_opening + 2 finger_thickness");
@@ -414,6 +416,10 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   const Boundary boundary(occupancy, obstacles);
   const Solid solid(occupancy, obstacles, 0.04);
   const double half_open = 0.5 * p.max_opening;
+  // The fingers span z in [base, tip] of the hand's frame (the TCP at z = 0); the palm lies
+  // behind base.
+  const double tip = p.tip_offset;
+  const double base = p.tip_offset - p.finger_length;
   // The closing region can lie at most this far from the sample (the push advances at most half
   // a finger length beyond it; re-centring moves the hand by at most half the opening).
   const double close_reach =
@@ -505,16 +511,16 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
           for (int pass = 0; pass < 2; ++pass) {
             // Analytic push from far behind: s is the advance of the TCP along the approach
             // beyond sample + offset · closing. A boundary point at hand coordinates q first meets
-            // a finger at s = q.z − h and the palm at s = q.z + finger_length − h.
-            double s = 0.5 * p.finger_length;  // at most: the sample halfway along the fingers
+            // a finger at s = q.z − tip − h and the palm at s = q.z − base − h.
+            double s = -0.5 * (tip + base);  // at most: the sample halfway along the fingers
             for (std::size_t j = 0; j < slab.size(); ++j) {
               const double ay = std::abs(slab_y[j] - offset);
               if (ay > half_palm_y) continue;
               const double qz = slab_z[j];
               const bool in_finger = std::abs(slab_x[j]) <= half_finger_x && ay >= half_open - h &&
                                      ay <= half_open + p.finger_thickness + h;
-              if (in_finger) s = std::min(s, qz - h - p.push_margin);
-              s = std::min(s, qz + p.finger_length - h - p.push_margin);  // the palm
+              if (in_finger) s = std::min(s, qz - tip - h - p.push_margin);
+              s = std::min(s, qz - base - h - p.push_margin);  // the palm
             }
             // The closing region at the pushed pose: between the fingers. Closing from either
             // side, the fingers must meet S within a voxel of the first occupied voxel: they never
@@ -527,11 +533,11 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               const double qy = fill_y[j] - offset;
               if (std::abs(qy) >= half_open) continue;
               const double z = fill_z[j] - s;
-              if (z > h || z < -p.finger_length - h) continue;
+              if (z > tip + h || z < base - h) continue;
               y_max = std::max(y_max, qy);
               y_min = std::min(y_min, qy);
               const bool strict =
-                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= 0.0 && z >= -p.finger_length;
+                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= tip && z >= base;
               if (fill_observed[j] == 0 || !strict) continue;
               s_max = std::max(s_max, qy);
               s_min = std::min(s_min, qy);
@@ -559,12 +565,12 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               const double qy = fill_y[j] - offset;
               const double z = fill_z[j] - s;
               if (std::abs(qy) >= half_open || std::abs(fill_x[j]) > 0.5 * p.finger_width ||
-                  z > 0.0 || z < -p.finger_length) {
+                  z > tip || z < base) {
                 continue;
               }
               const int ix =
                   std::min(nx - 1, static_cast<int>((fill_x[j] + 0.5 * p.finger_width) / res));
-              const int iz = std::min(nz - 1, static_cast<int>(-z / res));
+              const int iz = std::min(nz - 1, static_cast<int>((tip - z) / res));
               const auto cell = static_cast<std::size_t>(iz * nx + ix);
               pad_max[cell] = std::max(pad_max[cell], qy);
               pad_min[cell] = std::min(pad_min[cell], qy);

@@ -716,7 +716,8 @@ class FingerGraspParams:
       max_opening = 0.08: largest opening of the hand
       finger_width = 0.02: finger extent along x
       finger_thickness = 0.012: finger extent along y
-      finger_length = 0.045: finger extent along z
+      finger_length = 0.054: finger extent along z
+      tip_offset = 0.009: fingertips' reach beyond the TCP
       palm_width_x = 0.06: palm extent along x
       palm_width_y = 0.21: palm extent along y
       palm_depth = 0.06: palm extent along z
@@ -724,7 +725,7 @@ class FingerGraspParams:
       width_margin = 0.005: opening left unused by a grasp
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin')
     def __copy__(self) -> FingerGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> FingerGraspParams:
@@ -733,7 +734,7 @@ class FingerGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.045, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.002, width_margin: float = 0.005) -> None:
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.002, width_margin: float = 0.005) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -848,6 +849,14 @@ class FingerGraspParams:
         """
     @push_margin.setter
     def push_margin(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tip_offset(self) -> float:
+        """
+        fingertips' reach beyond the TCP
+        """
+    @tip_offset.setter
+    def tip_offset(self, arg1: typing.Any) -> None:
         ...
     @property
     def width_margin(self) -> float:

@@ -414,6 +414,8 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
   const ObjectModel& model = *front().model;
   const double res = model.resolution();
   const FingerGraspParams p;
+  // The fingers span z in [base, tip] of the tool frame; the palm lies behind base.
+  const double tip = p.tip_offset, base = p.tip_offset - p.finger_length;
   const auto grasps = FingerGraspSampler(p).sample(model, true, 0);
   ASSERT_FALSE(grasps.empty());
   const Points observed = model.observed_points();
@@ -429,11 +431,11 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
       for (const Eigen::Vector3d& q : *set) {
         const bool finger = std::abs(q.x()) <= 0.5 * p.finger_width &&
                             std::abs(q.y()) >= half_open &&
-                            std::abs(q.y()) <= half_open + p.finger_thickness && q.z() <= 0.0 &&
-                            q.z() >= -p.finger_length;
+                            std::abs(q.y()) <= half_open + p.finger_thickness && q.z() <= tip &&
+                            q.z() >= base;
         const bool palm = std::abs(q.x()) <= 0.5 * p.palm_width_x &&
-                          std::abs(q.y()) <= 0.5 * p.palm_width_y && q.z() <= -p.finger_length &&
-                          q.z() >= -p.finger_length - p.palm_depth;
+                          std::abs(q.y()) <= 0.5 * p.palm_width_y && q.z() <= base &&
+                          q.z() >= base - p.palm_depth;
         in_hand += finger || palm ? 1 : 0;
       }
     }
@@ -442,15 +444,15 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
     // (within a voxel).
     double s_max = -1.0, s_min = 1.0, u_max = -1.0, u_min = 1.0;
     for (const Eigen::Vector3d& q : s) {
-      if (std::abs(q.x()) <= 0.5 * p.finger_width && std::abs(q.y()) < half_open && q.z() <= 0.0 &&
-          q.z() >= -p.finger_length) {
+      if (std::abs(q.x()) <= 0.5 * p.finger_width && std::abs(q.y()) < half_open && q.z() <= tip &&
+          q.z() >= base) {
         s_max = std::max(s_max, q.y());
         s_min = std::min(s_min, q.y());
       }
     }
     for (const Eigen::Vector3d& q : u) {
       if (std::abs(q.x()) <= 0.5 * p.finger_width + 0.5 * res && std::abs(q.y()) < half_open &&
-          q.z() <= 0.5 * res && q.z() >= -p.finger_length - 0.5 * res) {
+          q.z() <= tip + 0.5 * res && q.z() >= base - 0.5 * res) {
         u_max = std::max(u_max, q.y());
         u_min = std::min(u_min, q.y());
       }
@@ -504,6 +506,8 @@ TEST_F(FingerGraspSamplerTest, HandAvoidsObstaclePoints) {
                                           });
   const Points obstacle = vacuum.tool_points(holding, 0.004);
   const FingerGraspParams p;
+  // The fingers span z in [base, tip] of the tool frame; the palm lies behind base.
+  const double tip = p.tip_offset, base = p.tip_offset - p.finger_length;
   const FingerGraspSampler fingers(p);
   const auto free = fingers.sample(model, true, 0);
   const auto blocked = fingers.sample(model, true, 0, &obstacle);
@@ -514,10 +518,10 @@ TEST_F(FingerGraspSamplerTest, HandAvoidsObstaclePoints) {
       // Nothing of the tool in the fingers, the closing region between them or the palm.
       const bool fingers_and_gap = std::abs(q.x()) <= 0.5 * p.finger_width &&
                                    std::abs(q.y()) <= 0.5 * p.max_opening + p.finger_thickness &&
-                                   q.z() <= 0.0 && q.z() >= -p.finger_length;
+                                   q.z() <= tip && q.z() >= base;
       const bool palm = std::abs(q.x()) <= 0.5 * p.palm_width_x &&
-                        std::abs(q.y()) <= 0.5 * p.palm_width_y && q.z() <= -p.finger_length &&
-                        q.z() >= -p.finger_length - p.palm_depth;
+                        std::abs(q.y()) <= 0.5 * p.palm_width_y && q.z() <= base &&
+                        q.z() >= base - p.palm_depth;
       near += fingers_and_gap || palm ? 1 : 0;
     }
     EXPECT_EQ(near, 0) << "grasp at " << g.contact.transpose();
@@ -561,6 +565,7 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.finger_width = 0.0; }, "finger_width"},
       {[](auto& p) { p.finger_thickness = -0.01; }, "finger_thickness"},
       {[](auto& p) { p.finger_length = 0.0; }, "finger_length"},
+      {[](auto& p) { p.tip_offset = p.finger_length; }, "tip_offset"},
       {[](auto& p) { p.palm_width_x = 0.0; }, "palm_width_x"},
       // The palm must carry the open fingers: at least max_opening + 2 finger_thickness wide.
       {[](auto& p) { p.palm_width_y = 0.1; }, "palm_width_y"},

@@ -101,6 +101,8 @@ def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request
     params = cplace.FingerGraspParams()
     grasps = cplace.FingerGraspSampler(params).sample(model, seed=0)
     assert len(grasps) >= at_least
+    # The fingers span z in [base, tip] of the tool frame.
+    tip, base = params.tip_offset, params.tip_offset - params.finger_length
     res = model.resolution
     obs = model.observed_points()
     uno = model.unobserved_points()
@@ -113,16 +115,16 @@ def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request
             return q[
                 (np.abs(q[:, 0]) <= params.finger_width / 2)
                 & (np.abs(q[:, 1]) < params.max_opening / 2)
-                & (q[:, 2] <= 0)
-                & (q[:, 2] >= -params.finger_length)
+                & (q[:, 2] <= tip)
+                & (q[:, 2] >= base)
             ]
 
         def grown(q):  # the region grown by half a voxel: where a voxel's cube reaches in
             return q[
                 (np.abs(q[:, 0]) <= params.finger_width / 2 + res / 2)
                 & (np.abs(q[:, 1]) < params.max_opening / 2)
-                & (q[:, 2] <= res / 2)
-                & (q[:, 2] >= -params.finger_length - res / 2)
+                & (q[:, 2] <= tip + res / 2)
+                & (q[:, 2] >= base - res / 2)
             ]
 
         rs, ru = region(qs), grown(qu)
@@ -138,8 +140,8 @@ def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request
                 (np.abs(q[:, 0]) <= params.finger_width / 2)
                 & (np.abs(q[:, 1]) >= params.max_opening / 2)
                 & (np.abs(q[:, 1]) <= params.max_opening / 2 + params.finger_thickness)
-                & (q[:, 2] <= 0)
-                & (q[:, 2] >= -params.finger_length)
+                & (q[:, 2] <= tip)
+                & (q[:, 2] >= base)
             )
             assert not finger.any()
 
@@ -176,14 +178,16 @@ def test_handoff_obstacles_exclude_grasps_near_the_vacuum_tool(front_view):
     down = np.linalg.inv(model.T_world_object)[:3, :3] @ [0.0, 0.0, -1.0]
     holding = max(vacuum.sample(model), key=lambda g: g.T_object_tool[:3, 2] @ down)
     obstacle = vacuum.tool_points(holding, spacing=0.004)
-    fingers = cplace.FingerGraspSampler()
+    p = cplace.FingerGraspParams()
+    fingers = cplace.FingerGraspSampler(p)
     free = fingers.sample(model, seed=0)
     blocked = fingers.sample(model, seed=0, obstacles=obstacle)
     assert len(blocked) < len(free)
-    for g in blocked:  # no obstacle point in the hand or between the fingers
+    for g in blocked:  # no obstacle point in the fingers or between them (tips included)
         q = in_tool_frame(g, obstacle)
-        near = (np.abs(q[:, 0]) <= 0.03) & (np.abs(q[:, 1]) <= 0.052) & (q[:, 2] <= 0)
-        near &= q[:, 2] >= -0.045
+        near = (np.abs(q[:, 0]) <= p.finger_width / 2) & (q[:, 2] <= p.tip_offset)
+        near &= np.abs(q[:, 1]) <= p.max_opening / 2 + p.finger_thickness
+        near &= q[:, 2] >= p.tip_offset - p.finger_length
         assert not near.any()
 
 

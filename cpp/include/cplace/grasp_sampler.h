@@ -59,7 +59,11 @@ struct FingerGraspParams {
   /// `finger_length` along z behind the fingertips.
   double finger_width = 0.02;
   double finger_thickness = 0.012;
-  double finger_length = 0.045;
+  double finger_length = 0.054;
+  /// How far the fingertips reach beyond the TCP along z (the Panda hand: its finger mesh ends
+  /// 8.8 mm beyond the TCP). The fingers span z in [tip_offset - finger_length, tip_offset] and
+  /// the palm lies behind them.
+  double tip_offset = 0.009;
   /// The palm behind the fingers: extents along x and y, and its depth along z.
   double palm_width_x = 0.06;
   double palm_width_y = 0.21;
