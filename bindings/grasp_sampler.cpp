@@ -45,7 +45,9 @@ void bind_grasp_sampler(py::module_& m) {
                   param("palm_width_y", &F::palm_width_y, "palm extent along y"),
                   param("palm_depth", &F::palm_depth, "palm extent along z"),
                   param("push_margin", &F::push_margin, "clearance kept by the push"),
-                  param("width_margin", &F::width_margin, "opening left unused by a grasp")});
+                  param("width_margin", &F::width_margin, "opening left unused by a grasp"),
+                  param("min_contact_depth", &F::min_contact_depth,
+                        "the grasped surface's least depth behind the fingertips")});
 
   py::class_<GraspSamplingStats>(m, "GraspSamplingStats", "What a sampling run evaluated.")
       .def_readonly("samples", &GraspSamplingStats::samples)

@@ -243,6 +243,9 @@ void FingerGraspParams::validate() const {
   require(std::isfinite(push_margin) && push_margin >= 0, "push_margin", ">= 0");
   require(std::isfinite(width_margin) && width_margin >= 0 && width_margin < max_opening,
           "width_margin", "in [0, max_opening)");
+  require(std::isfinite(min_contact_depth) && min_contact_depth >= 0 &&
+              min_contact_depth < finger_length,
+          "min_contact_depth", "in [0, finger_length)");
 }
 
 VacuumGraspSampler::VacuumGraspSampler(const VacuumGraspParams& params) : params_(params) {
@@ -527,7 +530,8 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             // close across unobserved space.
             const double inf = std::numeric_limits<double>::infinity();
             // Occupied voxels count where their cube reaches into the region (grown by half a
-            // voxel); observed ones count as contacts only inside the fingers' own extent.
+            // voxel); observed ones count as contacts only inside the fingers' own extent, at
+            // least min_contact_depth behind the tips.
             double y_max = -inf, y_min = inf, s_max = -inf, s_min = inf;
             for (std::size_t j = 0; j < fill.size(); ++j) {
               const double qy = fill_y[j] - offset;
@@ -537,7 +541,8 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               y_max = std::max(y_max, qy);
               y_min = std::min(y_min, qy);
               const bool strict =
-                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= tip && z >= base;
+                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= tip - p.min_contact_depth &&
+                  z >= base;
               if (fill_observed[j] == 0 || !strict) continue;
               s_max = std::max(s_max, qy);
               s_min = std::min(s_min, qy);

@@ -723,9 +723,10 @@ class FingerGraspParams:
       palm_depth = 0.06: palm extent along z
       push_margin = 0.002: clearance kept by the push
       width_margin = 0.005: opening left unused by a grasp
+      min_contact_depth = 0.01: the grasped surface's least depth behind the fingertips
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin', 'min_contact_depth')
     def __copy__(self) -> FingerGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> FingerGraspParams:
@@ -734,7 +735,7 @@ class FingerGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.002, width_margin: float = 0.005) -> None:
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.002, width_margin: float = 0.005, min_contact_depth: float = 0.01) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -793,6 +794,14 @@ class FingerGraspParams:
         """
     @max_opening.setter
     def max_opening(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def min_contact_depth(self) -> float:
+        """
+        the grasped surface's least depth behind the fingertips
+        """
+    @min_contact_depth.setter
+    def min_contact_depth(self, arg1: typing.Any) -> None:
         ...
     @property
     def num_offsets(self) -> int:

@@ -440,12 +440,12 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
       }
     }
     EXPECT_EQ(in_hand, 0);
-    // Between the fingers: S, and closing from either side no voxel of U before the first of S
-    // (within a voxel).
+    // Between the fingers, at least min_contact_depth behind their tips: S, and closing from
+    // either side no voxel of U before the first of S (within a voxel).
     double s_max = -1.0, s_min = 1.0, u_max = -1.0, u_min = 1.0;
     for (const Eigen::Vector3d& q : s) {
-      if (std::abs(q.x()) <= 0.5 * p.finger_width && std::abs(q.y()) < half_open && q.z() <= tip &&
-          q.z() >= base) {
+      if (std::abs(q.x()) <= 0.5 * p.finger_width && std::abs(q.y()) < half_open &&
+          q.z() <= tip - p.min_contact_depth && q.z() >= base) {
         s_max = std::max(s_max, q.y());
         s_min = std::min(s_min, q.y());
       }
@@ -566,6 +566,7 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.finger_thickness = -0.01; }, "finger_thickness"},
       {[](auto& p) { p.finger_length = 0.0; }, "finger_length"},
       {[](auto& p) { p.tip_offset = p.finger_length; }, "tip_offset"},
+      {[](auto& p) { p.min_contact_depth = -0.001; }, "min_contact_depth"},
       {[](auto& p) { p.palm_width_x = 0.0; }, "palm_width_x"},
       // The palm must carry the open fingers: at least max_opening + 2 finger_thickness wide.
       {[](auto& p) { p.palm_width_y = 0.1; }, "palm_width_y"},

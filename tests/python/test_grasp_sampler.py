@@ -95,7 +95,10 @@ def test_vacuum_grasps_spread_over_faces(box_view):
     assert len(faces) >= 2  # a view from above and the side sees at least two faces
 
 
-@pytest.mark.parametrize(("view", "at_least"), [("box_view", 1), ("front_view", 8)])
+# From one view from above, the standing box shows no surface the fingers could close on 1 cm
+# deep without closing across U (the grasps it gave pinched a voxel at the fingertips); the front
+# view, with the space beside the box carved, gives many.
+@pytest.mark.parametrize(("view", "at_least"), [("box_view", 0), ("front_view", 5)])
 def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request):
     model, _ = request.getfixturevalue(view)
     params = cplace.FingerGraspParams()
@@ -128,7 +131,8 @@ def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request
             ]
 
         rs, ru = region(qs), grown(qu)
-        assert len(rs) > 0
+        # The surface closed on reaches min_contact_depth behind the fingertips.
+        assert (rs[:, 2] <= tip - params.min_contact_depth).any()
         # Closing from either side, the fingers meet S within a voxel of the first occupied
         # voxel: they never close across unobserved space.
         if len(ru):
@@ -191,15 +195,18 @@ def test_handoff_obstacles_exclude_grasps_near_the_vacuum_tool(front_view):
         assert not near.any()
 
 
-def test_same_seed_same_sets(box_view):
-    model, _ = box_view
-    for sampler in (cplace.VacuumGraspSampler(), cplace.FingerGraspSampler()):
+def test_same_seed_same_sets(box_view, front_view):
+    samplers = (
+        (cplace.VacuumGraspSampler(), box_view[0]),
+        (cplace.FingerGraspSampler(), front_view[0]),
+    )
+    for sampler, model in samplers:
         a, b = sampler.sample(model, seed=5), sampler.sample(model, seed=5)
         assert len(a) == len(b)
         for x, y in zip(a, b, strict=True):
             np.testing.assert_array_equal(x.T_object_tool, y.T_object_tool)
         c = sampler.sample(model, seed=6)
-        assert [g.score for g in c] != [g.score for g in a]
+        assert [tuple(g.contact) for g in c] != [tuple(g.contact) for g in a]
 
 
 def test_stats_count_evaluated_candidates(box_view):

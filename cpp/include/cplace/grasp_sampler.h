@@ -72,6 +72,10 @@ struct FingerGraspParams {
   double push_margin = 0.002;
   /// The grasp's width must leave this much of the opening unused.
   double width_margin = 0.005;
+  /// The observed surface the fingers close on must reach at least this far into the fingers
+  /// behind their tips: a surface within a voxel of the tips may really lie beyond them (voxel
+  /// centres sit up to half a voxel off the surface), and the hand would close in front of it.
+  double min_contact_depth = 0.01;
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;
