@@ -1,6 +1,8 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from test_sim_grippers import DOWN, pose, upright
@@ -85,3 +87,24 @@ def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(hol
     assert heavy.heavy()
     assert heavy._carry_scale("left", True) == config.heavy_carry_speed
     assert heavy._carry_scale("left", False) is None  # moves without the object: full speed
+
+
+def test_only_the_sealed_vacuum_grasp_outranks_the_tracker(holding):
+    _, robot, kinematics = holding
+    executor = Executor(robot, kinematics, None, ExecutionConfig())
+    T_tool_object = np.eye(4)
+    T_tool_object[2, 3] = 0.105
+    tracked = np.eye(4)
+    tracked[:3, 3] = [0.5, 0.3, 1.0]
+    fit = SimpleNamespace(lost=False, T_world_object=tracked)  # a tracker's result, as recorded
+    # The sealed cup is rigid: the grasp's prediction stands, whatever the fit says.
+    executor.held = Held("left", None, T_tool_object)
+    predicted = executor.tool_pose("left") @ T_tool_object
+    np.testing.assert_allclose(executor.trusted_pose(fit), predicted)
+    np.testing.assert_allclose(executor.trusted_pose(None), predicted)
+    # A hand's grasp slips: the tracked pose is the belief, and none without a fit.
+    assert robot.finger_width() >= 0.004  # the hand reports a hold (it is not closed on nothing)
+    executor.held = Held("right", None, T_tool_object)
+    np.testing.assert_allclose(executor.trusted_pose(fit), tracked)
+    assert executor.trusted_pose(None) is None
+    assert executor.trusted_pose(SimpleNamespace(lost=True, T_world_object=tracked)) is None

@@ -20,7 +20,8 @@ class AdaptationThresholds:
 
     Below 4 mm and 2 degrees the plan holds: the tracker's own noise is about 2 mm, and the
     opening's tolerance is 1 cm a side. Up to 2 cm and 5 degrees the plan is re-made from the
-    tracked pose; beyond, the executor trusts a firm grasp over the fit of a partial model."""
+    tracked pose; beyond, the executor trusts the vacuum's sealed (rigid) grasp over the fit of
+    a partial model, and re-plans a hand's grasp (which slips)."""
 
     ignore_translation: float = 0.004
     ignore_rotation: float = math.radians(2.0)

@@ -142,7 +142,7 @@ class Executor:
 
     def object_pose(self) -> np.ndarray:
         """The held object's pose as the robot believes it now: the grasp's prediction while the
-        gripper holds firmly, else the tracked pose (see trusted_pose). The belief is kept in
+        vacuum's seal holds, else the tracked pose (see trusted_pose). The belief is kept in
         one place, the model's pose (`model.T_world_object`), which the executor alone moves
         while the object is in a gripper (after every plan it runs and at every view); planners
         and pipelines read it there."""
@@ -252,9 +252,11 @@ class Executor:
             decision = adapt_to_tracking(
                 self.tool_pose(held.arm), held.T_tool_object, result, self.config.adaptation
             )
-            if decision.kind == "replan" and self._gripper_holds():
-                # A fit beyond any correction while the gripper reports a firm hold: the rigid
-                # grasp is the better estimate (a partial model fits new faces badly).
+            if decision.kind == "replan" and self._rigid_hold():
+                # A fit beyond any correction while the vacuum's seal holds: the rigid grasp is
+                # the better estimate (a partial model fits new faces badly). A hand's grasp is
+                # not rigid (the object turns between the pads under its weight): its slip is
+                # re-planned.
                 predicted = True
                 decision = AdaptationDecision(
                     "keep", decision.translation_error, decision.rotation_error
@@ -272,12 +274,13 @@ class Executor:
 
     def trusted_pose(self, result, T_tool=None):
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
-        true object out of U): while the gripper reports a firm hold, the grasp's prediction
-        (the tool's pose and the grasp measured at the attach, exact for a rigid hold), which
-        is better than a fit to a partial model; else the tracked pose if its fit is good; else
-        None. `T_tool`: the holding tool's pose now, when the caller has it."""
+        true object out of U): while the vacuum's seal holds, the grasp's prediction (the tool's
+        pose and the grasp measured at the attach, exact for a rigid hold), which is better
+        than a fit to a partial model; else (the hand, whose grasp can slip) the tracked pose if
+        its fit is good; else None. `T_tool`: the holding tool's pose now, when the caller has
+        it."""
         held = self.held
-        if self._gripper_holds():
+        if self._rigid_hold():
             return (self.tool_pose(held.arm) if T_tool is None else T_tool) @ held.T_tool_object
         if result is not None and not result.lost:
             return result.T_world_object
@@ -309,6 +312,10 @@ class Executor:
                 occluder_mask=frame.robot_mask,
             )  # fmt: skip
         return True
+
+    def _rigid_hold(self) -> bool:
+        """The vacuum's seal holds the object: a rigid grasp, whose prediction is exact."""
+        return self.held is not None and self.held.arm == self.vacuum_arm and self._gripper_holds()
 
     def _gripper_holds(self) -> bool:
         """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
