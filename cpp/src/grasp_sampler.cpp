@@ -540,9 +540,8 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               if (z > tip + h || z < base - h) continue;
               y_max = std::max(y_max, qy);
               y_min = std::min(y_min, qy);
-              const bool strict =
-                  std::abs(fill_x[j]) <= 0.5 * p.finger_width && z <= tip - p.min_contact_depth &&
-                  z >= base;
+              const bool strict = std::abs(fill_x[j]) <= 0.5 * p.finger_width &&
+                                  z <= tip - p.min_contact_depth && z >= base;
               if (fill_observed[j] == 0 || !strict) continue;
               s_max = std::max(s_max, qy);
               s_min = std::min(s_min, qy);
