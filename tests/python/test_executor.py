@@ -1,8 +1,6 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 from test_sim_grippers import DOWN, pose, upright
@@ -89,22 +87,30 @@ def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(hol
     assert heavy._carry_scale("left", False) is None  # moves without the object: full speed
 
 
-def test_only_the_sealed_vacuum_grasp_outranks_the_tracker(holding):
-    _, robot, kinematics = holding
-    executor = Executor(robot, kinematics, None, ExecutionConfig())
-    T_tool_object = np.eye(4)
-    T_tool_object[2, 3] = 0.105
-    tracked = np.eye(4)
-    tracked[:3, 3] = [0.5, 0.3, 1.0]
-    fit = SimpleNamespace(lost=False, T_world_object=tracked)  # a tracker's result, as recorded
-    # The sealed cup is rigid: the grasp's prediction stands, whatever the fit says.
-    executor.held = Held("left", None, T_tool_object)
-    predicted = executor.tool_pose("left") @ T_tool_object
-    np.testing.assert_allclose(executor.trusted_pose(fit), predicted)
-    np.testing.assert_allclose(executor.trusted_pose(None), predicted)
-    # A hand's grasp slips: the tracked pose is the belief, and none without a fit.
-    assert robot.finger_width() >= 0.004  # the hand reports a hold (it is not closed on nothing)
-    executor.held = Held("right", None, T_tool_object)
-    np.testing.assert_allclose(executor.trusted_pose(fit), tracked)
-    assert executor.trusted_pose(None) is None
-    assert executor.trusted_pose(SimpleNamespace(lost=True, T_world_object=tracked)) is None
+def test_a_tracked_slip_is_replanned_in_the_hand_and_outranked_by_the_sealed_cup(holding):
+    world, robot, kinematics = holding
+    frame = robot.capture()
+    model = cplace.ObjectModel.from_view(
+        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
+    )
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    slip = np.eye(4)
+    slip[:3, 3] = [0.03, 0.0, 0.0]  # the plan expects the object 3 cm from where it is
+    T_tool_object = np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    decisions = {}
+    # The same hold, as the sealed cup's, then as a hand's: the executor told the vacuum is on
+    # the other arm (whose open hand reports a hold, not being closed on nothing).
+    for grip, vacuum_arm in (("cup", "left"), ("hand", "right")):
+        executor.vacuum_arm = vacuum_arm
+        executor.held = Held("left", None, T_tool_object)
+        executor._start_tracking()  # the tracker starts at the true pose
+        executor.held.T_tool_object = T_tool_object @ slip
+        decisions[grip] = executor.check_pose("insert")
+    # The tracker finds the object where it is, 3 cm off the expectation: beyond a correction.
+    for grip, decision in decisions.items():
+        assert decision.translation_error == pytest.approx(0.03, abs=0.005), grip
+    # The sealed cup is rigid: its grasp outranks a fit to a partial model. A hand's grasp slips:
+    # its error is re-planned.
+    assert decisions["cup"].kind == "keep"
+    assert executor.log.decisions[0]["predicted"]
+    assert decisions["hand"].kind == "replan"

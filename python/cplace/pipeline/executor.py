@@ -142,7 +142,7 @@ class Executor:
 
     def object_pose(self) -> np.ndarray:
         """The held object's pose as the robot believes it now: the grasp's prediction while the
-        vacuum's seal holds, else the tracked pose (see trusted_pose). The belief is kept in
+        gripper holds, else the tracked pose (see trusted_pose). The belief is kept in
         one place, the model's pose (`model.T_world_object`), which the executor alone moves
         while the object is in a gripper (after every plan it runs and at every view); planners
         and pipelines read it there."""
@@ -274,13 +274,14 @@ class Executor:
 
     def trusted_pose(self, result, T_tool=None):
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
-        true object out of U): while the vacuum's seal holds, the grasp's prediction (the tool's
-        pose and the grasp measured at the attach, exact for a rigid hold), which is better
-        than a fit to a partial model; else (the hand, whose grasp can slip) the tracked pose if
-        its fit is good; else None. `T_tool`: the holding tool's pose now, when the caller has
-        it."""
+        true object out of U): while the gripper reports a hold, the grasp's prediction (the
+        tool's pose and the grasp as last observed: measured at the attach, re-anchored to the
+        tracked one at every re-plan), which is better than a fit to a partial model (measured:
+        writing a hand-held box at its tracked poses lost its track); else the tracked pose if
+        its fit is good; else None. Whether the object slipped is check_pose's question.
+        `T_tool`: the holding tool's pose now, when the caller has it."""
         held = self.held
-        if self._rigid_hold():
+        if self._gripper_holds():
             return (self.tool_pose(held.arm) if T_tool is None else T_tool) @ held.T_tool_object
         if result is not None and not result.lost:
             return result.T_world_object
