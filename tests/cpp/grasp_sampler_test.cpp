@@ -429,10 +429,9 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
     int in_hand = 0;
     for (const auto* set : {&s, &u}) {
       for (const Eigen::Vector3d& q : *set) {
-        const bool finger = std::abs(q.x()) <= 0.5 * p.finger_width &&
-                            std::abs(q.y()) >= half_open &&
-                            std::abs(q.y()) <= half_open + p.finger_thickness && q.z() <= tip &&
-                            q.z() >= base;
+        const bool finger =
+            std::abs(q.x()) <= 0.5 * p.finger_width && std::abs(q.y()) >= half_open &&
+            std::abs(q.y()) <= half_open + p.finger_thickness && q.z() <= tip && q.z() >= base;
         const bool palm = std::abs(q.x()) <= 0.5 * p.palm_width_x &&
                           std::abs(q.y()) <= 0.5 * p.palm_width_y && q.z() <= base &&
                           q.z() >= base - p.palm_depth;
