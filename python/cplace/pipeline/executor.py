@@ -240,10 +240,7 @@ class Executor:
         predicted = False
         if result is None:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            sealed = (
-                held.arm == self.vacuum_arm and self._gripper_holds()
-            )  # a rigid, sealed vacuum grasp
-            if sealed or any(not r.lost for r in window):
+            if self._rigid_hold() or any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
