@@ -80,7 +80,12 @@ void bind_object_model(py::module_& m) {
              "carve only in front of every pixel within this many pixels (silhouette dilation)"),
        param("dropout_fill", &P::dropout_fill,
              "a pixel without a return carves in front of the nearest valid depth within this "
-             "many pixels, less a voxel (0: never)")});
+             "many pixels, less a voxel (0: never)"),
+       param("table_band", &P::table_band,
+             "a first-view pixel whose point lies within this height of the table plane sees the "
+             "table and carves down to the plane (0: off)"),
+       param("keep_connected", &P::keep_connected,
+             "remove U voxels not connected to S through S u U after every view")});
 
   py::class_<OrientedBox>(m, "OrientedBox",
                           "A box: pose (4x4, box to frame) and full side lengths, largest first.")
@@ -117,11 +122,13 @@ void bind_object_model(py::module_& m) {
       .def_readonly("newly_observed", &ViewUpdateStats::newly_observed, "U voxels moved to S")
       .def_readonly("unmatched", &ViewUpdateStats::unmatched, "points near neither S nor U")
       .def_readonly("carved", &ViewUpdateStats::carved, "U voxels shown to be empty")
+      .def_readonly("disconnected", &ViewUpdateStats::disconnected,
+                    "U voxels removed as not connected to S")
       .def("__repr__", [](const ViewUpdateStats& s) {
         std::ostringstream text;
         text << "ViewUpdate(points=" << s.points << ", already_observed=" << s.already_observed
              << ", newly_observed=" << s.newly_observed << ", unmatched=" << s.unmatched
-             << ", carved=" << s.carved << ")";
+             << ", carved=" << s.carved << ", disconnected=" << s.disconnected << ")";
         return text.str();
       });
 

@@ -81,13 +81,28 @@ Points checked_view_points(const CameraIntrinsics& intrinsics,
 // Only the target's pixels dilate: thin parts of the target whose pixel rays graze past them onto
 // a farther background stay unobserved, while smooth surfaces (the table at a grazing angle) carve
 // exactly at their pixel.
+//
+// Given the table plane (the first view), a pixel that sees the table (valid, neither target nor
+// occluder, its point within table_band of the plane) carves each voxel centre along the centre's
+// own ray down to the plane: the plane is known exactly, the pixel's depth only to the sensor's
+// noise, and across a pixel at a grazing angle the table's depth changes by millimetres.
+struct TablePlane {
+  Eigen::Vector3d up_in_camera;  // world z in the camera frame
+  double drop = 0.0;             // table height − camera height (world z)
+  double band = 0.0;
+};
+
 class Carver {
  public:
   Carver(const CameraIntrinsics& intrinsics, const Eigen::Ref<const DepthImage>& depth,
-         const MaskImage& mask, const MaskImage* occluder_mask, const ObjectModelParams& params)
+         const MaskImage& mask, const MaskImage* occluder_mask, const ObjectModelParams& params,
+         const TablePlane* table = nullptr)
       : intrinsics_(intrinsics),
         depth_margin_(params.depth_margin),
-        nearest_(depth.rows(), depth.cols()) {
+        nearest_(depth.rows(), depth.cols()),
+        sees_table_(table != nullptr && table->band > 0.0 ? depth.size() : 0, 0) {
+    if (table != nullptr) table_ = *table;
+    constexpr float kFar = std::numeric_limits<float>::infinity();
     const int footprint = params.carve_footprint;
     const Eigen::Index h = depth.rows(), w = depth.cols();
     Eigen::Index r0 = h, r1 = -1, c0 = w, c1 = -1;  // bounding box of the mask
@@ -98,6 +113,14 @@ class Carver {
       const bool valid = valid_depth(z);
       nearest_.data()[i] = (!valid || occluder) ? 0.0f : z;
       dropouts = dropouts || (!valid && !occluder);
+      if (!sees_table_.empty() && valid && !occluder && mask.data()[i] == 0) {
+        const Eigen::Vector3d point =
+            intrinsics.ray(static_cast<double>(i % w), static_cast<double>(i / w)) * z;
+        if (std::abs(table_.up_in_camera.dot(point) - table_.drop) <= table_.band) {
+          sees_table_[static_cast<std::size_t>(i)] = 1;
+          nearest_.data()[i] = kFar;  // the plane decides, per voxel (and target pixels nearby)
+        }
+      }
       if (mask.data()[i] != 0) {
         r0 = std::min(r0, i / w);
         r1 = std::max(r1, i / w);
@@ -116,7 +139,6 @@ class Carver {
     c0 = std::max<Eigen::Index>(0, c0 - footprint);
     r1 = std::min<Eigen::Index>(h - 1, r1 + footprint);
     c1 = std::min<Eigen::Index>(w - 1, c1 + footprint);
-    constexpr float kFar = std::numeric_limits<float>::infinity();
     const Eigen::Index bh = r1 - r0 + 1, bw = c1 - c0 + 1;
     DepthImage source(bh, bw), rows(bh, bw);
     for (Eigen::Index r = 0; r < bh; ++r) {
@@ -159,8 +181,8 @@ class Carver {
         float m = kFar;
         const Eigen::Index end = std::min(w - 1, c + radius);
         for (Eigen::Index d = std::max<Eigen::Index>(0, c - radius); d <= end; ++d) {
-          const float z = nearest_(r, d);
-          if (z > 0.0f) m = std::min(m, z);
+          const float z = depth(r, d);
+          if (valid_depth(z) && !(occluder_mask && (*occluder_mask)(r, d) != 0)) m = std::min(m, z);
         }
         rows(r, c) = m;
       }
@@ -181,8 +203,22 @@ class Carver {
     }
   }
 
-  /// The reference depths of image row `r` (0: never carve).
+  /// The reference depths of image row `r` (0: never carve; see reference()).
   const float* row(Eigen::Index r) const { return nearest_.data() + r * nearest_.cols(); }
+  /// Whether each pixel of image row `r` sees the table (nullptr: no table was given).
+  const std::uint8_t* table_row(Eigen::Index r) const {
+    return sees_table_.empty() ? nullptr : sees_table_.data() + r * nearest_.cols();
+  }
+
+  /// The depth in front of which the voxel centre `p` (camera frame) is empty, given the value
+  /// `nearest` of its pixel and whether the pixel sees the table: there, the table plane along
+  /// p's own ray (or a target pixel's depth nearby, when nearer); 0 when nothing carves.
+  double reference(const Eigen::Vector3d& p, float nearest, bool table) const {
+    if (!table) return nearest;
+    const double down = table_.up_in_camera.dot(p);
+    if (down >= 0.0) return 0.0;  // this ray never meets the table
+    return std::min(static_cast<double>(nearest), table_.drop * p.z() / down);
+  }
 
   bool shown_empty(const Eigen::Vector3d& p) const {
     if (p.z() <= 0.0) return false;
@@ -190,15 +226,19 @@ class Carver {
     const double v = intrinsics_.fy * p.y() / p.z() + intrinsics_.cy;
     if (!intrinsics_.contains(u, v)) return false;
     // contains() gives u, v >= -0.5, so truncation rounds to the nearest pixel.
-    const float nearest =
-        nearest_(static_cast<Eigen::Index>(v + 0.5), static_cast<Eigen::Index>(u + 0.5));
-    return nearest > 0.0f && p.z() < static_cast<double>(nearest) - depth_margin_;
+    const Eigen::Index r = static_cast<Eigen::Index>(v + 0.5);
+    const Eigen::Index c = static_cast<Eigen::Index>(u + 0.5);
+    const std::uint8_t* table = table_row(r);
+    const double ref = reference(p, nearest_(r, c), table != nullptr && table[c] != 0);
+    return ref > 0.0 && p.z() < ref - depth_margin_;
   }
 
  private:
   const CameraIntrinsics& intrinsics_;
   double depth_margin_;
   DepthImage nearest_;
+  std::vector<std::uint8_t> sees_table_;  // row-major, empty without a table
+  TablePlane table_;
 };
 
 }  // namespace
@@ -226,6 +266,8 @@ void ObjectModelParams::validate() const {
           "carve_footprint: expected 0 to 16 pixels, got " + std::to_string(carve_footprint));
   require(dropout_fill >= 0 && dropout_fill <= 16,
           "dropout_fill: expected 0 to 16 pixels, got " + std::to_string(dropout_fill));
+  require(std::isfinite(table_band) && table_band >= 0.0 && table_band <= 0.05,
+          "table_band: expected a height in [0, 0.05] metres, got " + std::to_string(table_band));
 }
 
 Frame frame_from_string(const std::string& name, const std::string& argument) {
@@ -278,7 +320,8 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
   // U: every voxel of the ball above the table that the view does not show to be empty. The
   // object frame is the camera frame shifted to `origin`, so centres map to the camera by a
   // translation; the innermost loop runs along x, along an image row.
-  const Carver carver(intrinsics, depth, mask, occluder_mask, params);
+  const TablePlane table{up_in_camera, table_height - camera_height, params.table_band};
+  const Carver carver(intrinsics, depth, mask, occluder_mask, params, &table);
   const double min_height = table_height + params.table_margin;
   const double height_at_origin = up_in_camera.dot(origin) + camera_height;
   const int radius = static_cast<int>(std::ceil(params.max_dim / res));
@@ -312,11 +355,13 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
       // Along i the voxel centres run parallel to the camera's x axis at a constant depth: they
       // project onto one image row, at u = u0 + i·du.
       const float* nearest = nullptr;
+      const std::uint8_t* sees_table = nullptr;
       double u0 = 0.0, du = 0.0;
       if (pz > 0.0) {
         const double v = intrinsics.fy * (origin.y() + y) / pz + intrinsics.cy;
         if (v >= -0.5 && v < intrinsics.height - 0.5) {
           nearest = carver.row(static_cast<Eigen::Index>(v + 0.5));
+          sees_table = carver.table_row(static_cast<Eigen::Index>(v + 0.5));
           u0 = intrinsics.fx * (origin.x() + 0.5 * res) / pz + intrinsics.cx;
           du = intrinsics.fx * res / pz;
         }
@@ -329,8 +374,12 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
         if (nearest != nullptr) {
           const double u = u0 + i * du;
           if (u >= -0.5 && u < width_limit) {
-            const float reference = nearest[static_cast<Eigen::Index>(u + 0.5)];
-            if (reference > 0.0f && static_cast<double>(reference) > limit) continue;  // empty
+            const auto c = static_cast<Eigen::Index>(u + 0.5);
+            double reference = nearest[c];
+            if (sees_table != nullptr && sees_table[c] != 0) {
+              reference = carver.reference(origin + Eigen::Vector3d(x, y, z), nearest[c], true);
+            }
+            if (reference > 0.0 && reference > limit) continue;  // empty
           }
         }
         const std::uint64_t key = pack_voxel_key(i, j, k);
@@ -338,6 +387,7 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
       }
     }
   }
+  if (params.keep_connected) model.remove_disconnected();
   return model;
 }
 
@@ -412,7 +462,51 @@ ViewUpdateStats ObjectModel::update(const CameraIntrinsics& intrinsics,
   }
   for (const std::uint64_t packed : carved) unobserved_.erase(packed);
   stats.carved = carved.size();
+  if (params_.keep_connected) stats.disconnected = remove_disconnected();
   return stats;
+}
+
+std::size_t ObjectModel::remove_disconnected() {
+  // A dense grid over the cube around the ball of radius max_dim (every voxel of the model lies
+  // in it): 0 empty, 1 in S ∪ U, 2 reached from S. A breadth-first search over its 26-neighbours.
+  const int radius = static_cast<int>(std::ceil(params_.max_dim / params_.resolution)) + 2;
+  const std::int64_t side = 2 * radius + 1;
+  std::vector<std::uint8_t> grid(static_cast<std::size_t>(side * side * side), 0);
+  auto index = [&](const VoxelKey& key) {
+    return ((key.x() + radius) * side + (key.y() + radius)) * side + (key.z() + radius);
+  };
+  std::vector<std::int64_t> frontier;
+  frontier.reserve(observed_.size() + unobserved_.size());
+  for (const std::uint64_t packed : unobserved_) grid[index(unpack_voxel_key(packed))] = 1;
+  for (const std::uint64_t packed : observed_) {
+    const std::int64_t n = index(unpack_voxel_key(packed));
+    grid[n] = 2;
+    frontier.push_back(n);
+  }
+  std::vector<std::int64_t> offsets;
+  for (int di = -1; di <= 1; ++di) {
+    for (int dj = -1; dj <= 1; ++dj) {
+      for (int dk = -1; dk <= 1; ++dk) {
+        if (di != 0 || dj != 0 || dk != 0) offsets.push_back((di * side + dj) * side + dk);
+      }
+    }
+  }
+  // Voxels lie at least two cells inside the grid, so a neighbour's index never leaves it.
+  for (std::size_t head = 0; head < frontier.size(); ++head) {
+    for (const std::int64_t offset : offsets) {
+      const std::int64_t n = frontier[head] + offset;
+      if (grid[n] == 1) {
+        grid[n] = 2;
+        frontier.push_back(n);
+      }
+    }
+  }
+  std::vector<std::uint64_t> islands;
+  for (const std::uint64_t packed : unobserved_) {
+    if (grid[index(unpack_voxel_key(packed))] != 2) islands.push_back(packed);
+  }
+  for (const std::uint64_t packed : islands) unobserved_.erase(packed);
+  return islands.size();
 }
 
 void ObjectModel::set_T_world_object(const Eigen::Isometry3d& T_world_object) {

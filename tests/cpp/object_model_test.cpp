@@ -201,6 +201,135 @@ TEST(ObjectModel, OccluderPixelsNeverCarve) {
   EXPECT_GT(half_stats.carved, 0u);
 }
 
+// The U voxels whose centre's own ray from the camera meets the table, before any shape, more
+// than depth_margin beyond the centre, with no target pixel within the carve footprint of the
+// centre's pixel: space the view shows to be empty in front of the table.
+std::size_t unobserved_in_front_of_the_table(const ObjectModel& model, const Scene& scene,
+                                             const CameraIntrinsics& k,
+                                             const Eigen::Isometry3d& camera,
+                                             const MaskImage& mask) {
+  const Points world = model.unobserved_points(Frame::kWorld);
+  const Eigen::Vector3d eye = camera.translation();
+  const int footprint = model.params().carve_footprint;
+  std::size_t count = 0;
+  for (Eigen::Index n = 0; n < world.rows(); ++n) {
+    const Eigen::Vector3d p = camera.inverse() * Eigen::Vector3d(world.row(n).transpose());
+    const double u = k.fx * p.x() / p.z() + k.cx, v = k.fy * p.y() / p.z() + k.cy;
+    if (p.z() <= 0.0 || !k.contains(u, v)) continue;
+    const int c = static_cast<int>(u + 0.5), r = static_cast<int>(v + 0.5);
+    bool near_target = false;
+    for (int dr = -footprint; dr <= footprint; ++dr) {
+      for (int dc = -footprint; dc <= footprint; ++dc) {
+        const int rr = std::clamp(r + dr, 0, k.height - 1), cc = std::clamp(c + dc, 0, k.width - 1);
+        near_target = near_target || mask(rr, cc) != 0;
+      }
+    }
+    if (near_target) continue;
+    const Eigen::Vector3d direction = camera.linear() * (p / p.z());  // t along it is the depth
+    if (direction.z() >= 0.0) continue;
+    const double table = (scene.table_height - eye.z()) / direction.z();
+    bool shape_first = false;
+    for (const Shape& shape : scene.shapes) shape_first |= shape.intersect(eye, direction) < table;
+    if (!shape_first && table - p.z() > model.params().depth_margin + 1e-9) ++count;
+  }
+  return count;
+}
+
+TEST(ObjectModel, NoUnobservedVoxelLiesWhereANoiseFreeViewShowsTheTable) {
+  // Random boxes and cylinders, random cameras: every ray that reaches the table carves all of U
+  // in front of it. Without the table plane (table_band 0) the pixel's depth, sampled at its
+  // centre, leaves voxels that straddle the table top (the property would fail).
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI), side(0.04, 0.2), rise(0.35, 1.3);
+  std::uniform_real_distribution<double> distance(0.55, 1.0);
+  const auto k = test_camera();
+  std::size_t without_plane = 0;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Shape shape = trial % 3 == 2
+                            ? Shape::standing(Shape::cylinder(side(rng), side(rng) + 0.05), kTable,
+                                              0, 0, angle(rng))
+                            : Shape::standing(Shape::box({side(rng), side(rng), side(rng)}), kTable,
+                                              0, 0, angle(rng));
+    const Scene scene = scene_with(shape);
+    const Eigen::Isometry3d camera =
+        orbit_camera(shape.T_world_shape.translation(), distance(rng), angle(rng), rise(rng));
+    const auto view = scene.render(k, camera);
+    const ObjectModel model =
+        ObjectModel::from_view(k, view.depth, view.mask, camera, kTable, ObjectModelParams{});
+    EXPECT_EQ(unobserved_in_front_of_the_table(model, scene, k, camera, view.mask), 0u)
+        << "trial " << trial;
+    expect_invariants(model, shape, rng);
+    ObjectModelParams no_plane;
+    no_plane.table_band = 0.0;
+    const ObjectModel raw =
+        ObjectModel::from_view(k, view.depth, view.mask, camera, kTable, no_plane);
+    without_plane += unobserved_in_front_of_the_table(raw, scene, k, camera, view.mask);
+  }
+  EXPECT_GT(without_plane, 0u);
+}
+
+// Whether every U voxel is 26-connected to an S voxel through S ∪ U.
+bool unobserved_connected_to_observed(const ObjectModel& model) {
+  std::unordered_set<std::uint64_t> reached(model.observed().begin(), model.observed().end());
+  std::vector<VoxelKey> stack;
+  for (const std::uint64_t key : model.observed()) stack.push_back(unpack_voxel_key(key));
+  while (!stack.empty()) {
+    const VoxelKey key = stack.back();
+    stack.pop_back();
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j)
+        for (int l = -1; l <= 1; ++l) {
+          const VoxelKey n = key + VoxelKey(i, j, l);
+          if (model.is_unobserved(n) && reached.insert(pack_voxel_key(n)).second) {
+            stack.push_back(n);
+          }
+        }
+  }
+  for (const std::uint64_t key : model.unobserved()) {
+    if (reached.count(key) == 0) return false;
+  }
+  return true;
+}
+
+TEST(ObjectModel, UnobservedIslandsAwayFromTheObjectAreRemoved) {
+  // A patch of drop-outs on the table beside the box, too wide to be filled from its neighbours:
+  // each of its rays leaves a column of U above the table that cannot belong to the box.
+  std::mt19937 rng(6);
+  const Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.3);
+  const Scene scene = scene_with(box);
+  const auto k = test_camera();
+  const Eigen::Isometry3d camera = orbit_camera(box.T_world_shape.translation(), 0.7, 0.4, 0.6);
+  auto view = scene.render(k, camera);
+  const Eigen::Vector3d beside = camera.inverse() * Eigen::Vector3d(0.0, 0.17, kTable);
+  const int c = static_cast<int>(k.fx * beside.x() / beside.z() + k.cx);
+  const int r = static_cast<int>(k.fy * beside.y() / beside.z() + k.cy);
+  ASSERT_TRUE(k.contains(c - 6, r - 6) && k.contains(c + 6, r + 6));
+  ASSERT_EQ(view.mask.block(r - 6, c - 6, 13, 13).sum(), 0);
+  view.depth.block(r - 6, c - 6, 13, 13).setZero();
+
+  ObjectModelParams keep_all;
+  keep_all.keep_connected = false;
+  const ObjectModel raw =
+      ObjectModel::from_view(k, view.depth, view.mask, camera, kTable, keep_all);
+  EXPECT_FALSE(unobserved_connected_to_observed(raw));
+  const ObjectModel model = ObjectModel::from_view(k, view.depth, view.mask, camera, kTable);
+  EXPECT_TRUE(unobserved_connected_to_observed(model));
+  EXPECT_LT(model.num_unobserved(), raw.num_unobserved());
+  expect_invariants(model, box, rng);
+  for (const std::uint64_t key : model.unobserved()) ASSERT_TRUE(raw.unobserved().contains(key));
+
+  // Views keep it so, and account for what they remove.
+  ObjectModel updated = model;
+  const std::size_t before = updated.num_conservative();
+  const auto second = scene.render(k, orbit_camera(box.T_world_shape.translation(), 0.7, 2.4, 0.5));
+  const ViewUpdateStats stats = updated.update(
+      k, second.depth, second.mask, orbit_camera(box.T_world_shape.translation(), 0.7, 2.4, 0.5),
+      updated.T_world_object());
+  EXPECT_EQ(updated.num_conservative(), before - stats.carved - stats.disconnected);
+  EXPECT_TRUE(unobserved_connected_to_observed(updated));
+  expect_invariants(updated, box, rng);
+}
+
 TEST(ObjectModel, EnclosingBoxContainsTheObjectAndTightensWithViewsFromAllSides) {
   const Eigen::Vector3d size(0.06, 0.158, 0.21);
   const Shape box = Shape::standing(Shape::box(size), kTable, 0.0, 0.0, 0.7);

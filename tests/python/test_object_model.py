@@ -101,7 +101,7 @@ def test_views_keep_s_and_u_disjoint_conservative_and_optimistic(shape, yaw, fir
     size = model.num_conservative
     stats = update(model, scene, COARSE, orbit_camera(centre, second[2], second[0], second[1]))
     assert model.num_conservative <= size
-    assert model.num_conservative == size - stats.carved
+    assert model.num_conservative == size - stats.carved - stats.disconnected
     assert stats.points == stats.already_observed + stats.newly_observed + stats.unmatched
     check_invariants(model, shape, rng)
 

@@ -50,6 +50,17 @@ struct ObjectModelParams {
   /// it every ray through a drop-out along the object's silhouette stays unobserved, a curtain of
   /// U from the silhouette to the camera.
   int dropout_fill = 2;
+  /// The first view's table: a valid pixel outside the target and the occluders whose point lies
+  /// within this height of the known table plane sees the table, and carves along each voxel
+  /// centre's own ray down to the plane itself rather than to the pixel's noisy depth. Without it
+  /// the sensor's noise and the pixel's slope across the table leave a layer of U on the table
+  /// around the object. Set it to about three standard deviations of the sensor's height noise at
+  /// the table (the simulated Azure Kinect: 2 mm of depth noise at 1 m, 4 mm at 1.5 m, and 1 mm
+  /// quantisation). 0: the table's pixels carve like any other.
+  double table_band = 0.01;
+  /// Remove the U voxels that are not 26-connected to S through S ∪ U, after every view: a single
+  /// connected object cannot contain them (drop-outs and noise leave such islands far from it).
+  bool keep_connected = true;
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;
@@ -83,6 +94,7 @@ struct ViewUpdateStats {
   std::size_t newly_observed = 0;    ///< U voxels moved to S
   std::size_t unmatched = 0;         ///< points near neither S nor U (in known-empty space)
   std::size_t carved = 0;            ///< U voxels the depth image showed to be empty
+  std::size_t disconnected = 0;      ///< U voxels removed as not connected to S (keep_connected)
 };
 
 /// The voxel model of one unknown object (Sec. IV). Voxel (i, j, k) spans [i, i + 1) · resolution
@@ -96,8 +108,10 @@ class ObjectModel {
   /// of the masked points and the frame's rotation is the camera's. S holds the voxels of the
   /// masked points; U every other voxel within max_dim of the origin and above the table whose
   /// centre projects outside the image, onto an invalid or occluder pixel, or not in front of the
-  /// measured depth. Throws std::invalid_argument naming the bad argument: an empty mask, shapes
-  /// that differ, no valid depth, a pose that is not rigid, a table above every masked point.
+  /// measured depth (of the table plane itself where the pixel sees the table, see table_band),
+  /// and, with keep_connected, that is connected to S through S ∪ U. Throws std::invalid_argument
+  /// naming the bad argument: an empty mask, shapes that differ, no valid depth, a pose that is not
+  /// rigid, a table above every masked point.
   static ObjectModel from_view(const CameraIntrinsics& intrinsics,
                                const Eigen::Ref<const DepthImage>& depth, const MaskImage& mask,
                                const Eigen::Isometry3d& T_world_camera, double table_height,
@@ -107,7 +121,8 @@ class ObjectModel {
   /// Updates S and U with a new view in which the object is at `T_world_object` (from tracking or
   /// from the gripper), which becomes the model's pose. Each masked point within δc of S is known;
   /// otherwise the nearest U voxel within δc moves to S. Then every U voxel that the new depth
-  /// image shows to be empty is removed; occluder pixels never carve. S ∪ U never grows.
+  /// image shows to be empty is removed; occluder pixels never carve; with keep_connected, so is
+  /// every U voxel no longer connected to S. S ∪ U never grows.
   ViewUpdateStats update(const CameraIntrinsics& intrinsics,
                          const Eigen::Ref<const DepthImage>& depth, const MaskImage& mask,
                          const Eigen::Isometry3d& T_world_camera,
@@ -163,6 +178,8 @@ class ObjectModel {
  private:
   ObjectModel(const ObjectModelParams& params, const Eigen::Isometry3d& T_world_object);
   Points centres(const std::vector<const VoxelSet*>& sets, Frame frame) const;
+  /// Erases the U voxels not 26-connected to S through S ∪ U; returns how many.
+  std::size_t remove_disconnected();
 
   ObjectModelParams params_;
   Eigen::Isometry3d T_world_object_ = Eigen::Isometry3d::Identity();
