@@ -1,9 +1,11 @@
-// Object-model benchmark (issue 4): for each of the five YCB-sized objects, build the model from a
-// 640x480 view and update it with a second view; insert the same masked cloud into an
-// octomap::OcTree (insertPointCloud, same resolution and sensor origin) for comparison; score 12
-// next-best-view candidates; and compare the two collision geometries the planner could use (an
-// fcl::OcTree from OctoMap versus a BVH over the boundary faces of the voxels). Single-threaded.
-// Targets: build + update <= 10 ms per object, 12 NBV candidates <= 20 ms.
+// Object-model benchmark (issues 4, 16): for each of the five YCB-sized objects, 0.7 m from the
+// sensor, build the model from a 640x480 and a 1280x720 view and update it with a second view;
+// insert the same masked cloud into an octomap::OcTree (insertPointCloud, same resolution and
+// sensor origin) for comparison; score 12 next-best-view candidates; and compare the two collision
+// geometries the planner could use (an fcl::OcTree from OctoMap versus a BVH over the boundary
+// faces of the voxels). Single-threaded. Targets: build and update <= 10 ms each at 640x480, <= 20
+// ms at 1280x720; 12 NBV candidates
+// <= 20 ms.
 //
 // Run: build/release/object_model_benchmark   (or `make bench`)
 
@@ -13,6 +15,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <functional>
@@ -98,10 +101,13 @@ struct ObjectCase {
   Shape shape;
 };
 
-}  // namespace
+// The simulated sensor's 90° horizontal field of view at `width` x `height`.
+cplace::CameraIntrinsics sensor(int width, int height) {
+  const double vertical = 2.0 * std::atan(std::tan(M_PI / 4.0) * height / width) * 180.0 / M_PI;
+  return cplace::CameraIntrinsics::from_vertical_fov(width, height, vertical);
+}
 
-int main() {
-  const auto k = cplace::CameraIntrinsics::from_vertical_fov(640, 480, 45.0);
+void run(const cplace::CameraIntrinsics& k) {
   const std::vector<ObjectCase> objects = {
       {"chips can (cyl 75x250)", Shape::cylinder(0.075, 0.25)},
       {"cracker box (60x158x210)", Shape::box({0.06, 0.158, 0.21})},
@@ -110,9 +116,11 @@ int main() {
       {"bleach cleanser (98x65x250)", Shape::box({0.098, 0.065, 0.25})},
   };
   constexpr int kRepeats = 15;
+  const cplace::ObjectModelParams params;
   std::printf(
-      "object model, 640x480 views, resolution 5 mm, max_dim 0.30 m, one thread; median thread "
-      "CPU time\n");
+      "\nobject model, %dx%d views (90 deg horizontal), resolution %.0f mm, max_dim %.2f m, one "
+      "thread; median thread CPU time\n",
+      k.width, k.height, 1000 * params.resolution, params.max_dim);
   std::printf("%-28s %8s %8s %9s %8s %7s %7s %9s %9s\n", "object", "build", "update", "build+upd",
               "octomap", "ratio", "|S|", "|U| 1st", "|U| 2nd");
   std::vector<double> nbv_times;
@@ -120,8 +128,8 @@ int main() {
     const Shape shape = Shape::standing(object.shape, kTable, 0.0, 0.0, 0.4);
     const Scene scene{kTable, {shape}};
     const Eigen::Vector3d centre = shape.T_world_shape.translation();
-    const Eigen::Isometry3d first = orbit_camera(centre, 0.8, 0.0, 0.6);
-    const Eigen::Isometry3d second = orbit_camera(centre, 0.8, 2.6, 0.45);
+    const Eigen::Isometry3d first = orbit_camera(centre, 0.7, 0.0, 0.6);
+    const Eigen::Isometry3d second = orbit_camera(centre, 0.7, 2.6, 0.45);
     const auto view1 = scene.render(k, first);
     const auto view2 = scene.render(k, second);
 
@@ -170,7 +178,7 @@ int main() {
   }
   std::printf(
       "(ratio = OctoMap insertPointCloud time / our build time; update excludes copying)\n");
-  std::printf("\nnext-best view, 12 candidates at 640x480 (first-view models):");
+  std::printf("\nnext-best view, 12 candidates at %dx%d (first-view models):", k.width, k.height);
   for (const double t : nbv_times) std::printf(" %.2fms", t);
   std::printf("\n");
 
@@ -217,6 +225,14 @@ int main() {
         "                           box wholly inside the hollow mesh is missed)\n",
         model.num_conservative(), bvh->num_tris, octree_ms, octree_query, octree_hits, bvh_ms,
         bvh_query, bvh_hits);
+  }
+}
+
+}  // namespace
+
+int main() {
+  for (const auto& [width, height] : {std::pair{640, 480}, std::pair{1280, 720}}) {
+    run(sensor(width, height));
   }
   return 0;
 }

@@ -210,6 +210,19 @@ void bind_object_model(py::module_& m) {
           },
           "conservative"_a = true, "frame"_a = "object",
           "Minimum-volume box enclosing the voxel cubes of S u U (or of S).")
+      .def(
+          "upright_box",
+          [frame_of](const ObjectModel& model, bool conservative, const std::string& frame) {
+            const Frame f = frame_of(frame);
+            py::gil_scoped_release release;
+            return model.upright_box(conservative, f);
+          },
+          "conservative"_a = true, "frame"_a = "object",
+          "The same set's smallest box with an axis along the first view's table normal.")
+      .def_property_readonly(
+          "support_normal",
+          [](const ObjectModel& model) { return Eigen::Vector3d(model.support_normal()); },
+          "the first view's table normal (world up then), object frame")
       .def("__copy__", [](const ObjectModel& model) { return ObjectModel(model); })
       .def(
           "__deepcopy__",

@@ -111,14 +111,58 @@ Candidate box_with_height_axis(const std::vector<Eigen::Vector3d>& centres, Eige
   return best;
 }
 
-}  // namespace
+// The box of the given axes (columns) fitted to every point; axes ordered by decreasing extent,
+// right-handed.
+OrientedBox fit_box(const Eigen::Ref<const Points>& centres, const Eigen::Matrix3d& axes,
+                    double half_edge) {
+  std::array<double, 3> low{}, high{}, extent{};
+  for (int a = 0; a < 3; ++a) {
+    const Eigen::VectorXd along = centres * axes.col(a);
+    low[a] = along.minCoeff();
+    high[a] = along.maxCoeff();
+    extent[a] = high[a] - low[a] + 2.0 * cube_support(axes.col(a), half_edge);
+  }
+  std::array<int, 3> order = {0, 1, 2};
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return extent[a] > extent[b]; });
+  OrientedBox box;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation;
+  for (int i = 0; i < 3; ++i) {
+    const int a = order[i];
+    rotation.col(i) = axes.col(a);
+    box.extents(i) = extent[a];
+    centre += 0.5 * (low[a] + high[a]) * axes.col(a);
+  }
+  if (rotation.determinant() < 0.0) rotation.col(2) = -rotation.col(2);
+  box.pose.linear() = rotation;
+  box.pose.translation() = centre;
+  return box;
+}
 
-OrientedBox minimum_volume_box(const Eigen::Ref<const Points>& centres, double half_edge) {
+void check_box_input(const Eigen::Ref<const Points>& centres, double half_edge) {
   if (centres.rows() == 0) throw std::invalid_argument("centres: expected at least one point");
   if (!centres.allFinite()) throw std::invalid_argument("centres: expected finite coordinates");
   if (!std::isfinite(half_edge) || half_edge < 0.0) {
     throw std::invalid_argument("half_edge: expected a finite value >= 0");
   }
+}
+
+}  // namespace
+
+OrientedBox box_about_axis(const Eigen::Ref<const Points>& centres, double half_edge,
+                           const Eigen::Vector3d& axis) {
+  check_box_input(centres, half_edge);
+  if (!axis.allFinite() || axis.norm() < 1e-9) {
+    throw std::invalid_argument("axis: expected a finite non-zero direction");
+  }
+  std::vector<Eigen::Vector3d> points;
+  points.reserve(static_cast<std::size_t>(centres.rows()));
+  for (Eigen::Index n = 0; n < centres.rows(); ++n) points.push_back(centres.row(n).transpose());
+  return fit_box(centres, box_with_height_axis(points, axis, half_edge).axes, half_edge);
+}
+
+OrientedBox minimum_volume_box(const Eigen::Ref<const Points>& centres, double half_edge) {
+  check_box_input(centres, half_edge);
   // The orientation search runs on at most kSearchPoints of the points (an even subsample); the
   // final fit uses all of them.
   constexpr Eigen::Index kSearchPoints = 1500;
@@ -171,30 +215,7 @@ OrientedBox minimum_volume_box(const Eigen::Ref<const Points>& centres, double h
     }
   }
 
-  // Fit the box with every point; order the axes by decreasing extent, right-handed.
-  Eigen::Matrix3d axes = best.axes;
-  std::array<double, 3> low{}, high{}, extent{};
-  for (int a = 0; a < 3; ++a) {
-    const Eigen::VectorXd along = centres * axes.col(a);
-    low[a] = along.minCoeff();
-    high[a] = along.maxCoeff();
-    extent[a] = high[a] - low[a] + 2.0 * cube_support(axes.col(a), half_edge);
-  }
-  std::array<int, 3> order = {0, 1, 2};
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return extent[a] > extent[b]; });
-  OrientedBox box;
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d rotation;
-  for (int i = 0; i < 3; ++i) {
-    const int a = order[i];
-    rotation.col(i) = axes.col(a);
-    box.extents(i) = extent[a];
-    centre += 0.5 * (low[a] + high[a]) * axes.col(a);
-  }
-  if (rotation.determinant() < 0.0) rotation.col(2) = -rotation.col(2);
-  box.pose.linear() = rotation;
-  box.pose.translation() = centre;
-  return box;
+  return fit_box(centres, best.axes, half_edge);
 }
 
 }  // namespace cplace

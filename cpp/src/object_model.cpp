@@ -118,7 +118,7 @@ class Carver {
             intrinsics.ray(static_cast<double>(i % w), static_cast<double>(i / w)) * z;
         if (std::abs(table_.up_in_camera.dot(point) - table_.drop) <= table_.band) {
           sees_table_[static_cast<std::size_t>(i)] = 1;
-          nearest_.data()[i] = kFar;  // the plane decides, per voxel (and target pixels nearby)
+          nearest_.data()[i] = kFar;  // the plane decides (and target pixels nearby)
         }
       }
       if (mask.data()[i] != 0) {
@@ -170,21 +170,31 @@ class Carver {
   }
 
   /// A drop-out pixel's reference: the nearest valid depth within `radius` pixels less `slack`
-  /// (separable square minimum; occluders and drop-outs do not count).
+  /// (separable square minimum; occluders and drop-outs do not count). Where every valid pixel
+  /// within `radius` sees the table, the drop-out's ray passed through free space to the table
+  /// too (the target's pixels are not the table's): the drop-out sees the table.
   void fill_dropouts(const Eigen::Ref<const DepthImage>& depth, const MaskImage* occluder_mask,
                      int radius, float slack) {
     constexpr float kFar = std::numeric_limits<float>::infinity();
     const Eigen::Index h = depth.rows(), w = depth.cols();
+    const bool table = !sees_table_.empty();
     DepthImage rows(h, w);
+    Eigen::Matrix<std::uint8_t, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> not_table;
+    if (table) not_table.setZero(h, w);  // a valid pixel that does not see the table, in the row
     for (Eigen::Index r = 0; r < h; ++r) {
       for (Eigen::Index c = 0; c < w; ++c) {
         float m = kFar;
+        std::uint8_t other = 0;
         const Eigen::Index end = std::min(w - 1, c + radius);
         for (Eigen::Index d = std::max<Eigen::Index>(0, c - radius); d <= end; ++d) {
           const float z = depth(r, d);
-          if (valid_depth(z) && !(occluder_mask && (*occluder_mask)(r, d) != 0)) m = std::min(m, z);
+          if (valid_depth(z) && !(occluder_mask && (*occluder_mask)(r, d) != 0)) {
+            m = std::min(m, z);
+            other |= table && sees_table_[static_cast<std::size_t>(r * w + d)] == 0 ? 1 : 0;
+          }
         }
         rows(r, c) = m;
+        if (table) not_table(r, c) = other;
       }
     }
     for (Eigen::Index r = 0; r < h; ++r) {
@@ -194,11 +204,18 @@ class Carver {
           continue;
         }
         float m = kFar;
+        bool other = false;
         const Eigen::Index end = std::min(h - 1, r + radius);
         for (Eigen::Index d = std::max<Eigen::Index>(0, r - radius); d <= end; ++d) {
           m = std::min(m, rows(d, c));
+          other = other || (table && not_table(d, c) != 0);
         }
-        nearest_(r, c) = m < kFar ? std::max(0.0f, m - slack) : 0.0f;
+        if (table && !other && m < kFar) {
+          sees_table_[static_cast<std::size_t>(i)] = 1;
+          nearest_(r, c) = kFar;  // the plane decides, as for the neighbours
+        } else {
+          nearest_(r, c) = m < kFar ? std::max(0.0f, m - slack) : 0.0f;
+        }
       }
     }
   }
@@ -210,15 +227,13 @@ class Carver {
     return sees_table_.empty() ? nullptr : sees_table_.data() + r * nearest_.cols();
   }
 
-  /// The depth in front of which the voxel centre `p` (camera frame) is empty, given the value
-  /// `nearest` of its pixel and whether the pixel sees the table: there, the table plane along
-  /// p's own ray (or a target pixel's depth nearby, when nearer); 0 when nothing carves.
-  double reference(const Eigen::Vector3d& p, float nearest, bool table) const {
-    if (!table) return nearest;
-    const double down = table_.up_in_camera.dot(p);
-    if (down >= 0.0) return 0.0;  // this ray never meets the table
-    return std::min(static_cast<double>(nearest), table_.drop * p.z() / down);
-  }
+  /// Where a pixel sees the table: whether the voxel centre `p` (camera frame; `down` = the up
+  /// direction · p) is shown empty. The pixel's ray met the table, whose plane is known exactly,
+  /// so the space above the plane along the neighbouring ray through p is free: p is carved when
+  /// it lies above the plane (U's candidates lie table_margin above it) on a descending ray. No
+  /// depth margin: the noise is in the pixel's depth, which the plane replaces.
+  bool table_carves(double down) const { return down < 0.0 && down > table_.drop; }
+  const Eigen::Vector3d& up_in_camera() const { return table_.up_in_camera; }
 
   bool shown_empty(const Eigen::Vector3d& p) const {
     if (p.z() <= 0.0) return false;
@@ -228,9 +243,10 @@ class Carver {
     // contains() gives u, v >= -0.5, so truncation rounds to the nearest pixel.
     const Eigen::Index r = static_cast<Eigen::Index>(v + 0.5);
     const Eigen::Index c = static_cast<Eigen::Index>(u + 0.5);
+    const float nearest = nearest_(r, c);
+    if (!(nearest > 0.0f && p.z() < static_cast<double>(nearest) - depth_margin_)) return false;
     const std::uint8_t* table = table_row(r);
-    const double ref = reference(p, nearest_(r, c), table != nullptr && table[c] != 0);
-    return ref > 0.0 && p.z() < ref - depth_margin_;
+    return table == nullptr || table[c] == 0 || table_carves(table_.up_in_camera.dot(p));
   }
 
  private:
@@ -307,6 +323,7 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
   Eigen::Isometry3d T_world_object = T_world_camera;
   T_world_object.translate(origin);
   ObjectModel model(params, T_world_object);
+  model.support_normal_ = up_in_camera;  // the object frame's rotation is the camera's
 
   const double res = params.resolution;
   const double max_dim2 = params.max_dim * params.max_dim;
@@ -367,6 +384,8 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
         }
       }
       const double limit = pz + params.depth_margin;  // carved where the reference is beyond
+      // Over a pixel that sees the table: up · (voxel centre) = down_at_zero + up.x · x.
+      const double down_at_zero = carver.up_in_camera().dot(origin + Eigen::Vector3d(0.0, y, z));
       for (int i = i_begin; i <= i_end; ++i) {
         const double x = (i + 0.5) * res;
         if (x * x >= rest) continue;
@@ -375,11 +394,12 @@ ObjectModel ObjectModel::from_view(const CameraIntrinsics& intrinsics,
           const double u = u0 + i * du;
           if (u >= -0.5 && u < width_limit) {
             const auto c = static_cast<Eigen::Index>(u + 0.5);
-            double reference = nearest[c];
-            if (sees_table != nullptr && sees_table[c] != 0) {
-              reference = carver.reference(origin + Eigen::Vector3d(x, y, z), nearest[c], true);
+            const float reference = nearest[c];
+            if (reference > 0.0f && static_cast<double>(reference) > limit &&
+                (sees_table == nullptr || sees_table[c] == 0 ||
+                 carver.table_carves(down_at_zero + carver.up_in_camera().x() * x))) {
+              continue;  // empty
             }
-            if (reference > 0.0 && reference > limit) continue;  // empty
           }
         }
         const std::uint64_t key = pack_voxel_key(i, j, k);
@@ -568,6 +588,24 @@ Points ObjectModel::surface_points(Frame frame) const {
 }
 
 OrientedBox ObjectModel::enclosing_box(bool conservative, Frame frame) const {
+  // S ∪ U: the voxels' whole cubes (it must contain the object). S, the optimistic estimate:
+  // the voxel centres, each within half a voxel of an observed surface point; whole cubes would
+  // add up to a voxel and a half per dimension at the turn between voxel grid and object, and
+  // "no placement fits S" must not be said of an object that fits.
+  const double half_edge = conservative ? 0.5 * params_.resolution : 0.0;
+  OrientedBox box = minimum_volume_box(hull_candidates(conservative), half_edge);
+  if (frame == Frame::kWorld) box.pose = T_world_object_ * box.pose;
+  return box;
+}
+
+OrientedBox ObjectModel::upright_box(bool conservative, Frame frame) const {
+  const double half_edge = conservative ? 0.5 * params_.resolution : 0.0;
+  OrientedBox box = box_about_axis(hull_candidates(conservative), half_edge, support_normal_);
+  if (frame == Frame::kWorld) box.pose = T_world_object_ * box.pose;
+  return box;
+}
+
+Points ObjectModel::hull_candidates(bool conservative) const {
   std::vector<const VoxelSet*> sets = {&observed_};
   if (conservative) sets.push_back(&unobserved_);
   std::size_t count = 0;
@@ -613,14 +651,7 @@ OrientedBox ObjectModel::enclosing_box(bool conservative, Frame frame) const {
   for (std::size_t n = 0; n < candidates.size(); ++n) {
     centres.row(static_cast<Eigen::Index>(n)) = candidates[n].transpose();
   }
-  // S ∪ U: the voxels' whole cubes (it must contain the object). S, the optimistic estimate:
-  // the voxel centres, each within half a voxel of an observed surface point; whole cubes would
-  // add up to a voxel and a half per dimension at the turn between voxel grid and object, and
-  // "no placement fits S" must not be said of an object that fits.
-  const double half_edge = conservative ? 0.5 * params_.resolution : 0.0;
-  OrientedBox box = minimum_volume_box(centres, half_edge);
-  if (frame == Frame::kWorld) box.pose = T_world_object_ * box.pose;
-  return box;
+  return centres;
 }
 
 std::shared_ptr<fcl::CollisionGeometry<double>> ObjectModel::collision_geometry(

@@ -44,7 +44,16 @@ std::vector<Placement> PlacementGenerator::generate(const ObjectModel& model,
                                                     const Opening& opening,
                                                     bool conservative) const {
   opening.validate();
-  return generate(model.enclosing_box(conservative, Frame::kObject), opening);
+  const OrientedBox smallest = model.enclosing_box(conservative, Frame::kObject);
+  std::vector<Placement> out = generate(smallest, opening);
+  // The box upright on the first view's table, after the minimum-volume box's placements, when
+  // it is smaller along some side (else it fits nowhere the first does: sides sorted alike).
+  const OrientedBox upright = model.upright_box(conservative, Frame::kObject);
+  if (((upright.extents - smallest.extents).array() < -0.5e-3).any()) {
+    std::vector<Placement> more = generate(upright, opening);
+    out.insert(out.end(), more.begin(), more.end());
+  }
+  return out;
 }
 
 std::vector<Placement> PlacementGenerator::generate(const OrientedBox& box,

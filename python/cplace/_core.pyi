@@ -83,9 +83,11 @@ class ObjectModelParams:
       depth_margin = 0.002: carve a voxel only this far in front of the measured depth
       carve_footprint = 1: carve only in front of every pixel within this many pixels (silhouette dilation)
       dropout_fill = 2: a pixel without a return carves in front of the nearest valid depth within this many pixels, less a voxel (0: never)
+      table_band = 0.01: a first-view pixel whose point lies within this height of the table plane sees the table and carves down to the plane (0: off)
+      keep_connected = True: remove U voxels not connected to S through S u U after every view
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('resolution', 'max_dim', 'correspondence_threshold', 'table_margin', 'depth_margin', 'carve_footprint', 'dropout_fill')
+    _fields: typing.ClassVar[tuple] = ('resolution', 'max_dim', 'correspondence_threshold', 'table_margin', 'depth_margin', 'carve_footprint', 'dropout_fill', 'table_band', 'keep_connected')
     def __copy__(self) -> ObjectModelParams:
         ...
     def __deepcopy__(self, arg0: dict) -> ObjectModelParams:
@@ -94,7 +96,7 @@ class ObjectModelParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, resolution: float = 0.004, max_dim: float = 0.3, correspondence_threshold: float = 0.0, table_margin: float = 0.002, depth_margin: float = 0.002, carve_footprint: int = 1, dropout_fill: int = 2) -> None:
+    def __init__(self, *, resolution: float = 0.004, max_dim: float = 0.3, correspondence_threshold: float = 0.0, table_margin: float = 0.002, depth_margin: float = 0.002, carve_footprint: int = 1, dropout_fill: int = 2, table_band: float = 0.01, keep_connected: bool = True) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -139,6 +141,14 @@ class ObjectModelParams:
     def dropout_fill(self, arg1: typing.Any) -> None:
         ...
     @property
+    def keep_connected(self) -> bool:
+        """
+        remove U voxels not connected to S through S u U after every view
+        """
+    @keep_connected.setter
+    def keep_connected(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def max_dim(self) -> float:
         """
         D_max: no voxel of the model lies this far from the origin
@@ -153,6 +163,14 @@ class ObjectModelParams:
         """
     @resolution.setter
     def resolution(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def table_band(self) -> float:
+        """
+        a first-view pixel whose point lies within this height of the table plane sees the table and carves down to the plane (0: off)
+        """
+    @table_band.setter
+    def table_band(self, arg1: typing.Any) -> None:
         ...
     @property
     def table_margin(self) -> float:
@@ -200,6 +218,11 @@ class ViewUpdate:
     def carved(self) -> int:
         """
         U voxels shown to be empty
+        """
+    @property
+    def disconnected(self) -> int:
+        """
+        U voxels removed as not connected to S
         """
     @property
     def newly_observed(self) -> int:
@@ -259,6 +282,10 @@ class ObjectModel:
         Updates S and U with a new view in which the object is at T_world_object (which
         becomes the model's pose). Returns a ViewUpdate.
         """
+    def upright_box(self, conservative: bool = True, frame: str = 'object') -> OrientedBox:
+        """
+        The same set's smallest box with an axis along the first view's table normal.
+        """
     @property
     def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
         """
@@ -289,6 +316,11 @@ class ObjectModel:
     def resolution(self) -> float:
         """
         voxel edge, metres
+        """
+    @property
+    def support_normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        the first view's table normal (world up then), object frame
         """
 class MeshRasterizer:
     """

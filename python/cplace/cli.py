@@ -39,8 +39,25 @@ def _world_config(args: argparse.Namespace):
             "mass": args.object_mass,
         }
     )
-    data["camera"].update({"width": args.width, "height": args.height})
+    _apply_sensor(data, args)
+    if args.width is not None:
+        data["camera"]["width"] = args.width
+    if args.height is not None:
+        data["camera"]["height"] = args.height
     return from_dict(WorldConfig, data)
+
+
+def _apply_sensor(world: dict, args: argparse.Namespace) -> None:
+    """The named sensor mount (--sensor) over a world configuration's camera, as a mapping."""
+    from cplace.sim import SENSOR_PRESETS
+
+    if getattr(args, "sensor", None) is not None:
+        world["camera"].update(
+            {
+                k: list(v) if isinstance(v, tuple) else v
+                for k, v in SENSOR_PRESETS[args.sensor].items()
+            }
+        )
 
 
 def _render_scene(args: argparse.Namespace) -> int:
@@ -100,6 +117,8 @@ def _trial_config(args: argparse.Namespace, world: bool = True):
     data = to_dict(base)
     if world:
         data["world"] = to_dict(_world_config(args))
+    else:
+        _apply_sensor(data["world"], args)
     if args.roadmap_nodes is not None:
         data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
     return from_dict(TrialConfig, data)
@@ -160,6 +179,64 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 1 if run.failed else 0
 
 
+def _resolutions(text: str) -> list[tuple[int, int]]:
+    try:
+        pairs = [tuple(int(v) for v in item.lower().split("x")) for item in text.split(",")]
+    except ValueError:
+        pairs = []
+    if not pairs or any(len(p) != 2 or min(p) <= 0 for p in pairs):
+        raise SystemExit(
+            f"cplace study: --resolutions: expected e.g. 640x480,1280x720, got {text!r}"
+        )
+    return pairs
+
+
+def _numbers(text: str, argument: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        values = []
+    if not values:
+        raise SystemExit(
+            f"cplace study: {argument}: expected comma-separated numbers, got {text!r}"
+        )
+    return values
+
+
+def _cmd_study(args: argparse.Namespace) -> int:
+    from cplace.bench.runner import PAPER_OBJECTS
+    from cplace.bench.study import StudySensor, first_view_study
+    from cplace.config import to_dict
+    from cplace.objects import BUILTIN_OBJECTS
+
+    objects = _names(args.objects, list(PAPER_OBJECTS), sorted(BUILTIN_OBJECTS), "--objects")
+    if args.seeds < 1:
+        raise SystemExit(f"cplace study: --seeds: expected at least 1, got {args.seeds}")
+    try:
+        sensors = [
+            StudySensor(e, w, h)
+            for e in _numbers(args.elevations, "--elevations")
+            for w, h in _resolutions(args.resolutions)
+        ]
+    except ValueError as error:
+        raise SystemExit(f"cplace study: {error}") from None
+    base = to_dict(_trial_config(args, world=False))
+    paths = first_view_study(
+        args.out,
+        sensors,
+        objects=objects,
+        openings=("wide", "narrow") if args.openings == "both" else (args.openings,),
+        seeds=range(args.seed, args.seed + args.seeds),
+        base=base,
+        workers=args.workers,
+        progress=None if args.quiet else print,
+    )
+    print(paths["table"].read_text(encoding="utf-8"))
+    for name, path in paths.items():
+        print(f"  {name:<8} {path}")
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from cplace.bench.report import write_report
 
@@ -177,6 +254,17 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     for name, path in paths.items():
         print(f"  {name:<10} {path}")
     return 0
+
+
+def _add_sensor_argument(parser: argparse.ArgumentParser) -> None:
+    from cplace.sim import SENSOR_PRESETS
+
+    parser.add_argument(
+        "--sensor",
+        default=None,
+        choices=list(SENSOR_PRESETS),
+        help="the sensor's mount and resolution (default: the configuration's, high-80)",
+    )
 
 
 def _add_scene_arguments(
@@ -199,8 +287,9 @@ def _add_scene_arguments(
         "--opening", default=opening, choices=["wide", "narrow"], help=f"default: {opening}"
     )
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--width", type=int, default=640)
-    parser.add_argument("--height", type=int, default=480)
+    _add_sensor_argument(parser)
+    parser.add_argument("--width", type=int, default=None, help="pixels (default: the sensor's)")
+    parser.add_argument("--height", type=int, default=None, help="pixels (default: the sensor's)")
     parser.add_argument("--config", default=None, help="a WorldConfig YAML file")
     parser.add_argument("--out", default=out, help=f"{out_help} (default: {out})")
 
@@ -247,10 +336,38 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--backend", default="local", choices=["local", "ray"])
     bench.add_argument("--address", default=None, help="the Ray cluster's address")
     bench.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
+    _add_sensor_argument(bench)
     bench.add_argument(
         "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
     )
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    study = sub.add_parser(
+        "study",
+        help="first-view: the share of tasks planned over S u U from the first view alone, "
+        "against the sensor's elevation and resolution (first_view.jsonl, .md, .png)",
+    )
+    study.add_argument("kind", choices=["first-view"], help="the study to run")
+    study.add_argument(
+        "--elevations",
+        default="48,60,70,80",
+        help="sensor elevations, degrees (default 48,60,70,80)",
+    )
+    study.add_argument(
+        "--resolutions", default="640x480,1280x720", help="WxH,... (default 640x480,1280x720)"
+    )
+    study.add_argument(
+        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
+    )
+    study.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
+    study.add_argument("--seeds", type=int, default=2, help="seeds per object and opening")
+    study.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
+    study.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    study.add_argument("--out", default="runs/study", help="folder (default runs/study)")
+    study.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
+    study.add_argument(
+        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+    )
+    study.add_argument("--quiet", action="store_true", help="no line per task")
     report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
     report.add_argument("dir", help="a folder written by `cplace bench`")
     replay = sub.add_parser(
@@ -274,6 +391,7 @@ _COMMANDS = {
     "demo": _cmd_demo,
     "scene": _cmd_scene,
     "bench": _cmd_bench,
+    "study": _cmd_study,
     "report": _cmd_report,
     "replay": _cmd_replay,
 }

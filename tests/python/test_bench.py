@@ -261,12 +261,18 @@ def test_a_recording_holds_the_task_the_stream_and_the_tracker(ray_recorded_run,
         assert n > 20 and np.all(np.diff(times) > 0)
         # The stream runs at 20 Hz of simulated time while an arm moves.
         assert np.median(np.diff(times)) == pytest.approx(0.05, abs=0.01)
-        assert f["frames/rgb"].shape == (n, h, w, 3) and f["frames/depth"].shape == (n, h, w)
-        # Depth in millimetres: the streamed table is where the first view saw it.
-        table = f["task/depth"][...] > 0
+        # The stream at its own resolution (half the task's by default).
+        hs, ws = (int(v) for v in f["frames"].attrs["intrinsics"][5:3:-1])
+        assert f["frames/rgb"].shape == (n, hs, ws, 3) and f["frames/depth"].shape == (n, hs, ws)
+        scale = record["config"]["world"]["camera"]["stream_scale"]
+        assert (hs, ws) == (round(h * scale), round(w * scale))
+        # Depth in millimetres: the streamed table is where the first view saw it (the task's
+        # view at the stream's pixels).
+        task = f["task/depth"][...][np.ix_(np.arange(hs) * h // hs, np.arange(ws) * w // ws)]
         first = f["frames/depth"][0] * f["frames/depth"].attrs["scale"]
-        both = table & (first > 0)
-        assert np.median(np.abs(first[both] - f["task/depth"][...][both])) < 0.005
+        both = (task > 0) & (first > 0)
+        assert both.sum() > 1000
+        assert np.median(np.abs(first[both] - task[both])) < 0.005
         # The tool frames are the forward kinematics of the joint states.
         for arm in ("left", "right"):
             for i in (0, n // 2, n - 1):
@@ -288,3 +294,53 @@ def test_a_recording_holds_the_task_the_stream_and_the_tracker(ray_recorded_run,
             assert image.size[0] > 300
     with pytest.raises(ValueError, match="not a cplace trial recording"):
         replay(ray_recorded_run.out / "bench.json", tmp_path)
+
+
+def test_the_first_view_study_places_its_sensors_and_tabulates_the_shares(tmp_path):
+    """The study's sensors look at its target from the asked elevation; its table and figure
+    count the planned tasks per sensor, object and opening class (rows as `_plan_task` writes)."""
+    from cplace.bench.study import TARGET, StudySensor, study_figure, study_table
+
+    for elevation in (48.0, 80.0):
+        camera = StudySensor(elevation, 640, 480).camera()
+        direction = np.asarray(camera["position"]) - np.asarray(TARGET)
+        assert np.degrees(np.arcsin(direction[2] / np.linalg.norm(direction))) == pytest.approx(
+            elevation
+        )
+        assert np.linalg.norm(direction) == pytest.approx(0.9)
+    with pytest.raises(ValueError, match="elevation"):
+        StudySensor(90.0, 640, 480)
+    rows = [
+        {
+            "elevation_deg": e,
+            "width": 640,
+            "height": 480,
+            "object": o,
+            "opening": p,
+            "seed": s,
+            "solved": e > 60 and (p == "wide" or s == 0),
+        }
+        for e in (48.0, 80.0)
+        for o in ("cracker_box", "sugar_box")
+        for p in ("wide", "narrow")
+        for s in (0, 1)
+    ]
+    table = study_table(rows)
+    assert "| 48 deg 640x480 | 0/2 | 0/2 | 0/2 | 0/2 | 0 % |" in table
+    assert "| 80 deg 640x480 | 2/2 | 1/2 | 2/2 | 1/2 | 75 % |" in table
+    study_figure(rows, tmp_path / "study.png")
+    assert (tmp_path / "study.png").stat().st_size > 1000
+
+
+def test_the_study_command_refuses_bad_arguments_by_name(tmp_path):
+    from cplace.cli import main
+
+    for args, word in [
+        (["--resolutions", "640"], "--resolutions"),
+        (["--elevations", "high"], "--elevations"),
+        (["--elevations", "95"], "elevation"),
+        (["--seeds", "0"], "--seeds"),
+        (["--objects", "teapot"], "--objects"),
+    ]:
+        with pytest.raises(SystemExit, match=word):
+            main(["study", "first-view", *args, "--out", str(tmp_path)])

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from raycast_helpers import Box, Cylinder, Mug, Scene, orbit_camera, standing
+from raycast_helpers import Box, Cylinder, Mug, Scene, orbit_camera, pose, rotation_z, standing
+from scipy.spatial import ConvexHull
 
 import cplace
 
@@ -35,11 +36,13 @@ def to_object(model, world):
 def missing_from_conservative(model, world_points):
     """The points farther than one voxel from S | U (not in a voxel of it or its 26 neighbours)."""
     res = model.resolution
-    occupied = encode(keys_of(model.conservative_points(), res))
+    occupied = np.sort(encode(keys_of(model.conservative_points(), res)))
     keys = keys_of(to_object(model, world_points), res)
     near = np.zeros(len(keys), dtype=bool)
     for offset in np.array(np.meshgrid([-1, 0, 1], [-1, 0, 1], [-1, 0, 1])).reshape(3, -1).T:
-        near |= np.isin(encode(keys + offset), occupied)
+        wanted = encode(keys + offset)
+        at = np.minimum(np.searchsorted(occupied, wanted), len(occupied) - 1)
+        near |= occupied[at] == wanted
     return world_points[~near]
 
 
@@ -388,3 +391,61 @@ def test_update_and_queries_reject_bad_input(view):
         cplace.next_best_view_scores(model, [np.eye(4), nan_pose(np.eye(4))], COARSE)
     with pytest.raises(ValueError, match="candidate_T_camera_object"):
         cplace.next_best_view(model, [], COARSE)
+
+
+def _object_points(shape, T_world_object, rng, count=600):
+    """Points of a built-in object's solid: its surface and the interiors of its convex parts."""
+    import trimesh
+
+    mesh = trimesh.Trimesh(shape.surface_vertices, shape.surface_triangles, process=False)
+    surface = trimesh.sample.sample_surface(mesh, count, seed=int(rng.integers(2**31)))[0]
+    inside = []
+    for part in shape.parts:  # convex: inside every face's half-space
+        planes = ConvexHull(part).equations
+        candidates = rng.uniform(part.min(axis=0), part.max(axis=0), size=(count, 3))
+        within = (candidates @ planes[:, :3].T + planes[:, 3] <= 0).all(axis=1)
+        inside.append(candidates[within][: count // len(shape.parts)])
+    points = np.concatenate([surface, *inside])
+    return points @ T_world_object[:3, :3].T + T_world_object[:3, 3]
+
+
+@pytest.mark.parametrize(
+    "name", ["cracker_box", "sugar_box", "chips_can", "mustard_bottle", "bleach_cleanser"]
+)
+def test_the_first_view_of_each_object_in_each_stable_pose_is_conservative(name):
+    """The five benchmark objects, in every stable pose, seen by the default sensor with its noise
+    and with exact depth: the true object lies in S | U (within a voxel) after the table plane and
+    the connectivity have removed what they remove."""
+    from cplace.objects import builtin_object, stable_poses
+    from cplace.sim import WorldConfig
+    from cplace.sim.camera import DepthNoise, intrinsics_from_config, look_at
+
+    camera = WorldConfig().camera
+    intrinsics = intrinsics_from_config(camera)
+    T_world_camera = look_at(camera.position, camera.target)
+    shape = builtin_object(name)
+    table = np.array([[-1.0, -1.0, 0.0], [2.0, -1.0, 0.0], [2.0, 2.0, 0.0], [-1.0, 2.0, 0.0]])
+    table[:, 2] = TABLE
+    raster = cplace.MeshRasterizer()
+    table_mesh = raster.add_mesh(table, np.array([[0, 1, 2], [0, 2, 3]]))
+    object_mesh = raster.add_mesh(shape.surface_vertices, shape.surface_triangles)
+    rng = np.random.default_rng(3)
+    centre = WorldConfig().scene.pick_region_center
+    poses = stable_poses(shape)
+    assert poses
+    for k, stable in enumerate(poses):
+        T = pose(rotation_z(rng.uniform(-np.pi, np.pi)), (centre[0], centre[1], TABLE))
+        T = T @ stable.T_support_object
+        depth, labels = raster.render(
+            intrinsics, T_world_camera, [table_mesh, object_mesh], np.stack([np.eye(4), T]), [1, 2]
+        )
+        for noisy in (False, True):
+            seen = DepthNoise(camera.noise, seed=k).apply(depth) if noisy else depth
+            mask = (labels == 2) & (seen > 0)
+            if mask.sum() < 20:
+                continue  # an object seen edge-on by a few pixels is not a first view
+            model = cplace.ObjectModel.from_view(
+                seen, mask, intrinsics, T_world_camera, TABLE, cplace.ObjectModelParams()
+            )
+            missing = missing_from_conservative(model, _object_points(shape, T, rng))
+            assert len(missing) == 0, f"pose {k}, noise {noisy}: {len(missing)} points outside"

@@ -19,7 +19,7 @@ from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
 from cplace.pipeline import pose_error
-from cplace.sim import SimulatedRobot, World, WorldConfig
+from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
 
 ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
 NODES = 1500
@@ -31,12 +31,15 @@ RECORD_KEYS = {
 MODES = {"place", "sense-place", "hoff-place", "sense-hoff-place"}
 
 
-def trial_config(name: str, opening: str = "wide", seed: int = 0, **scene) -> TrialConfig:
+def trial_config(
+    name: str, opening: str = "wide", seed: int = 0, sensor: str | None = None, **scene
+) -> TrialConfig:
+    camera = dict(SENSOR_PRESETS[sensor]) if sensor else {}
     return from_dict(
         TrialConfig,
         {
             "world": {"object": {"name": name}, "scene": {"opening": opening, **scene},
-                      "seed": seed},
+                      "seed": seed, "camera": camera},
             "pipeline": {"planning": {"roadmap_nodes": NODES,
                                       "cache_dir": str(ROADMAP_CACHE)}},
         },
@@ -84,9 +87,25 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
         assert len(result.final_model.unobserved) < len(result.first_model.unobserved)
 
 
-def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening():
+def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action():
+    # The default sensor looks down at 80 degrees: the bottle's shadow is shallow enough for the
+    # box around S | U to fit the narrow opening, and the plan over it is executed as it is.
     truth = Truth()
     record, result = run_trial(trial_config("mustard_bottle", "narrow", 0), observer=truth)
+    assert result.plan_calls[0].kind == "over S u U"
+    assert result.plan_calls[0].status == "solved"
+    assert record.sensing_actions == 0
+    assert record.mode in ("place", "hoff-place")
+    assert record.succeeded, (record.outcome, record.detail)
+    assert_safe(record)
+    assert truth.judgement.inside
+
+
+def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening():
+    # The earlier sensor, in front at 48 degrees: the bottle's far side and its shadow are unknown.
+    truth = Truth()
+    config = trial_config("mustard_bottle", "narrow", 0, sensor="front-48")
+    record, result = run_trial(config, observer=truth)
     # No plan over S | U from the first view: the far side is unknown.
     assert result.plan_calls[0].kind == "over S u U"
     assert result.plan_calls[0].status != "solved"

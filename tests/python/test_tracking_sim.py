@@ -19,7 +19,7 @@ from cplace.pipeline import (
     object_frame_points,
     pose_error,
 )
-from cplace.sim import World, WorldConfig
+from cplace.sim import SENSOR_PRESETS, World, WorldConfig
 from cplace.sim.robot import resolved_urdf_path
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
@@ -50,7 +50,9 @@ def make_world():
                     "initial_yaw_deg": 0.0,
                     "initial_xy": [0.47, 0.33],
                 },
-                "camera": {"width": 640, "height": 480},
+                # The tour below shows the box to the front-48 mount (a side view of the box
+                # held from above); seen from straight above, the cup's arm hides its top.
+                "camera": {**SENSOR_PRESETS["front-48"]},
             },
         )
     )

@@ -168,6 +168,14 @@ class ObjectModel {
   /// of S (optimistic: within half a voxel of observed surface points), in the object or world
   /// frame. Throws std::invalid_argument when the chosen set is empty.
   OrientedBox enclosing_box(bool conservative = true, Frame frame = Frame::kObject) const;
+  /// The same set's box upright on the table of the first view: one axis along the table's normal
+  /// as the first view saw it (support_normal()), the smallest rectangle across it. A second B_O
+  /// for placements: an object resting on a face is boxed along it, where the minimum-volume box
+  /// of a partial view can come out slanted (the top and a sliver of the sides of a standing box).
+  OrientedBox upright_box(bool conservative = true, Frame frame = Frame::kObject) const;
+  /// The table's normal (world up) at the first view, in the object frame: the object rested on
+  /// the table then, so it is the normal of the face it rested on.
+  const Eigen::Vector3d& support_normal() const { return support_normal_; }
 
   /// Collision geometry of the voxel cubes of S ∪ U (conservative) or of S, in the object frame:
   /// an fcl::OcTree built with OctoMap at the model's resolution, every voxel occupied (see
@@ -178,11 +186,14 @@ class ObjectModel {
  private:
   ObjectModel(const ObjectModelParams& params, const Eigen::Isometry3d& T_world_object);
   Points centres(const std::vector<const VoxelSet*>& sets, Frame frame) const;
+  /// Centres of the voxels of S (∪ U) that can be vertices of the set's convex hull.
+  Points hull_candidates(bool conservative) const;
   /// Erases the U voxels not 26-connected to S through S ∪ U; returns how many.
   std::size_t remove_disconnected();
 
   ObjectModelParams params_;
   Eigen::Isometry3d T_world_object_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d support_normal_ = Eigen::Vector3d::UnitZ();
   VoxelSet observed_;
   VoxelSet unobserved_;
 };
@@ -207,5 +218,11 @@ std::size_t next_best_view(const ObjectModel& model,
 /// directions and local refinement, each with the minimum-area rectangle of the projection), then
 /// fits the box to every cube, so containment is exact and the volume near-minimal.
 OrientedBox minimum_volume_box(const Eigen::Ref<const Points>& centres, double half_edge);
+
+/// The smallest box with one axis along `axis` (any length) enclosing the same cubes: the
+/// minimum-area rectangle of their projection across it. Throws std::invalid_argument on an empty
+/// or non-finite input or a zero axis.
+OrientedBox box_about_axis(const Eigen::Ref<const Points>& centres, double half_edge,
+                           const Eigen::Vector3d& axis);
 
 }  // namespace cplace

@@ -29,8 +29,10 @@ class PlacementGenerator {
   explicit PlacementGenerator(const PlacementParams& params = {});
   const PlacementParams& params() const { return params_; }
 
-  /// Candidates in the fixed order of axis_aligned_rotations(). Throws std::invalid_argument on an
-  /// invalid opening or an empty model.
+  /// Candidates in the fixed order of axis_aligned_rotations(), for B_O the minimum-volume box and
+  /// then, where it is smaller along some side, for the box upright on the first view's table
+  /// (ObjectModel::upright_box): both enclose the same voxels, so either is as safe. Throws
+  /// std::invalid_argument on an invalid opening or an empty model.
   std::vector<Placement> generate(const ObjectModel& model, const Opening& opening,
                                   bool conservative = true) const;
 

@@ -15,7 +15,9 @@ of simulated time while an arm moves, and the frames taken at the tracking check
         intrinsics        [fx, fy, cx, cy, width, height]
         table_height      scalar, metres
         opening           attrs: width, length, depth (metres); dataset T_world_opening (4 x 4)
-    /frames               the stream during execution
+    /frames               the stream during execution, at the stream's resolution (attr
+                          intrinsics; camera.stream_scale of the task's; a frame taken at
+                          full resolution, e.g. at a checkpoint, is stored resampled to it)
         time              N float64, simulated seconds
         rgb               N x H x W x 3 uint8
         depth             N x H x W uint16, millimetres (attr scale=0.001 m), 0 = no return,
@@ -99,8 +101,11 @@ class TrialRecorder(TrialObserver):
         opening.create_dataset("T_world_opening", data=world.opening.T_world_opening)
         length, width = (float(v) for v in world.opening.size)
         opening.attrs.update(width=width, length=length, depth=float(world.opening.depth))
-        h, w = frame.depth.shape
+        k = world.sensor.stream_intrinsics
+        h, w = k.height, k.width
         frames = f.create_group("frames")
+        frames.attrs["intrinsics"] = [k.fx, k.fy, k.cx, k.cy, k.width, k.height]
+        self._stream_intrinsics = k
         self._series = {}
         for name, shape, dtype, compress in (
             ("time", (), np.float64, False),
@@ -127,12 +132,18 @@ class TrialRecorder(TrialObserver):
         world = self._world
         if world is None:
             return
-        rgb = frame.rgb if frame.rgb is not None else world.render_rgb()
+        k = self._stream_intrinsics
+        rgb = frame.rgb if frame.rgb is not None else world.render_rgb(intrinsics=frame.intrinsics)
+        depth, mask = frame.depth, frame.target_mask
+        if depth.shape != (k.height, k.width):  # a full-resolution frame: nearest pixel
+            rows = np.minimum(np.arange(k.height) * depth.shape[0] // k.height, depth.shape[0] - 1)
+            cols = np.minimum(np.arange(k.width) * depth.shape[1] // k.width, depth.shape[1] - 1)
+            depth, mask, rgb = (a[np.ix_(rows, cols)] for a in (depth, mask, rgb))
         values = {
             "time": frame.time,
             "rgb": rgb,
-            "depth": np.clip(np.rint(frame.depth / DEPTH_SCALE), 0, 65535).astype(np.uint16),
-            "target_mask": frame.target_mask,
+            "depth": np.clip(np.rint(depth / DEPTH_SCALE), 0, 65535).astype(np.uint16),
+            "target_mask": mask,
             "T_world_camera": frame.T_world_camera,
             "vacuum_on": world.vacuum_on,
             "vacuum_holding": world.vacuum_holding,

@@ -296,6 +296,33 @@ class Pipeline:
         if held_grasp is not None:
             self._sense_and_place(run, robot, held_grasp, result)
 
+    def plan_first_view(self, robot, kinematics=None) -> tuple[object, PipelineResult]:
+        """The first plan of a task-aware method from the first view alone, without moving the
+        robot: (the planner's result, the pipeline's account with the first view, the grasps and
+        the timings; nothing is executed, so its status says nothing). Is the task solvable with
+        no sensing action (modes "place", "hoff-place")?"""
+        if self.method.pick != "task-aware":
+            raise ValueError(f"method: expected a task-aware pick, got {self.method.pick!r}")
+        result = PipelineResult("no_solution")
+        run = self._begin(robot, None, kinematics, result)
+        return self._first_plan(run, robot, result), result
+
+    def _first_plan(self, run: RunContext, robot, result: PipelineResult):
+        """The plan over the method's belief from the model as it is (the first view)."""
+        m, model = self.method, run.model
+        u = m.conservative
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
+            fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
+            targets = run.placements.generate(model, run.opening, u)
+        result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
+        with self._stage(result, "planning"):
+            planned = run.planner.plan(
+                self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u
+            )
+        self._record(result, "over S u U" if u else "over S", planned)
+        return planned
+
     def _task_aware_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first plan over the method's belief, executed when it exists (modes "place",
         "hoff-place"); else, believing S | U, the pick of a plan over S (is the task solvable at
@@ -304,14 +331,8 @@ class Pipeline:
         m, model, planner = self.method, run.model, run.planner
         u = m.conservative
         q = self._q(robot)
-        with self._stage(result, "grasps_and_placements"):
-            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
-            fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
-            targets = run.placements.generate(model, run.opening, u)
-        result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
-        with self._stage(result, "planning"):
-            planned = planner.plan(self.planning_object(model), vacuum, fingers, targets, *q, u)
-        self._record(result, "over S u U" if u else "over S", planned)
+        planned = self._first_plan(run, robot, result)
+        vacuum = result.vacuum_grasps
         if planned.solved:
             self._execute(planned.plan, run, result, "")
             return None

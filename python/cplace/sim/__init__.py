@@ -8,6 +8,7 @@ the arms' motion (motion.py), the RGB-D sensor (sensor.py and camera.py) and the
 
 from .camera import CameraFrame, look_at
 from .config import (
+    SENSOR_PRESETS,
     CameraConfig,
     DepthNoiseConfig,
     FingerConfig,
@@ -25,6 +26,7 @@ from .world import World
 
 __all__ = [
     "ARM_SPECS",
+    "SENSOR_PRESETS",
     "CameraConfig",
     "CameraFrame",
     "DepthNoiseConfig",

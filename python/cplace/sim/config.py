@@ -23,17 +23,57 @@ class DepthNoiseConfig:
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """The one fixed RGB-D sensor overlooking the pick and place regions."""
+    """The one fixed RGB-D sensor overlooking the pick and place regions. The defaults are the
+    `high-80` mount of SENSOR_PRESETS (see there and the README for why)."""
 
-    width: int = 640  # pixels; 1280 x 720 is the other supported mode
-    height: int = 480
+    width: int = 1280  # pixels; the Azure Kinect colour camera's 720p mode (depth registered)
+    height: int = 720
     horizontal_fov_deg: float = 90.0  # the Azure Kinect colour camera's (depth registered to it)
-    position: tuple[float, float, float] = (1.10, 0.17, 1.45)  # world, metres
+    position: tuple[float, float, float] = (0.62, 0.20, 1.60)  # world, metres
     target: tuple[float, float, float] = (0.48, 0.17, 0.75)  # the point it looks at
     frame_rate_hz: float = 20.0  # stream rate during arm motions, in simulated time
+    # The 20 Hz stream during arm motions (tracking) is rendered at this fraction of width and
+    # height: single views (the first view, sensing actions) use the full resolution, the
+    # stream's frames a quarter of the pixels at 0.5 (tracking registers a subsampled cloud).
+    stream_scale: float = 0.5
     stream_rgb: bool = False  # also render RGB for streamed frames (slower)
     depth_renderer: Literal["rasterizer", "pybullet"] = "rasterizer"
     noise: DepthNoiseConfig = field(default_factory=DepthNoiseConfig)
+
+    def __post_init__(self) -> None:
+        if not 0 < self.stream_scale <= 1:
+            raise ValueError(f"camera.stream_scale: expected (0, 1], got {self.stream_scale!r}")
+
+    @staticmethod
+    def preset(name: str, **overrides) -> CameraConfig:
+        """The sensor of mount `name` (a key of SENSOR_PRESETS), with any field overridden."""
+        if name not in SENSOR_PRESETS:
+            raise ValueError(f"sensor: expected one of {sorted(SENSOR_PRESETS)}, got {name!r}")
+        return CameraConfig(**{**SENSOR_PRESETS[name], **overrides})
+
+
+# Named sensor mounts: where the one sensor is and at what resolution. `high-80` (the default)
+# looks down on the pick and place regions at 80 degrees of elevation in 720p, as the paper's
+# robot-mounted Azure Kinect overlooks both; `front-48` is the mount of earlier releases (in
+# front of the robot at 48 degrees, 640 x 480, every frame at full resolution). From the first
+# view of a lying box, the shadow behind it is its height / tan(elevation) deep: 54 mm at 48
+# degrees for a 6 cm tall cracker box, 11 mm at 80 (see README, "The sensor").
+SENSOR_PRESETS: dict[str, dict] = {
+    "high-80": {
+        "position": (0.62, 0.20, 1.60),
+        "target": (0.48, 0.17, 0.75),
+        "width": 1280,
+        "height": 720,
+        "stream_scale": 0.5,
+    },
+    "front-48": {
+        "position": (1.10, 0.17, 1.45),
+        "target": (0.48, 0.17, 0.75),
+        "width": 640,
+        "height": 480,
+        "stream_scale": 1.0,
+    },
+}
 
 
 @dataclass(frozen=True)

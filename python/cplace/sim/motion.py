@@ -195,7 +195,7 @@ class Motion:
             self._step()
             stream["count"] += 1
             if on_frame is not None and stream["count"] % frame_every == 0:
-                on_frame(self._capture(rgb=self._config.camera.stream_rgb))
+                on_frame(self._capture(rgb=self._config.camera.stream_rgb, stream=True))
                 stream["frames"] += 1
             if guard is not None and guard():
                 return True

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cache
 
 import numpy as np
@@ -78,6 +79,13 @@ class Sensor:
         self._robot = robot
         self._scene = scene
         self.intrinsics: CameraIntrinsics = intrinsics_from_config(config)
+        self.stream_intrinsics: CameraIntrinsics = intrinsics_from_config(
+            replace(
+                config,
+                width=max(1, round(config.width * config.stream_scale)),
+                height=max(1, round(config.height * config.stream_scale)),
+            )
+        )
         self.T_world_camera = look_at(config.position, config.target)
         self._noise = DepthNoise(config.noise, seed=int(rng.integers(2**31)))
         self._raster = MeshRasterizer(near_clip=NEAR)
@@ -109,7 +117,7 @@ class Sensor:
             for a in ARMS
         }
 
-    def _render_depth_labels(self) -> tuple[np.ndarray, np.ndarray]:
+    def _render_depth_labels(self, intrinsics=None) -> tuple[np.ndarray, np.ndarray]:
         meshes, poses, ids = [], [], []
         for handle, label in self._raster_static:
             meshes.append(handle)
@@ -124,7 +132,7 @@ class Sensor:
             poses.append(links[link] @ T_link_visual)
             ids.append(ROBOT_LABEL_BASE + link)
         depth, labels = self._raster.render(
-            self.intrinsics, self.T_world_camera, meshes, np.array(poses), ids
+            intrinsics or self.intrinsics, self.T_world_camera, meshes, np.array(poses), ids
         )
         labels = np.where(labels < 0, 0, labels).astype(np.int32)
         return depth, labels
@@ -177,17 +185,19 @@ class Sensor:
             return depth, labels
         raise ValueError(f"renderer: expected 'rasterizer' or 'pybullet', got {renderer!r}")
 
-    def capture(self, rgb: bool = True) -> CameraFrame:
-        """A frame of the RGB-D sensor now (depth with the configured noise)."""
+    def capture(self, rgb: bool = True, stream: bool = False) -> CameraFrame:
+        """A frame of the RGB-D sensor now (depth with the configured noise); a frame of the
+        stream during motions is rendered at `stream_intrinsics`."""
+        k = self.stream_intrinsics if stream else self.intrinsics
         if self._config.depth_renderer == "pybullet":
-            image, depth, labels = self._render_pybullet(True)
+            image, depth, labels = self._render_pybullet(True, intrinsics=k)
             image = image if rgb else None
         else:
-            depth, labels = self._render_depth_labels()
-            image = self._render_pybullet(False)[0] if rgb else None
+            depth, labels = self._render_depth_labels(k)
+            image = self._render_pybullet(False, intrinsics=k)[0] if rgb else None
         return CameraFrame(
             time=self._physics.time,
-            intrinsics=self.intrinsics,
+            intrinsics=k,
             T_world_camera=self.T_world_camera.copy(),
             depth=self._noise.apply(depth, tick=self._physics.ticks),
             labels=labels,

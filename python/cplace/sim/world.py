@@ -208,8 +208,8 @@ class World:
     def gripper_labels(self) -> dict[str, tuple[int, ...]]:
         return self.sensor.gripper_labels
 
-    def capture(self, rgb: bool = True) -> CameraFrame:
-        return self.sensor.capture(rgb)
+    def capture(self, rgb: bool = True, stream: bool = False) -> CameraFrame:
+        return self.sensor.capture(rgb, stream)
 
     def render_rgb(self, T_world_camera: np.ndarray | None = None, intrinsics=None) -> np.ndarray:
         return self.sensor.render_rgb(T_world_camera, intrinsics)
