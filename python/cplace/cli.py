@@ -256,6 +256,21 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_task_set_arguments(parser: argparse.ArgumentParser, out: str) -> None:
+    """The tasks (objects x openings x seeds) and the run's settings of `bench` and `study`."""
+    parser.add_argument(
+        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
+    )
+    parser.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
+    parser.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
+    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--out", default=out, help=f"folder (default {out})")
+    parser.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
+    parser.add_argument(
+        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+    )
+
+
 def _add_sensor_argument(parser: argparse.ArgumentParser) -> None:
     from cplace.sim import SENSOR_PRESETS
 
@@ -324,22 +339,12 @@ def build_parser() -> argparse.ArgumentParser:
         choices=list(METHODS),
         help="a method to run (repeat for several; default: proposed)",
     )
-    bench.add_argument(
-        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
-    )
-    bench.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
+    _add_task_set_arguments(bench, "runs/bench")
     bench.add_argument("--trials", type=int, default=12, help="seeds per object and opening")
-    bench.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
-    bench.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    bench.add_argument("--out", default="runs/bench", help="folder (default runs/bench)")
     bench.add_argument("--record", action="store_true", help="an HDF5 recording per trial")
     bench.add_argument("--backend", default="local", choices=["local", "ray"])
     bench.add_argument("--address", default=None, help="the Ray cluster's address")
-    bench.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
     _add_sensor_argument(bench)
-    bench.add_argument(
-        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
-    )
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
     study = sub.add_parser(
         "study",
@@ -355,18 +360,8 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument(
         "--resolutions", default="640x480,1280x720", help="WxH,... (default 640x480,1280x720)"
     )
-    study.add_argument(
-        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
-    )
-    study.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
+    _add_task_set_arguments(study, "runs/study")
     study.add_argument("--seeds", type=int, default=2, help="seeds per object and opening")
-    study.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
-    study.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    study.add_argument("--out", default="runs/study", help="folder (default runs/study)")
-    study.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
-    study.add_argument(
-        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
-    )
     study.add_argument("--quiet", action="store_true", help="no line per task")
     report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
     report.add_argument("dir", help="a folder written by `cplace bench`")
