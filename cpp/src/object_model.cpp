@@ -220,7 +220,8 @@ class Carver {
     }
   }
 
-  /// The reference depths of image row `r` (0: never carve; see reference()).
+  /// The reference depths of image row `r` (0: never carve; where the pixel sees the table,
+  /// table_carves() decides too).
   const float* row(Eigen::Index r) const { return nearest_.data() + r * nearest_.cols(); }
   /// Whether each pixel of image row `r` sees the table (nullptr: no table was given).
   const std::uint8_t* table_row(Eigen::Index r) const {

@@ -132,7 +132,11 @@ class Sensor:
             poses.append(links[link] @ T_link_visual)
             ids.append(ROBOT_LABEL_BASE + link)
         depth, labels = self._raster.render(
-            intrinsics or self.intrinsics, self.T_world_camera, meshes, np.array(poses), ids
+            intrinsics if intrinsics is not None else self.intrinsics,
+            self.T_world_camera,
+            meshes,
+            np.array(poses),
+            ids,
         )
         labels = np.where(labels < 0, 0, labels).astype(np.int32)
         return depth, labels
