@@ -305,10 +305,11 @@ class Pipeline:
             raise ValueError(f"method: expected a task-aware pick, got {self.method.pick!r}")
         result = PipelineResult("no_solution")
         run = self._begin(robot, None, kinematics, result)
-        return self._first_plan(run, robot, result), result
+        return self._first_plan(run, robot, result)[0], result
 
     def _first_plan(self, run: RunContext, robot, result: PipelineResult):
-        """The plan over the method's belief from the model as it is (the first view)."""
+        """The plan over the method's belief from the model as it is (the first view), and the
+        vacuum grasps it was given."""
         m, model = self.method, run.model
         u = m.conservative
         with self._stage(result, "grasps_and_placements"):
@@ -321,7 +322,7 @@ class Pipeline:
                 self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u
             )
         self._record(result, "over S u U" if u else "over S", planned)
-        return planned
+        return planned, vacuum
 
     def _task_aware_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first plan over the method's belief, executed when it exists (modes "place",
@@ -331,8 +332,7 @@ class Pipeline:
         m, model, planner = self.method, run.model, run.planner
         u = m.conservative
         q = self._q(robot)
-        planned = self._first_plan(run, robot, result)
-        vacuum = result.vacuum_grasps
+        planned, vacuum = self._first_plan(run, robot, result)
         if planned.solved:
             self._execute(planned.plan, run, result, "")
             return None
