@@ -7,9 +7,11 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
+#include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
 #include <pcl/search/kdtree.h>
 
 #include <cmath>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -104,6 +106,45 @@ struct Target {
   }
 };
 
+/// PCL's point-to-plane linear least squares, guarded: where the correspondences leave the 6x6
+/// system singular (a segment that is one plane seen edge-on, a few points on a line) its solve
+/// yields NaN, which PCL's next iteration hands to the k-d tree, and the Debian build asserts on
+/// it and aborts the process. A step that is not finite is no step (identity), which ends the
+/// iterations as converged on the last finite estimate.
+class GuardedPointToPlane
+    : public pcl::registration::TransformationEstimation<pcl::PointNormal, pcl::PointNormal> {
+ public:
+  void estimateRigidTransformation(const NormalCloud& src, const NormalCloud& tgt,
+                                   Matrix4& T) const override {
+    lls_.estimateRigidTransformation(src, tgt, T);
+    guard(T);
+  }
+  void estimateRigidTransformation(const NormalCloud& src, const pcl::Indices& indices_src,
+                                   const NormalCloud& tgt, Matrix4& T) const override {
+    lls_.estimateRigidTransformation(src, indices_src, tgt, T);
+    guard(T);
+  }
+  void estimateRigidTransformation(const NormalCloud& src, const pcl::Indices& indices_src,
+                                   const NormalCloud& tgt, const pcl::Indices& indices_tgt,
+                                   Matrix4& T) const override {
+    lls_.estimateRigidTransformation(src, indices_src, tgt, indices_tgt, T);
+    guard(T);
+  }
+  void estimateRigidTransformation(const NormalCloud& src, const NormalCloud& tgt,
+                                   const pcl::Correspondences& correspondences,
+                                   Matrix4& T) const override {
+    lls_.estimateRigidTransformation(src, tgt, correspondences, T);
+    guard(T);
+  }
+
+ private:
+  static void guard(Matrix4& T) {
+    if (!T.allFinite()) T.setIdentity();
+  }
+  pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal, pcl::PointNormal>
+      lls_;
+};
+
 /// Runs `registration` from `source` to `target` (searched with `tree`, built once); returns the
 /// final transformation and whether it converged.
 template <typename Registration, typename Source, typename Target, typename Tree>
@@ -135,6 +176,7 @@ Eigen::Isometry3d icp(const Cloud::Ptr& source, const Target& target, double max
   std::pair<Eigen::Matrix4f, bool> outcome;
   if (target.with_normals) {
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> registration;
+    registration.setTransformationEstimation(std::make_shared<GuardedPointToPlane>());
     outcome = align(registration, as_normal_cloud(*source), target.with_normals, target.normal_tree,
                     max_distance, max_iterations);
   } else {

@@ -119,6 +119,13 @@ def _trial_config(args: argparse.Namespace, world: bool = True):
         data["world"] = to_dict(_world_config(args))
     else:
         _apply_sensor(data["world"], args)
+    slip_mm, slip_deg = getattr(args, "slip_mm", 0.0), getattr(args, "slip_deg", 0.0)
+    if slip_mm or slip_deg:
+        if not (0 <= slip_mm <= 50 and 0 <= slip_deg <= 45):
+            raise SystemExit("--slip-mm/--slip-deg: expected 0 to 50 mm and 0 to 45 degrees")
+        data["world"]["disturbance"].update(slip=slip_mm / 1000.0, turn_deg=slip_deg)
+    if getattr(args, "no_adaptation", False):
+        data["pipeline"]["execution"]["adapt"] = False
     if args.roadmap_nodes is not None:
         data["pipeline"]["planning"]["roadmap_nodes"] = args.roadmap_nodes
     return from_dict(TrialConfig, data)
@@ -345,6 +352,18 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--backend", default="local", choices=["local", "ray"])
     bench.add_argument("--address", default=None, help="the Ray cluster's address")
     _add_sensor_argument(bench)
+    bench.add_argument(
+        "--slip-mm", type=float, default=0.0,
+        help="an in-hand slip of this many mm along the cup's face at a random moment of the "
+        "carry (default 0: none)",
+    )  # fmt: skip
+    bench.add_argument(
+        "--slip-deg", type=float, default=0.0, help="... and a turn about the cup's axis, degrees"
+    )
+    bench.add_argument(
+        "--no-adaptation", action="store_true",
+        help="execute plans as made, whatever tracking sees (the ablation)",
+    )  # fmt: skip
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
     study = sub.add_parser(
         "study",

@@ -149,6 +149,26 @@ TEST_F(TrackerTest, SegmentKeepsTheRegionOfInterestAndDropsRobotPoints) {
   EXPECT_TRUE(segment.row(0).isApprox(scene.row(0)));
 }
 
+TEST_F(TrackerTest, DegenerateSegmentsLeaveThePoseFiniteInsteadOfAborting) {
+  // Segments that leave point-to-plane ICP singular: points on one line, then a thin strip of a
+  // single plane. The frame may be lost; the pose stays finite and a rigid transform.
+  Tracker tracker(TrackerParams{}, model_, tool_pose(0) * T_tool_object_, tool_pose(0));
+  const Eigen::Isometry3d truth = tool_pose(0) * T_tool_object_;
+  for (int frame = 0; frame < 6; ++frame) {
+    Points segment(60, 3);
+    for (Eigen::Index i = 0; i < segment.rows(); ++i) {
+      const double a = -0.05 + 0.1 * static_cast<double>(i) / 59.0;
+      const Eigen::Vector3d local =
+          frame < 3 ? Eigen::Vector3d(a, 0.0, -kHalf.z())
+                    : Eigen::Vector3d(a, 0.002 * static_cast<double>(i % 2), -kHalf.z());
+      segment.row(i) = (truth * local).transpose();
+    }
+    const TrackingResult r = tracker.track(segment, tool_pose(0));
+    EXPECT_TRUE(r.T_world_object.matrix().allFinite()) << frame;
+    EXPECT_NEAR(r.T_world_object.linear().determinant(), 1.0, 1e-6) << frame;
+  }
+}
+
 TEST(TrackerParams, RejectsBadValues) {
   TrackerParams p;
   p.roi_min.x() = 1.0;

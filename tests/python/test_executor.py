@@ -1,6 +1,8 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 from test_sim_grippers import DOWN, pose, upright
@@ -8,7 +10,7 @@ from test_sim_grippers import DOWN, pose, upright
 import cplace
 from cplace.pipeline import ExecutionConfig
 from cplace.pipeline.executor import ContactDetector, Executor, Held, straight_line
-from cplace.sim import SimulatedRobot, World
+from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World
 from cplace.sim.motion import _runs_between_corners
 
 
@@ -24,7 +26,15 @@ def test_paths_are_cut_at_sharp_corners_only():
 @pytest.fixture
 def holding():
     """The left arm holding the cracker box 10 cm above the table by the top face."""
-    with World(upright("cracker_box", [0.47, 0.33])) as world:
+    # From the front-48 mount at 320 x 240 the held box shows its side; the 80 x 60 default of
+    # these tests would show it as a few pixels beside the cup.
+    camera = {
+        **SENSOR_PRESETS["front-48"],
+        "width": 320,
+        "height": 240,
+        "noise": {"enabled": False},
+    }
+    with World(upright("cracker_box", [0.47, 0.33], camera=camera)) as world:
         robot = SimulatedRobot(world)
         kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
         top = world.judge.object_pose()[:3, 3] + [0.0, 0.0, 0.105]
@@ -87,9 +97,11 @@ def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(hol
     assert heavy._carry_scale("left", False) is None  # moves without the object: full speed
 
 
-def test_a_tracked_slip_is_replanned_in_the_hand_and_outranked_by_the_sealed_cup(holding):
+def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_word(holding):
     world, robot, kinematics = holding
-    frame = robot.capture()
+    # The model from a view with the object in the cup: the simulator's labels give its mask
+    # here (the test's set-up); the executor segments its own frames without them.
+    frame = world.capture(rgb=False)
     model = cplace.ObjectModel.from_view(
         frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
     )
@@ -97,20 +109,30 @@ def test_a_tracked_slip_is_replanned_in_the_hand_and_outranked_by_the_sealed_cup
     slip = np.eye(4)
     slip[:3, 3] = [0.03, 0.0, 0.0]  # the plan expects the object 3 cm from where it is
     T_tool_object = np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
-    decisions = {}
-    # The same hold, as the sealed cup's, then as a hand's: the executor told the vacuum is on
-    # the other arm (whose open hand reports a hold, not being closed on nothing).
-    for grip, vacuum_arm in (("cup", "left"), ("hand", "right")):
-        executor.vacuum_arm = vacuum_arm
-        executor.held = Held("left", None, T_tool_object)
-        executor._start_tracking()  # the tracker starts at the true pose
-        executor.held.T_tool_object = T_tool_object @ slip
-        decisions[grip] = executor.check_pose("insert")
-    # The tracker finds the object where it is, 3 cm off the expectation: beyond a correction.
-    for grip, decision in decisions.items():
-        assert decision.translation_error == pytest.approx(0.03, abs=0.005), grip
-    # The sealed cup is rigid: its grasp outranks a fit to a partial model. A hand's grasp slips:
-    # its error is re-planned.
-    assert decisions["cup"].kind == "keep"
-    assert executor.log.decisions[0]["predicted"]
-    assert decisions["hand"].kind == "replan"
+    executor.held = Held("left", None, T_tool_object)
+    executor._start_tracking()  # the tracker starts at the true pose
+    executor.held.T_tool_object = T_tool_object @ slip
+    decision = executor.check_pose("insert")
+    # The tracker finds the object where it is, 3 cm off the expectation, in frames that agree:
+    # beyond a correction, whatever the sealed cup predicts.
+    assert decision.kind == "replan"
+    assert decision.translation_error == pytest.approx(0.03, abs=0.005)
+    assert executor.log.decisions[-1]["fits"] >= 2 and not executor.log.decisions[-1]["predicted"]
+
+    # Fits that jump by 2 cm from frame to frame with the arm still are the tracker's error:
+    # the gripper, which reports a hold, keeps its word.
+    tracker = executor.held.tracker
+    real = tracker.track
+    jumps = iter(range(100))
+
+    def jumping(frame, T_world_tool, segment, robot_points=None):
+        result = real(frame, T_world_tool, segment, robot_points)
+        T = np.array(result.T_world_object)
+        T[0, 3] += 0.02 * (next(jumps) % 2)
+        fake = SimpleNamespace(T_world_object=T, fitness=result.fitness, lost=result.lost)
+        tracker.results[-1] = fake
+        return fake
+
+    tracker.track = jumping
+    decision = executor.check_pose("insert")
+    assert decision.kind == "keep" and executor.log.decisions[-1]["predicted"]

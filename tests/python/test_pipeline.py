@@ -19,7 +19,14 @@ from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
 from cplace.pipeline import pose_error
-from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
+from cplace.sim import (
+    SENSOR_PRESETS,
+    FirstView,
+    SensorFrame,
+    SimulatedRobot,
+    World,
+    WorldConfig,
+)
 
 ROADMAP_CACHE = Path(__file__).resolve().parents[2] / "build" / "test-cache" / "roadmaps"
 NODES = 1500
@@ -47,10 +54,15 @@ def trial_config(
 
 
 class Truth(TrialObserver):
-    """The object's true pose at the start and at the end (the judge's side)."""
+    """The object's true pose at the start and at the end (the judge's side), and the types of
+    the frames the pipeline streamed."""
 
     def on_start(self, world) -> None:
         self.start = world.judge.object_pose()
+        self.frame_types = set()
+
+    def on_frame(self, frame) -> None:
+        self.frame_types.add(type(frame))
 
     def on_end(self, world) -> None:
         self.end = world.judge.object_pose()
@@ -87,11 +99,24 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
         assert len(result.final_model.unobserved) < len(result.first_model.unobserved)
 
 
-def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action():
+def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkeypatch):
     # The default sensor looks down at 80 degrees: the bottle's shadow is shallow enough for the
     # box around S | U to fit the narrow opening, and the plan over it is executed as it is.
+    first_views = []
+    original = SimulatedRobot.first_view
+
+    def counted(robot, rgb=False):
+        first_views.append(rgb)
+        return original(robot, rgb)
+
+    monkeypatch.setattr(SimulatedRobot, "first_view", counted)
     truth = Truth()
     record, result = run_trial(trial_config("mustard_bottle", "narrow", 0), observer=truth)
+    # The wall: the target's mask once, at the first view; every later frame without labels,
+    # segmented by the pipeline itself, which tracked the bottle on them.
+    assert len(first_views) == 1
+    assert truth.frame_types == {SensorFrame}
+    assert record.execution["tracking_frames"] > 50
     assert result.plan_calls[0].kind == "over S u U"
     assert result.plan_calls[0].status == "solved"
     assert record.sensing_actions == 0
@@ -153,6 +178,17 @@ def test_the_pipeline_side_of_the_wall_has_no_truth():
         assert robot.table_height == world.table_height
         np.testing.assert_allclose(robot.opening.T_world_opening, world.opening.T_world_opening)
         assert len(robot.environment().boxes) > len(robot.environment(with_opening=False).boxes)
+        # Frames: the target's mask in the first view only, before the robot acts; later
+        # frames are depth and colour without any segmentation.
+        first = robot.first_view()
+        assert isinstance(first, FirstView) and first.target_mask.shape == first.depth.shape
+        frame = robot.capture()
+        assert type(frame) is SensorFrame
+        assert not {"labels", "target_mask", "robot_mask"} & set(dir(frame))
+        robot.suction(False)
+        with pytest.raises(RuntimeError, match="first view only"):
+            robot.first_view()
+        assert type(robot.capture()) is SensorFrame
     with pytest.raises(TypeError, match="world"):
         SimulatedRobot("not a world")
 
@@ -194,9 +230,12 @@ def test_the_baselines_pick_without_the_task_then_take_four_views_about_world_z(
                                      "method": method})  # fmt: skip
     record, result = run_trial(config)
     assert record.method == method
-    # The pick is planned with no placement in view; then the four views, then one plan over S.
+    # The pick is planned with no placement in view; then the four views, then one plan over S
+    # (and the re-plans of execution when tracking sees the object off the plan's pose).
     kinds = [c["kind"] for c in record.plan_calls]
-    assert kinds[0] == "pick" and kinds[-1] == "from the hand"
+    assert kinds[0] == "pick" and "from the hand" in kinds
+    after = kinds[kinds.index("from the hand") + 1 :]
+    assert set(after) <= {"re-plan"}, kinds
     assert kinds.count("to a viewpoint") == 4
     assert record.sensing_actions == len(result.views) <= 4
     turns = [pose_error(a, b)[1] for a, b in itertools.pairwise(result.views)]

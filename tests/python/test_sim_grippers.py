@@ -60,6 +60,40 @@ def test_vacuum_lifts_the_cracker_box_from_its_top_face_and_holds_it_through_a_m
         assert world.judge.object_pose()[2, 3] < T1[2, 3] - 0.1
 
 
+@pytest.mark.parametrize("compliance", ["bellows", "rigid"])
+def test_the_bellows_let_a_heavy_box_held_off_centre_tilt_and_a_rigid_seal_does_not(compliance):
+    # 0.8 kg held 5 cm from the top face's centre: 0.39 N m about the cup, then a fast carry.
+    config = upright("cracker_box", [0.47, 0.33], mass=0.8, vacuum={"compliance": compliance})
+    with World(config) as world:
+        top = world.judge.object_pose()[:3, 3] + np.array([0.0, 0.05, 0.105])
+        world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.10]))))
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.002])))
+        )
+        assert world.suction(True)
+        T_sealed = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.15])))
+        )
+        tilts = []
+
+        def tilt(_frame):
+            T = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+            R = T_sealed[:3, :3].T @ T[:3, :3]
+            tilts.append(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1, 1))))
+
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0.25, -0.1, 0.15]))),
+            on_frame=tilt,
+        )  # fmt: skip
+        assert world.vacuum_holding and tilts
+        if compliance == "bellows":
+            # The weight's moment bends the bellows (about 5 degrees at 4 N m per radian).
+            assert max(tilts) > 3.0 and tilts[-1] > 2.5, tilts
+        else:
+            assert max(tilts) < 0.5, tilts
+
+
 def test_a_too_heavy_object_drops_from_the_vacuum():
     # 5 kg pulls 49 N on a seal that holds 30 N.
     with World(upright("cracker_box", [0.47, 0.33], mass=5.0)) as world:

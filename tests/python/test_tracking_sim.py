@@ -3,7 +3,9 @@
 that turns an insertion into the rim into a success.
 
 The simulator and the judge know the true pose; the test compares against it. The tracker sees
-only camera frames (target mask, robot pixels) and the robot's own tool pose."""
+only camera frames, segmented without labels by the pipeline's `FrameSegmenter` (the first view
+alone has the target's mask), and the robot's own joints and tool pose. The labels serve to check
+the segments, never to make them."""
 
 import itertools
 
@@ -13,13 +15,15 @@ import pytest
 import cplace
 from cplace.config import from_dict
 from cplace.pipeline import (
+    FrameSegmenter,
     InHandTracker,
+    Segment,
     adapt_to_tracking,
     corrected_configuration,
     object_frame_points,
     pose_error,
 )
-from cplace.sim import SENSOR_PRESETS, World, WorldConfig
+from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
 from cplace.sim.robot import resolved_urdf_path
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
@@ -53,6 +57,8 @@ def make_world():
                 # The tour below shows the box to the front-48 mount (a side view of the box
                 # held from above); seen from straight above, the cup's arm hides its top.
                 "camera": {**SENSOR_PRESETS["front-48"]},
+                # A rigid seal: the errors below are the tracker's, not the bellows' swing.
+                "vacuum": {"compliance": "rigid"},
             },
         )
     )
@@ -82,18 +88,36 @@ class Run:
         )
         # The first view's points are the registration target; new viewpoints (every 30° of turn)
         # update the shape and the target with the tracked pose.
+        first = Segment(frame.target_mask, frame.robot_mask)
         self.tracker = InHandTracker(
             self.model, self.model.T_world_object, world.tool_pose("left"),
-            surface_points=object_frame_points(frame, self.model.T_world_object),
+            surface_points=object_frame_points(frame, first, self.model.T_world_object),
         )  # fmt: skip
+        robot = SimulatedRobot(world)
+        self.segmenter = FrameSegmenter(
+            cplace.RobotModel.from_urdf(robot.urdf_path()), robot.environment()
+        )
         self.errors, self.fk_errors = [], []
+        # Per frame: (the object's pixels by the labels, by the segmenter, in both).
+        self.agreement = []
 
     def truth(self):
         return self.world.judge.object_pose() @ self.T_true_model
 
     def on_frame(self, frame):
         tool = self.world.tool_pose("left")
-        result = self.tracker.track(frame, tool)
+        joints = {arm: self.world.joint_positions(arm) for arm in ("left", "right")}
+        # The region follows the last tracked pose moved with the tool (the executor's rule).
+        if self.tracker.results and not self.tracker.lost:
+            expected = tool @ np.linalg.inv(self.last_tool) @ self.tracker.T_world_object
+        else:
+            expected = tool @ self.T_tool_object_planned
+        segment = self.segmenter.segment(frame.sensor_frame(), joints, expected, self.model)
+        labelled = frame.target_mask & ~frame.robot_mask
+        found = segment.target_mask & ~segment.robot_mask
+        self.agreement.append((labelled.sum(), found.sum(), (labelled & found).sum()))
+        result = self.tracker.track(frame.sensor_frame(), tool, segment)
+        self.last_tool = tool
         assert not result.lost, result
         self.errors.append(pose_error(result.T_world_object, self.truth()))
         self.fk_errors.append(pose_error(tool @ self.T_tool_object_planned, self.truth()))
@@ -143,14 +167,26 @@ def test_rigid_grasp_is_tracked_within_3mm_and_2deg_over_200_frames(rigid_run):
     assert rigid_run.world.vacuum_drops == 0
 
 
+def test_label_free_segments_agree_with_the_simulators_labels(rigid_run):
+    """Over 200 frames of a carried, turning box, the segmenter's object pixels (region of
+    interest minus the robot rendered at its joints minus the known cell) are the labelled
+    ones to within 3 % of the object's pixels, missed or extra."""
+    labelled, found, both = np.array(rigid_run.agreement, dtype=np.float64).T
+    assert len(labelled) >= 200 and labelled.min() > 500
+    missed = (labelled - both) / labelled
+    extra = (found - both) / labelled
+    assert missed.mean() < 0.03 and extra.mean() < 0.03, (missed.mean(), extra.mean())
+    assert np.percentile(missed + extra, 95) < 0.06
+
+
 @pytest.mark.parametrize("adapt", [True, False], ids=["adapted", "as-planned"])
 def test_slip_is_tracked_where_the_tool_pose_is_off_and_adaptation_inserts_cleanly(adapt, tmp_path):
     with make_world() as world:
         run = Run(world)
         run.move((0.47, 0.33, 1.10))
-        # The object slides 12 mm along the face and turns 4° in the cup: beyond what the plan
+        # The object slides 12 mm along the face and turns 6° in the cup: beyond what the plan
         # ignores, within what the pipeline's thresholds correct (AdaptationThresholds()).
-        world.disturb_held_object(pose(rot_z(np.radians(4.0)), [0.012, 0.0, 0.0]))
+        world.disturb_held_object(pose(rot_z(np.radians(6.0)), [0.012, 0.0, 0.0]))
         for position, yaw, tilt in TOUR[1:4]:
             run.move(position, yaw, tilt)
         tracked, fk = run.errors[-1], run.fk_errors[-1]

@@ -134,7 +134,14 @@ class TrialRecorder(TrialObserver):
             return
         k = self._stream_intrinsics
         rgb = frame.rgb if frame.rgb is not None else world.render_rgb(intrinsics=frame.intrinsics)
-        depth, mask = frame.depth, frame.target_mask
+        depth = frame.depth
+        # The pipeline's frames carry no labels: the target's mask is the simulator's, from the
+        # frame it captured last (the same moment).
+        full = world.last_frame
+        if full is not None and full.time == frame.time and full.depth.shape == depth.shape:
+            mask = full.target_mask
+        else:
+            mask = np.zeros(depth.shape, dtype=bool)
         if depth.shape != (k.height, k.width):  # a full-resolution frame: nearest pixel
             rows = np.minimum(np.arange(k.height) * depth.shape[0] // k.height, depth.shape[0] - 1)
             cols = np.minimum(np.arange(k.width) * depth.shape[1] // k.width, depth.shape[1] - 1)

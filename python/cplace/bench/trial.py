@@ -79,6 +79,9 @@ class TrialRecord:
     plan_calls: list[dict] = field(default_factory=list)
     execution: dict = field(default_factory=dict)
     config: dict = field(default_factory=dict)
+    # When the configured in-hand slip happened (simulated seconds; None: none configured, or the
+    # carry ended before its moment).
+    disturbed_at_s: float | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -144,6 +147,7 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         outcome = judgement.outcome if judgement else result.status
         violations = [asdict(v) for v in world.judge.violations]
         move_time = world.move_time
+        disturbed_at = world.disturbed_at
         if observer is not None:
             observer.on_end(world)
     world_cfg = config.world
@@ -173,5 +177,6 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         plan_calls=[c.as_dict() for c in result.plan_calls],
         execution=result.execution,
         config=to_dict(config),
+        disturbed_at_s=disturbed_at,
     )
     return record, result

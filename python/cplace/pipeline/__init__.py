@@ -23,6 +23,7 @@ from .config import (
 from .executor import ExecutionReport, Executor
 from .method import BASELINE, HANDOFF_BASELINE, METHODS, PROPOSED, Method
 from .proposed import ModelSnapshot, Pipeline, PipelineResult, ProposedPipeline
+from .segmentation import FrameSegmenter, Segment, SegmentationConfig
 from .tracking import InHandTracker, object_frame_points, segment_points
 
 __all__ = [
@@ -36,6 +37,7 @@ __all__ = [
     "ExecutionConfig",
     "ExecutionReport",
     "Executor",
+    "FrameSegmenter",
     "GraspConfig",
     "HandoffBaselinePipeline",
     "InHandTracker",
@@ -45,6 +47,8 @@ __all__ = [
     "PipelineConfig",
     "PipelineResult",
     "ProposedPipeline",
+    "Segment",
+    "SegmentationConfig",
     "SensingConfig",
     "adapt_to_tracking",
     "corrected_configuration",

@@ -19,14 +19,14 @@ class AdaptationThresholds:
     state. Metres and radians.
 
     Below 4 mm and 2 degrees the plan holds: the tracker's own noise is about 2 mm, and the
-    opening's tolerance is 1 cm a side. Up to 2 cm and 5 degrees the plan is re-made from the
-    tracked pose; beyond, the executor trusts the vacuum's sealed (rigid) grasp over the fit of
-    a partial model, and re-plans a hand's grasp (which slips)."""
+    opening's tolerance is 1 cm a side. Up to 2 cm and 8 degrees the holding arm corrects
+    locally (`Executor.correct`: the object put where the plan expects it, the straight moves
+    that follow re-made); beyond, the rest of the plan is re-planned from the tracked pose."""
 
     ignore_translation: float = 0.004
     ignore_rotation: float = math.radians(2.0)
     correct_translation: float = 0.02
-    correct_rotation: float = math.radians(5.0)
+    correct_rotation: float = math.radians(8.0)
 
     def __post_init__(self) -> None:
         for name in ("ignore_translation", "ignore_rotation"):

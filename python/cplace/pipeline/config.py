@@ -8,6 +8,7 @@ from pathlib import Path
 
 from .. import _core
 from .adaptation import AdaptationThresholds
+from .segmentation import SegmentationConfig
 
 
 def default_roadmap_cache() -> Path:
@@ -86,8 +87,13 @@ class ExecutionConfig:
     track: bool = True  # track the held object on the camera stream while it is carried
     # The in-hand tracker (Sec. V): region of interest, ICP steps and when the object is lost.
     tracker: _core.TrackerParams = field(default_factory=_core.TrackerParams)
+    # Frames after the first view carry no labels: how they are segmented (Sec. V).
+    segmentation: SegmentationConfig = field(default_factory=SegmentationConfig)
     # When the tracked pose differs from the plan's: keep, correct or re-plan (Sec. V).
     adaptation: AdaptationThresholds = field(default_factory=AdaptationThresholds)
+    # Check the tracked pose before a handoff and an insertion, and act on it (False: execute
+    # the plan as made, whatever tracking sees; the ablation of the benchmark).
+    adapt: bool = True
     # While the object is carried, a frame that shows it turned by this much since the model last
     # grew updates the model (new viewpoints during manipulation; 0: only at sensing actions).
     update_model_every_deg: float = 30.0

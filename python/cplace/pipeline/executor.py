@@ -3,7 +3,9 @@ camera stream, the tracked pose checked against the plan's before the handoff an
 insertion, and the insertion a guarded move that ends at a sensed contact.
 
 Only the robot's own sensing is used: joint positions (forward kinematics of its own model), the
-vacuum's and the hand's state, the wrist force/torque sensor and the camera.
+vacuum's and the hand's state, the wrist force/torque sensor and the camera, whose frames carry
+no segmentation: every frame is segmented here (`FrameSegmenter`: the region of interest around
+the held object, minus the robot's own body rendered at its measured joints and the known cell).
 """
 
 from __future__ import annotations
@@ -11,13 +13,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
 
 from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error
 from .config import ExecutionConfig
+from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
@@ -63,6 +66,24 @@ class ContactDetector:
         return self.sensed
 
 
+@dataclass(frozen=True)
+class Step:
+    """An action of a plan as the executor runs it: the plan's own, or one re-made by a local
+    correction (the same fields as `cplace.Action`)."""
+
+    type: str
+    arm: str
+    label: str
+    path: np.ndarray
+    carrying: bool
+    grasp: object = None
+
+    @staticmethod
+    def of(action) -> Step:
+        return Step(action.type, action.arm, action.label, np.asarray(action.path),
+                    action.carrying, action.grasp)  # fmt: skip
+
+
 @dataclass
 class Held:
     """The object in a gripper: which arm, with which grasp, where the plan expects it in the
@@ -99,6 +120,7 @@ class ExecutionLog:
 
     tracking_frames: int = 0
     tracking_seconds: float = 0.0
+    segmentation_seconds: float = 0.0  # label-free segmentation of the tracked frames
     model_updates: int = 0  # during motion (from a new viewpoint); sensing actions not counted
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
@@ -112,6 +134,8 @@ class Executor:
     kinematics: the robot's own `cplace.RobotModel` (tool poses from measured joints).
     model: the object's `ObjectModel`, the tracker's registration target (grows with new views).
     on_frame: also receives every streamed frame (recording an animation).
+    segmenter: segments the frames (by default a `FrameSegmenter` of the robot's description and
+    `robot.environment()`, with `config.segmentation`).
     """
 
     def __init__(
@@ -121,20 +145,28 @@ class Executor:
         model,
         config: ExecutionConfig,
         on_frame: Callable | None = None,
+        segmenter: FrameSegmenter | None = None,
     ) -> None:
         self.robot = robot
         self.kinematics = kinematics
+        self.segmenter = segmenter or FrameSegmenter(
+            kinematics, robot.environment(), config.segmentation
+        )
         # Which arm carries the vacuum, as the robot's own description says.
         self.vacuum_arm = kinematics.arm_names[kinematics.arm_with_gripper("vacuum")]
         self.model = model
         self.config = config
         self.on_frame = on_frame
         self.held: Held | None = None
+        # The planner whose collision model checks local corrections (set by the pipeline);
+        # without one, a correction is re-planned instead.
+        self.planner = None
         self.log = ExecutionLog()
         # The tracker's estimate on every tracked frame: (frame time, T_world_object, fitness,
         # lost). Kept apart from the log (it goes into recordings, not into trial records).
         self.tracked: list[tuple[float, np.ndarray, float, bool]] = []
         self._unloaded = np.zeros(3)  # the wrist force before the cup sealed
+        self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -157,6 +189,27 @@ class Executor:
         if self.held is not None:
             self.model.T_world_object = self.object_pose()
 
+    # ----------------------------------------------------------------------- segmentation
+    def segment(self, frame) -> Segment:
+        """The held object's pixels in `frame`, without labels: the region of interest around
+        the model at the pose the robot expects (the tracker's estimate moved with the tool
+        since its last frame, else the grasp's prediction), minus the robot's body at its
+        measured joints and the known cell."""
+        held = self.held
+        if held is None:
+            raise RuntimeError("segment: no object is held")
+        T_tool = self.tool_pose(held.arm)
+        tracker = held.tracker
+        if tracker is not None and self._last_tool is not None:
+            T_object = T_tool @ np.linalg.inv(self._last_tool) @ tracker.T_world_object
+        else:
+            T_object = T_tool @ held.T_tool_object
+        joints = {arm: self.robot.joint_positions(arm) for arm in self.kinematics.arm_names}
+        start = time.perf_counter()
+        segment = self.segmenter.segment(frame, joints, T_object, self.model)
+        self.log.segmentation_seconds += time.perf_counter() - start
+        return segment
+
     # --------------------------------------------------------------------------- tracking
     def _start_tracking(self) -> None:
         held = self.held
@@ -165,6 +218,7 @@ class Executor:
         if not self.config.track:
             return
         self._last_update_pose = T_object
+        self._last_tool = T_tool  # the tool when the tracker's estimate was last set
         if held.tracker is None:
             params = self.config.tracker
             # The executor, not the tracker, decides when the model grows, and at which pose
@@ -175,7 +229,7 @@ class Executor:
         else:
             held.tracker.reset(T_object, T_tool)
 
-    def _track(self, frame, update: bool = True) -> None:
+    def _track(self, frame, update: bool = True, segment: Segment | None = None) -> None:
         """Tracks the held object on `frame`; when it has turned far enough since the model last
         grew (a new viewpoint during the motion), the frame updates the model at a trusted
         pose."""
@@ -183,9 +237,11 @@ class Executor:
         if held is None or held.tracker is None:
             return
         T_tool = self.tool_pose(held.arm)
+        segment = segment if segment is not None else self.segment(frame)
         start = time.perf_counter()
-        result = held.tracker.track(frame, T_tool)
+        result = held.tracker.track(frame, T_tool, segment)
         self.log.tracking_seconds += time.perf_counter() - start
+        self._last_tool = T_tool
         self.log.tracking_frames += 1
         self.tracked.append(
             (frame.time, np.array(result.T_world_object), result.fitness, result.lost)
@@ -194,12 +250,12 @@ class Executor:
             return
         T_predicted = T_tool @ held.T_tool_object
         turned = pose_error(T_predicted, self._last_update_pose)[1]
-        visible = int(np.count_nonzero(frame.target_mask)) >= MIN_VIEW_PIXELS
+        visible = int(np.count_nonzero(segment.target_mask)) >= MIN_VIEW_PIXELS
         if visible and turned >= math.radians(self.config.update_model_every_deg):
             T = self.trusted_pose(result, T_tool)
             if T is not None:
                 start = time.perf_counter()
-                held.tracker.update_model(frame, T)
+                held.tracker.update_model(frame, T, segment)
                 self.log.model_seconds += time.perf_counter() - start
                 self.log.model_updates += 1
                 self._last_update_pose = T_predicted
@@ -217,16 +273,25 @@ class Executor:
 
     def check_pose(self, where: str) -> AdaptationDecision | None:
         """Before a risky action: frames now (the arm is still), tracked, and the pose compared
-        with the plan's expectation. When no frame fits (the arm hides the object, say) but the
-        track was good during the motion that brought it here, or the vacuum's seal holds (a
-        rigid grasp), the gripper's prediction stands in ("keep", logged as predicted); a track
-        lost for the whole motion of a hand grasp is a tracking failure."""
+        with the plan's expectation (`adapt_to_tracking`: keep, correct or re-plan).
+
+        Who is right, the tracker or the gripper? The gripper's prediction (the tool's pose
+        and the grasp) assumes a rigid grasp, which neither the bellows cup nor the fingers are;
+        the tracker is wrong when its fit is (a wrong fit to a partial model). The evidence is
+        the tracker's own consistency: the frames at the check are taken with the arm still, so
+        the object does not move between them; fits of those frames that agree with one
+        another (within the `ignore_*` thresholds) are believed, whatever the gripper says.
+        Fits that disagree, or no fit at all, are not: then the gripper's word stands ("keep",
+        logged as predicted) while it reports a hold and the track was good during the motion
+        here, else it is a tracking failure."""
         held = self.held
         if held is None or held.tracker is None:
             return None
         tracker = held.tracker
         recent = len(tracker.results)
-        result = None
+        thresholds = self.config.adaptation
+        T_tool = self.tool_pose(held.arm)
+        fits = []
         for attempt in range(self.config.checkpoint_frames):
             if attempt > 0:
                 self.robot.wait(FRAME_PERIOD)  # the next frame of the stream, the arm still
@@ -235,39 +300,147 @@ class Executor:
             if self.on_frame is not None:
                 self.on_frame(frame)
             if not tracker.results[-1].lost:
-                result = tracker.results[-1]
+                fits.append(tracker.results[-1])
+            if len(fits) >= 2:
                 break
+        consistent = bool(fits) and all(
+            pose_error(f.T_world_object, fits[-1].T_world_object)[0]
+            <= thresholds.ignore_translation
+            and pose_error(f.T_world_object, fits[-1].T_world_object)[1]
+            <= thresholds.ignore_rotation
+            for f in fits
+        )
         predicted = False
-        if result is None:
+        if fits and consistent:
+            decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds)
+        else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            if self._rigid_hold() or any(not r.lost for r in window):
+            if self._gripper_holds() and any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
-                decision = adapt_to_tracking(self.tool_pose(held.arm), held.T_tool_object, None)
-        else:
-            decision = adapt_to_tracking(
-                self.tool_pose(held.arm), held.T_tool_object, result, self.config.adaptation
-            )
-            if decision.kind == "replan" and self._rigid_hold():
-                # A fit beyond any correction while the vacuum's seal holds: the rigid grasp is
-                # the better estimate (a partial model fits new faces badly). A hand's grasp is
-                # not rigid (the object turns between the pads under its weight): its slip is
-                # re-planned.
-                predicted = True
-                decision = AdaptationDecision(
-                    "keep", decision.translation_error, decision.rotation_error
-                )
+                decision = adapt_to_tracking(T_tool, held.T_tool_object, None)
         self.log.decisions.append(
             {
                 "before": where,
                 "kind": decision.kind,
                 "predicted": predicted,
+                "fits": len(fits),
                 "translation_error_m": decision.translation_error,
                 "rotation_error_deg": float(np.degrees(decision.rotation_error)),
             }
         )
         return decision
+
+    # --------------------------------------------------------------------- local correction
+    def correct(self, steps: list, i: int, decision: AdaptationDecision):
+        """The local correction before step `i` (Sec. V): the holding arm moves so that the
+        object, held as tracking observed it, is where the plan expects it now; the straight
+        moves of that arm that follow (the insertion, the retreat after the release or the
+        handoff) are re-made from the corrected configuration with the same displacement of the
+        tool. Returns (the correction's joint path, the steps from `i` on), or None when the
+        correction is out of reach or collides (then re-plan): every re-made path is checked
+        with the planner's collision model (see _free)."""
+        held = self.held
+        if held is None or self.planner is None or decision.T_tool_object is None:
+            return None
+        arm = held.arm
+        q_now = self.robot.joint_positions(arm)
+        T_tool = self.tool_pose(arm)
+        T_object_expected = T_tool @ held.T_tool_object
+        T_goal = T_object_expected @ np.linalg.inv(decision.T_tool_object)
+        fix = self.kinematics.cartesian_path(arm, q_now, T_goal, 0.002)
+        if not len(fix):
+            return None
+        q = np.asarray(fix[-1])
+        if pose_error(self.kinematics.tip_pose(arm, q), T_goal)[0] > 0.002:
+            return None
+        correction = Step("move", arm, "correction", np.asarray(fix), True, held.grasp)
+        made = []
+        q_planned = q_now
+        for step in steps[i:]:
+            if (
+                step.arm != arm
+                or step.type not in ("move", "insert")
+                or step.label in ("transfer", "to_handoff", "to_view", "to_prehandoff", "home")
+            ):
+                made.append(step)
+                continue
+            path = np.asarray(step.path)
+            if step.label not in ("insert", "retreat") or not len(path):
+                made.append(step)
+                q_planned = path[-1] if len(path) else q_planned
+                continue
+            # A straight move: the same displacement of the tool from where the arm now is.
+            start = self.kinematics.tip_pose(arm, q_planned)
+            end = self.kinematics.tip_pose(arm, path[-1])
+            target = self.kinematics.tip_pose(arm, q)
+            target[:3, 3] += end[:3, 3] - start[:3, 3]
+            line = self.kinematics.cartesian_path(arm, q, target, 0.002)
+            if (
+                not len(line)
+                or pose_error(self.kinematics.tip_pose(arm, line[-1]), target)[0] > 0.002
+            ):
+                return None
+            line = np.asarray(line[1:])
+            if step.type == "insert":
+                # As deep as the robot allows from here (the planner's rule): the insertion ends
+                # before the first waypoint that would collide.
+                line = line[: self._free_prefix(line, decision)]
+                if not len(line):
+                    return None
+            made.append(replace(step, path=line))
+            q_planned, q = path[-1], np.asarray(line[-1])
+        if not self._free([correction, *made], decision):
+            return None
+        return correction.path[1:], made
+
+    def _free_prefix(self, path: np.ndarray, decision: AdaptationDecision) -> int:
+        """How many waypoints of the holding arm's `path` are collision-free from the start, the
+        object (S | U) carried at the observed grasp."""
+        held = self.held
+        other = "right" if held.arm == "left" else "left"
+        q_other = self.robot.joint_positions(other)
+        saved = self.model.T_world_object
+        try:
+            for k, q in enumerate(path):
+                q_left, q_right = (q, q_other) if held.arm == "left" else (q_other, q)
+                self.model.T_world_object = (
+                    self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
+                )
+                if self.planner.colliding_pairs(q_left, q_right, self.model, held.arm):
+                    return k
+        finally:
+            self.model.T_world_object = saved
+        return len(path)
+
+    def _free(self, steps: list, decision: AdaptationDecision) -> bool:
+        """Whether the re-made paths of `steps` are collision-free: the correction and the
+        insertion with the object (S | U) carried at the observed grasp, a retreat (the object
+        released or handed over) for the robot against the cell and itself."""
+        held = self.held
+        other = "right" if held.arm == "left" else "left"
+        q_other = self.robot.joint_positions(other)
+        saved = self.model.T_world_object
+        try:
+            for step in steps:
+                if step.arm != held.arm or step.label not in ("correction", "insert", "retreat"):
+                    continue
+                carried = step.label != "retreat"
+                for q in np.asarray(step.path):
+                    q_left, q_right = (q, q_other) if held.arm == "left" else (q_other, q)
+                    if carried:
+                        self.model.T_world_object = (
+                            self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
+                        )
+                        hit = self.planner.colliding_pairs(q_left, q_right, self.model, held.arm)
+                    else:
+                        hit = self.planner.colliding_pairs(q_left, q_right)
+                    if hit:
+                        return False
+        finally:
+            self.model.T_world_object = saved
+        return True
 
     def trusted_pose(self, result, T_tool=None):
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
@@ -293,27 +466,25 @@ class Executor:
         if held is None:
             raise RuntimeError("observe: no object is held")
         T = None
-        if np.count_nonzero(frame.target_mask) >= MIN_VIEW_PIXELS:
+        segment = self.segment(frame)
+        if np.count_nonzero(segment.target_mask) >= MIN_VIEW_PIXELS:
             if held.tracker is None:
                 T = self.tool_pose(held.arm) @ held.T_tool_object
             else:
-                self._track(frame, update=False)
+                self._track(frame, update=False, segment=segment)
                 T = self.trusted_pose(held.tracker.results[-1])
         if T is None:
             self._locate()
             return False
         if held.tracker is not None:
-            held.tracker.update_model(frame, T)  # the model, and the tracker's target with it
+            # The model, and the tracker's target with it.
+            held.tracker.update_model(frame, T, segment)
         else:
             self.model.update(
-                frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
-                occluder_mask=frame.robot_mask,
+                frame.depth, segment.target_mask, frame.intrinsics, frame.T_world_camera, T,
+                occluder_mask=segment.robot_mask,
             )  # fmt: skip
         return True
-
-    def _rigid_hold(self) -> bool:
-        """The vacuum's seal holds the object: a rigid grasp, whose prediction is exact."""
-        return self.held is not None and self.held.arm == self.vacuum_arm and self._gripper_holds()
 
     def _gripper_holds(self) -> bool:
         """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
@@ -350,17 +521,35 @@ class Executor:
 
     def _run(self, plan, stop_after: str | None, accept_corrections: bool) -> ExecutionReport:
         contact = False
-        for i, action in enumerate(plan.actions):
+        steps = [Step.of(a) for a in plan.actions]
+        i = 0
+        while i < len(steps):
+            action = steps[i]
             kind, arm = action.type, action.arm
             risky = kind == "insert" or (
                 kind == "move" and action.label == "approach" and self.held is not None
             )
-            if risky and self.held is not None:
+            if risky and self.held is not None and self.config.adapt:
                 decision = self.check_pose(action.label)
                 if decision is not None and decision.kind == "tracking_failure":
                     return ExecutionReport("tracking_failure", i, "lost the object", decision)
-                tolerated = ("keep", "correct") if accept_corrections else ("keep",)
-                if decision is not None and decision.kind not in tolerated:
+                if decision is not None and decision.kind == "correct":
+                    corrected = self.correct(steps, i, decision)
+                    self.log.decisions[-1]["applied"] = corrected is not None
+                    if corrected is not None:
+                        fix, steps[i:] = corrected
+                        if len(fix):
+                            self.robot.execute(
+                                self.held.arm, fix, on_frame=self._stream(True),
+                                speed_scale=self._guarded_scale(self.held.arm, fix),
+                            )  # fmt: skip
+                        # The object is where the plan expects it, held as observed.
+                        self.held.T_tool_object = np.asarray(decision.T_tool_object)
+                        action = steps[i]
+                        kind, arm = action.type, action.arm
+                    elif not accept_corrections:
+                        return ExecutionReport("replan", i, action.label, decision)
+                elif decision is not None and decision.kind == "replan":
                     return ExecutionReport("replan", i, action.label, decision)
             self.log.actions.append(
                 {"label": action.label, "type": kind, "arm": arm, "start": self.robot.time}
@@ -407,6 +596,7 @@ class Executor:
                 return ExecutionReport("pick_failure", i + 1, "the vacuum lost the object")
             if stop_after is not None and action.label == stop_after:
                 return ExecutionReport("stopped", i + 1, insertion_contact=contact)
+            i += 1
         if self.held is None:  # released: let the object come to rest before anyone looks
             self.robot.wait(self.config.settle_time)
         return ExecutionReport("done", len(plan.actions), insertion_contact=contact)

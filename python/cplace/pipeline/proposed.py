@@ -260,7 +260,7 @@ class Pipeline:
 
     def _first_view(self, robot, on_frame, result: PipelineResult):
         """The model from the first view, and the executor that will track it."""
-        frame = robot.capture(rgb=on_frame is not None)
+        frame = robot.first_view(rgb=on_frame is not None)
         model = _core.ObjectModel.from_view(
             frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
             robot.table_height, self.config.perception,
@@ -278,6 +278,7 @@ class Pipeline:
             tools = self._setup(robot, kinematics)
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
+        executor.planner = tools["planner"]  # its collision model checks local corrections
         return RunContext(model=model, executor=executor, **tools)
 
     def planning_object(self, model):

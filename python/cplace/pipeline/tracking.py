@@ -12,22 +12,21 @@ import numpy as np
 from .. import _core
 
 
-def segment_points(frame) -> np.ndarray:
-    """World-frame points of the target mask in `frame`, without the robot's own pixels (of
-    either arm).
+def segment_points(frame, segment) -> np.ndarray:
+    """World-frame points of `segment`'s target pixels in `frame`, without the robot's own.
 
-    `frame` needs `intrinsics`, `T_world_camera`, `depth`, `target_mask` and `robot_mask` (a
-    `cplace.sim.CameraFrame`, or a real sensor's frame with the same fields).
+    `frame` needs `intrinsics`, `T_world_camera` and `depth`; `segment` a `target_mask` and a
+    `robot_mask` of the frame's size (a `Segment` from `FrameSegmenter`, or the first view's).
     """
-    mask = np.asarray(frame.target_mask, dtype=bool) & ~np.asarray(frame.robot_mask, dtype=bool)
+    mask = np.asarray(segment.target_mask, dtype=bool) & ~np.asarray(segment.robot_mask, bool)
     return _core.back_project(frame.intrinsics, frame.depth, mask, frame.T_world_camera)
 
 
-def object_frame_points(frame, T_world_object) -> np.ndarray:
+def object_frame_points(frame, segment, T_world_object) -> np.ndarray:
     """The target's points in `frame` (robot pixels removed), in the frame of an object at
     `T_world_object`."""
     T = np.linalg.inv(np.asarray(T_world_object, dtype=np.float64))
-    return segment_points(frame) @ T[:3, :3].T + T[:3, 3]
+    return segment_points(frame, segment) @ T[:3, :3].T + T[:3, 3]
 
 
 def _thin(points, leaf: float) -> np.ndarray:
@@ -99,34 +98,35 @@ class InHandTracker:
         self._tracker.reset(np.asarray(T_world_object), np.asarray(T_world_tool))
         self._last_update_pose = np.array(T_world_object, dtype=np.float64)
 
-    def track(self, frame, T_world_tool, robot_points=None):
-        """One frame: returns the `TrackingResult`; may update the model from a new viewpoint."""
-        result = self._tracker.track(segment_points(frame), np.asarray(T_world_tool), robot_points)
+    def track(self, frame, T_world_tool, segment, robot_points=None):
+        """One frame and its `segment` (see segment_points): returns the `TrackingResult`; may
+        update the model from a new viewpoint."""
+        points = segment_points(frame, segment)
+        result = self._tracker.track(points, np.asarray(T_world_tool), robot_points)
         self.results.append(result)
         if not result.lost:
             turned = _rotation_angle(
                 self._last_update_pose[:3, :3].T @ result.T_world_object[:3, :3]
             )
             if turned >= self.update_model_every:
-                self.update_model(frame, result.T_world_object)
+                self.update_model(frame, result.T_world_object, segment)
         return result
 
-    def update_model(self, frame, T_world_object) -> None:
-        """Updates S and U from `frame` with the object at `T_world_object`; robot pixels never
-        carve. The tracker then registers against the grown S."""
-        mask = np.asarray(frame.target_mask, dtype=bool)
+    def update_model(self, frame, T_world_object, segment) -> None:
+        """Updates S and U from `frame` and its `segment` with the object at `T_world_object`;
+        robot pixels never carve. The tracker then registers against the grown S."""
         self.model.update(
             frame.depth,
-            mask,
+            np.asarray(segment.target_mask, dtype=bool),
             frame.intrinsics,
             frame.T_world_camera,
             np.asarray(T_world_object),
-            occluder_mask=np.asarray(frame.robot_mask, dtype=bool),
+            occluder_mask=np.asarray(segment.robot_mask, dtype=bool),
         )
         if self._uses_voxels:
             self.surface_points = self.model.observed_points()
         else:
-            new = object_frame_points(frame, T_world_object)
+            new = object_frame_points(frame, segment, T_world_object)
             self.surface_points = _thin(np.vstack([self.surface_points, new]), self.cloud_leaf)
         self._tracker.set_model_points(self.surface_points)
         self._last_update_pose = np.array(T_world_object, dtype=np.float64)

@@ -6,11 +6,12 @@ the arms' motion (motion.py), the RGB-D sensor (sensor.py and camera.py) and the
 `SimulatedRobot` (interface.py) is all of it that the pipeline sees.
 """
 
-from .camera import CameraFrame, look_at
+from .camera import CameraFrame, FirstView, SensorFrame, look_at
 from .config import (
     SENSOR_PRESETS,
     CameraConfig,
     DepthNoiseConfig,
+    DisturbanceConfig,
     FingerConfig,
     ObjectConfig,
     SceneConfig,
@@ -30,14 +31,17 @@ __all__ = [
     "CameraConfig",
     "CameraFrame",
     "DepthNoiseConfig",
+    "DisturbanceConfig",
     "ExecutionResult",
     "FingerConfig",
+    "FirstView",
     "Judge",
     "Judgement",
     "ObjectConfig",
     "RobotModel",
     "SafetyViolation",
     "SceneConfig",
+    "SensorFrame",
     "SimulatedRobot",
     "VacuumConfig",
     "World",

@@ -29,8 +29,31 @@ ROBOT_LABEL_BASE = 100
 
 
 @dataclass(frozen=True, eq=False)
+class SensorFrame:
+    """One frame as a real RGB-D sensor gives it, and all that the pipeline receives of a frame
+    after the first view: depth (and colour), the camera, the time. No segmentation: the
+    pipeline segments such frames itself (`cplace.pipeline.FrameSegmenter`)."""
+
+    time: float  # seconds
+    intrinsics: CameraIntrinsics
+    T_world_camera: np.ndarray  # 4x4, camera to world
+    depth: np.ndarray  # HxW float32, metres, 0 = no return
+    rgb: np.ndarray | None  # HxWx3 uint8, when rendered
+
+
+@dataclass(frozen=True, eq=False)
+class FirstView(SensorFrame):
+    """The task's first view: a frame with the target's mask (the paper's T_mask), the one
+    segmentation a real robot is given."""
+
+    target_mask: np.ndarray  # HxW bool, where depth has a return
+
+
+@dataclass(frozen=True, eq=False)
 class CameraFrame:
-    """One frame of the sensor, as the pipeline receives it."""
+    """One frame of the simulated sensor with the renderer's labels: the simulator's own record
+    (the judge's, the recorder's). The pipeline gets `first_view()` once, then
+    `sensor_frame()`s."""
 
     time: float  # simulated time, seconds
     intrinsics: CameraIntrinsics
@@ -49,6 +72,17 @@ class CameraFrame:
     @property
     def robot_mask(self) -> np.ndarray:
         return np.isin(self.labels, self.robot_labels)
+
+    def sensor_frame(self) -> SensorFrame:
+        """The frame without its labels, as a real sensor gives it."""
+        return SensorFrame(self.time, self.intrinsics, self.T_world_camera, self.depth, self.rgb)
+
+    def first_view(self) -> FirstView:
+        """The frame with the target's mask and no other label."""
+        return FirstView(
+            self.time, self.intrinsics, self.T_world_camera, self.depth, self.rgb,
+            target_mask=self.target_mask,
+        )  # fmt: skip
 
     def gripper_mask(self, arm: str) -> np.ndarray:
         if arm not in self.gripper_labels:

@@ -87,6 +87,62 @@ class VacuumConfig:
     max_axis_angle_deg: float = 15.0  # tool axis vs. surface normal, degrees
     overload_time: float = 0.03  # overload sustained this long (seconds) breaks the seal
     seal_time: float = 0.1  # after attaching, loads are not judged for this long (seconds)
+    # "bellows": the seal is a pivot at the cup's face with the bellows' springs about it, and
+    # slides over the surface under shear; "rigid": the object is fixed to the cup (for tests
+    # that need an exact grasp). See third_party_notes.md for where the numbers come from.
+    compliance: Literal["bellows", "rigid"] = "bellows"
+    tilt_stiffness: float = 4.0  # restoring moment per radian of tilt off the cup's axis, N m
+    twist_stiffness: float = 1.5  # ... per radian of twist about the cup's axis, N m
+    angular_damping: float = 0.1  # N m s per radian
+    # Past this tilt the bellows are folded flat on one side: ten times stiffer.
+    max_tilt_deg: float = 15.0
+    # The seal slides over the surface when the shear exceeds this times what the vacuum presses
+    # it on with (holding_force less the pull); it slides at (excess shear) / slide_damping.
+    slide_friction: float = 0.6
+    slide_damping: float = 40.0  # N s/m
+
+    def __post_init__(self) -> None:
+        for name in ("holding_force", "moment_capacity", "tilt_stiffness", "twist_stiffness",
+                     "slide_damping"):  # fmt: skip
+            if not getattr(self, name) > 0:
+                raise ValueError(f"vacuum.{name}: expected a positive value")
+        for name in ("shear_coefficient", "angular_damping", "slide_friction", "seal_time",
+                     "overload_time"):  # fmt: skip
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"vacuum.{name}: expected a non-negative value")
+        if not 0 < self.max_tilt_deg < 90:
+            raise ValueError(f"vacuum.max_tilt_deg: expected (0, 90), got {self.max_tilt_deg}")
+        if self.compliance not in ("bellows", "rigid"):
+            raise ValueError(
+                f"vacuum.compliance: expected 'bellows' or 'rigid', got {self.compliance!r}"
+            )
+
+
+@dataclass(frozen=True)
+class DisturbanceConfig:
+    """An in-hand disturbance of the simulated world, for experiments on tracking and
+    adaptation: once per trial, at a random moment of the vacuum's carry, the held object slips
+    in the cup by `slip` metres along the cup's face (in a random direction) and turns by
+    `turn_deg` about the cup's axis (either way). Off when both are 0."""
+
+    slip: float = 0.0  # metres
+    turn_deg: float = 0.0  # degrees
+    # The moment: uniform over this many seconds of carried motion (the arm moving while the
+    # cup holds the object), drawn from the world's seed.
+    window_s: tuple[float, float] = (0.3, 2.5)
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.slip <= 0.05:
+            raise ValueError(f"disturbance.slip: expected 0 to 0.05 m, got {self.slip}")
+        if not 0 <= self.turn_deg <= 45:
+            raise ValueError(f"disturbance.turn_deg: expected 0 to 45, got {self.turn_deg}")
+        lo, hi = self.window_s
+        if not 0 <= lo <= hi:
+            raise ValueError(f"disturbance.window_s: expected 0 <= start <= end, got {lo}, {hi}")
+
+    @property
+    def enabled(self) -> bool:
+        return self.slip > 0 or self.turn_deg > 0
 
 
 @dataclass(frozen=True)
@@ -148,6 +204,7 @@ class WorldConfig:
     scene: SceneConfig = field(default_factory=SceneConfig)
     camera: CameraConfig = field(default_factory=CameraConfig)
     vacuum: VacuumConfig = field(default_factory=VacuumConfig)
+    disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     fingers: FingerConfig = field(default_factory=FingerConfig)
 
     def __post_init__(self) -> None:

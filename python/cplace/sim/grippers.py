@@ -24,10 +24,24 @@ def _object_contact_links(robot: RobotBody, arm: str, engaged: bool) -> set[int]
     return {robot.link_index(n) for n in names}
 
 
+def _rotation_vector(R: np.ndarray) -> np.ndarray:
+    """The rotation vector (axis times angle, radians) of a rotation matrix."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.from_matrix(R).as_rotvec()
+
+
 class Vacuum:
     """The suction cup of the vacuum grasps (paper Sec. V): it seals on a surface that its face
-    meets squarely and holds the object by that seal, which complies, and breaks when the pull,
-    shear and moment on it exceed its capacity for long enough (the object drops)."""
+    meets squarely and holds the object by that seal, and the seal breaks when the pull, shear
+    and moment on it exceed its capacity for long enough (the object drops).
+
+    The cup complies as a bellows does (`VacuumConfig.compliance = "bellows"`): the seal is a
+    pivot at the cup's face about which the object tilts and twists against the bellows'
+    springs (stiffer once folded flat), and the seal slides over the surface when the shear
+    exceeds its friction, which the vacuum's pressing sets. A heavy or off-centre object so
+    sags, swings during fast motions and creeps in the cup, as on a real robot. "rigid" fixes the
+    object to the cup instead."""
 
     def __init__(self, physics: Physics, config: VacuumConfig, robot: RobotBody, scene: Scene):
         self._physics = physics
@@ -37,6 +51,13 @@ class Vacuum:
         self._cup = robot.link_index(CUP_LINK)
         self.on = False  # the vacuum is switched on
         self._constraint: int | None = None  # the seal, while it holds the object
+        self._bellows = config.compliance == "bellows"
+        # Bellows: the object's orientation in the cup's frame at rest, and the seal's point on
+        # the object (its centre-of-mass frame), which moves when the seal slides.
+        self._R_cup_object_rest = np.eye(3)
+        self._pivot_object = np.zeros(3)
+        self.tilt = 0.0  # the bellows' tilt off the rest orientation at the last step, radians
+        self.slide = 0.0  # how far the seal has slid over the surface since it formed, metres
         self._attached_at = 0.0  # simulated time the seal formed
         self._overload = 0.0  # seconds the seal has been overloaded without a break
         self.load = 0.0  # the seal's load at the last step: 1 is its capacity
@@ -70,18 +91,27 @@ class Vacuum:
         if self._constraint is not None:
             self._physics(pb.removeConstraint, self._constraint)
             self._constraint = None
+            if self._bellows:
+                self._collide_cup(True)
         self._overload = 0.0
 
+    def _collide_cup(self, enable: bool) -> None:
+        self._physics(
+            pb.setCollisionFilterPair, self._robot.body, self._scene.truth.body, self._cup, -1,
+            int(enable),
+        )  # fmt: skip
+
     def _seal(self, cup_point, object_point, q_object_cup) -> None:
-        """Fixes the object to the cup: `cup_point` in the cup's inertial frame coincides with
-        `object_point` in the object's, with the cup turned by `q_object_cup` in the object's."""
+        """Seals the object to the cup: `cup_point` in the cup's inertial frame coincides with
+        `object_point` in the object's, with the cup turned by `q_object_cup` in the object's
+        (fixed, or the rest orientation of the bellows' springs)."""
         self._constraint = self._physics(
             pb.createConstraint,
             self._robot.body,
             self._cup,
             self._scene.truth.body,
             -1,
-            pb.JOINT_FIXED,
+            pb.JOINT_POINT2POINT if self._bellows else pb.JOINT_FIXED,
             [0, 0, 0],
             list(cup_point),
             list(object_point),
@@ -91,6 +121,42 @@ class Vacuum:
         self._physics(
             pb.changeConstraint, self._constraint, maxForce=5.0 * self._config.holding_force
         )
+        if self._bellows:
+            # The bellows, not the cup's rigid rim, carry the moment: the rim does not collide
+            # with the sealed object.
+            self._collide_cup(False)
+            # The springs' rest: the object as it is now, in the cup link's frame.
+            R_world_object = self._scene.object_inertial_pose()[:3, :3]
+            self._R_cup_object_rest = self._robot.link_pose(CUP_LINK)[:3, :3].T @ R_world_object
+            self._pivot_object = np.asarray(object_point, dtype=np.float64)
+            self.tilt = self.slide = 0.0
+
+    def apply_control(self) -> None:
+        """Before a physics step: the bellows' spring and damping moments between the cup and
+        the sealed object (equal and opposite, so that the wrist's sensor feels them)."""
+        if not (self._bellows and self._constraint is not None):
+            return
+        torque = self._bellows_moment()
+        body, cup = self._scene.truth.body, self._cup
+        self._physics(pb.applyExternalTorque, body, -1, list(torque), pb.WORLD_FRAME)
+        self._physics(pb.applyExternalTorque, self._robot.body, cup, list(-torque), pb.WORLD_FRAME)
+
+    def _bellows_moment(self) -> np.ndarray:
+        """The moment the bellows exert on the object (world frame, N m)."""
+        v = self._config
+        T_cup = self._robot.link_pose(CUP_LINK)
+        axis = T_cup[:3, 2]
+        R_object = self._scene.object_inertial_pose()[:3, :3]
+        R_rest = T_cup[:3, :3] @ self._R_cup_object_rest
+        error = _rotation_vector(R_object @ R_rest.T)  # world frame: rest -> now
+        twist = np.dot(error, axis) * axis
+        tilt = error - twist
+        self.tilt = float(np.linalg.norm(tilt))
+        k_tilt = v.tilt_stiffness * (10.0 if self.tilt > math.radians(v.max_tilt_deg) else 1.0)
+        _, w_object = self._physics(pb.getBaseVelocity, self._scene.truth.body)
+        w_cup = self._physics(pb.getLinkState, self._robot.body, self._cup, 1)[7]
+        relative = np.asarray(w_object) - np.asarray(w_cup)
+        return -k_tilt * tilt - v.twist_stiffness * twist - v.angular_damping * relative
 
     def _try_attach(self) -> None:
         v = self._config
@@ -119,16 +185,40 @@ class Vacuum:
             or np.linalg.norm(offset - np.dot(offset, axis) * axis) > 0.012
         ):
             return
+        self._seal_at(contact)
+        self._attached_at = self._physics.time
+        self._overload = 0.0
+
+    def _seal_at(self, point) -> None:
+        """Seals the object to the cup as they are now, the seal at the world `point`."""
         T_world_cup = self._robot.link_inertial_pose(CUP_LINK)
-        T_world_obj_inertial = self._scene.object_inertial_pose()
-        pivot_cup = np.linalg.inv(T_world_cup) @ np.append(contact, 1.0)
-        T_inertial_world = np.linalg.inv(T_world_obj_inertial)
-        pivot_obj = T_inertial_world @ np.append(contact, 1.0)
+        T_inertial_world = np.linalg.inv(self._scene.object_inertial_pose())
+        pivot_cup = np.linalg.inv(T_world_cup) @ np.append(point, 1.0)
+        pivot_obj = T_inertial_world @ np.append(point, 1.0)
         R_rel = T_inertial_world[:3, :3] @ T_world_cup[:3, :3]
         _, q_rel = matrix_to_pose(np.block([[R_rel, np.zeros((3, 1))], [np.zeros((1, 3)), 1]]))
         self._seal(pivot_cup[:3], pivot_obj[:3], q_rel)
-        self._attached_at = self._physics.time
-        self._overload = 0.0
+
+    def _slide(self, tangential: np.ndarray, shear: float, pull: float) -> None:
+        """The seal slides over the surface while the shear exceeds its friction: the object
+        moves against the cup along the shear it bears (the constraint's force on the object is
+        the opposite of that on the cup)."""
+        v = self._config
+        limit = v.slide_friction * max(0.0, v.holding_force - pull)
+        if shear <= limit or shear <= 0:
+            return
+        step = (shear - limit) / v.slide_damping * self._physics.time_step
+        direction = -tangential / shear  # the object's way, world frame
+        R_object = self._scene.object_inertial_pose()[:3, :3]
+        # The object's point at the cup moves the opposite way over the object.
+        self._pivot_object = self._pivot_object - R_object.T @ (direction * step)
+        self._physics(
+            pb.changeConstraint,
+            self._constraint,
+            jointChildPivot=list(self._pivot_object),
+            maxForce=5.0 * v.holding_force,
+        )
+        self.slide += step
 
     def disturb_held_object(self, T_cup_delta: np.ndarray) -> None:
         """Makes the object held by the vacuum slip in the cup: moves it by `T_cup_delta` (a rigid
@@ -144,13 +234,9 @@ class Vacuum:
         moved = T_world_cup @ T @ np.linalg.inv(T_world_cup) @ self._scene.object_pose()
         self._physics(pb.removeConstraint, self._constraint)
         self._scene.set_object_pose(moved)
-        # Re-seal with the cup where it is now relative to the object (the seal itself is kept:
-        # this is a slip, not a release).
-        T_inertial_cup = np.linalg.inv(
-            self._scene.object_inertial_pose()
-        ) @ self._robot.link_inertial_pose(CUP_LINK)
-        position, quaternion = matrix_to_pose(T_inertial_cup)
-        self._seal([0, 0, 0], position, quaternion)
+        # Re-seal at the cup's face where the object is now (the seal itself is kept: this is a
+        # slip, not a release).
+        self._seal_at(self._robot.tool_pose("left")[:3, 3])
 
     def update(self) -> None:
         """After a physics step: seals when the vacuum is on and the cup meets a surface; judges
@@ -163,11 +249,18 @@ class Vacuum:
             return
         v = self._config
         state = np.asarray(self._physics(pb.getConstraintState, self._constraint))
-        force, moment = state[:3], state[3:]
+        # The force on the cup: PyBullet reports a fixed constraint's on the parent (the cup),
+        # a point-to-point one's on the child (the object). The bellows pass their springs'
+        # moment; a fixed seal, the constraint's.
+        force = -state[:3] if self._bellows else state[:3]
+        moment = self._bellows_moment() if self._bellows else state[3:]
         axis = self._robot.tool_pose("left")[:3, 2]
         # The constraint force acts on the cup (parent): pulling it along its axis is tension.
         pull = max(0.0, float(np.dot(force, axis)))
-        shear = float(np.linalg.norm(force - np.dot(force, axis) * axis))
+        tangential = force - np.dot(force, axis) * axis
+        shear = float(np.linalg.norm(tangential))
+        if self._bellows and self._physics.time - self._attached_at >= v.seal_time:
+            self._slide(tangential, shear, pull)
         load = (
             pull / v.holding_force
             + shear / (v.shear_coefficient * v.holding_force)

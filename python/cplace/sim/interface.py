@@ -5,6 +5,10 @@ positions, trajectories, grippers, the wrist force/torque sensor), the camera an
 real cell would state it (the table's height and extent, the opening, the lab's wall). It has no
 path to the judge, the true object's shape or its true pose: a pipeline handed a
 `SimulatedRobot` cannot see what a real robot could not.
+
+Frames follow the same rule. `first_view()` gives the task's first frame with the target's mask
+(the paper's T_mask), and only before the robot has moved; every other frame (`capture()`, the
+stream during motions) is a `SensorFrame`, depth and colour without any segmentation.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .. import _core
-from .camera import CameraFrame
+from .camera import FirstView, SensorFrame
 from .motion import ExecutionResult
 from .robot import resolved_urdf_path
 from .scene import cell_environment
@@ -28,6 +32,7 @@ class SimulatedRobot:
         if not isinstance(world, World):
             raise TypeError(f"world: expected a cplace.sim.World, got {type(world).__name__}")
         self.__world = world  # name-mangled: not part of the interface
+        self.__moved = False  # the robot has acted: the first view's mask is gone
 
     # ---------------------------------------------------------------------------- the task
     @property
@@ -52,8 +57,19 @@ class SimulatedRobot:
         return str(resolved_urdf_path())
 
     # ----------------------------------------------------------------------------- sensing
-    def capture(self, rgb: bool = False) -> CameraFrame:
-        return self.__world.capture(rgb=rgb)
+    def first_view(self, rgb: bool = False) -> FirstView:
+        """The task's first frame with the target's mask; before the robot's first command
+        only (RuntimeError after it: from then on the pipeline segments frames itself)."""
+        if self.__moved:
+            raise RuntimeError(
+                "first_view: the target mask is given for the first view only, before the "
+                "robot moves; segment later frames from capture()"
+            )
+        return self.__world.capture(rgb=rgb).first_view()
+
+    def capture(self, rgb: bool = False) -> SensorFrame:
+        """A frame now: depth (and colour), without segmentation."""
+        return self.__world.capture(rgb=rgb).sensor_frame()
 
     @property
     def camera_intrinsics(self) -> _core.CameraIntrinsics:
@@ -85,18 +101,21 @@ class SimulatedRobot:
         self,
         arm: str,
         path,
-        on_frame: Callable[[CameraFrame], None] | None = None,
+        on_frame: Callable[[SensorFrame], None] | None = None,
         guard: Callable[[], bool] | None = None,
         speed_scale: float | None = None,
     ) -> ExecutionResult:
         """Follows a joint path; `guard` ends it early, `speed_scale` (a fraction of the
         velocity limits) slows it down."""
+        self.__moved = True
+        stream = None if on_frame is None else (lambda frame: on_frame(frame.sensor_frame()))
         return self.__world.execute(
-            arm, path, on_frame=on_frame, guard=guard, speed_scale=speed_scale
+            arm, path, on_frame=stream, guard=guard, speed_scale=speed_scale
         )
 
     def suction(self, on: bool) -> bool:
         """Vacuum on or off; whether the cup holds something afterwards (its pressure sensor)."""
+        self.__moved = True
         return self.__world.suction(on)
 
     @property
@@ -105,9 +124,11 @@ class SimulatedRobot:
 
     def close_fingers(self) -> float:
         """Closes the hand; returns the width between the pads (about 0: nothing grasped)."""
+        self.__moved = True
         return self.__world.close_fingers()
 
     def open_fingers(self) -> float:
+        self.__moved = True
         return self.__world.open_fingers()
 
     def finger_width(self) -> float:

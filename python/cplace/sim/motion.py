@@ -74,6 +74,7 @@ class Motion:
         self.targets = {a: np.array(ARM_SPECS[a].home) for a in ARMS}
         self._target_velocities = {a: np.zeros(7) for a in ARMS}
         self.move_time = 0.0  # simulated seconds the arms have been in motion
+        self.following = False  # an arm is following a path now
         for a in ARMS:
             for joint, q in zip(self._joints[a], self.targets[a], strict=True):
                 physics(pb.resetJointState, robot.body, joint, q)
@@ -145,10 +146,14 @@ class Motion:
         stream = {"count": 0, "frames": 0}
         knots = np.vstack((self.targets[arm].copy(), path))
         stopped = False
-        for run in _runs_between_corners(knots / vmax, self._config.corner_angle_deg):
-            stopped = self._follow(arm, knots[run], vmax, on_frame, guard, frame_every, stream)
-            if stopped:
-                break
+        self.following = True
+        try:
+            for run in _runs_between_corners(knots / vmax, self._config.corner_angle_deg):
+                stopped = self._follow(arm, knots[run], vmax, on_frame, guard, frame_every, stream)
+                if stopped:
+                    break
+        finally:
+            self.following = False
         current = self._robot.joint_positions(arm) if stopped else knots[-1].copy()
         self.targets[arm] = current.copy()
         self._target_velocities[arm] = np.zeros(7)

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
+from ..urdf import Visual, link_visuals, origin_matrix
 from .physics import Physics, pose_matrix
 
 ARMS = ("left", "right")
@@ -131,35 +132,6 @@ def _write_if_changed(path: Path, text: str) -> None:
         os.replace(scratch, path)
 
 
-def _origin(element: ET.Element | None) -> np.ndarray:
-    T = np.eye(4)
-    if element is None:
-        return T
-    xyz = [float(v) for v in element.get("xyz", "0 0 0").split()]
-    r, p, y = (float(v) for v in element.get("rpy", "0 0 0").split())
-    T[:3, :3] = rpy_matrix(r, p, y)
-    T[:3, 3] = xyz
-    return T
-
-
-def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = (
-        np.cos(roll),
-        np.sin(roll),
-        np.cos(pitch),
-        np.sin(pitch),
-        np.cos(yaw),
-        np.sin(yaw),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
 def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
     k = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return np.eye(3) + np.sin(angle) * k + (1 - np.cos(angle)) * k @ k
@@ -179,18 +151,6 @@ class Joint:
     effort: float
 
 
-@dataclass(frozen=True)
-class Visual:
-    """One visual element of a link: a mesh file, box or cylinder at `origin` in the link frame."""
-
-    link: str
-    origin: np.ndarray
-    kind: str  # "mesh", "box", "cylinder"
-    filename: str | None = None
-    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    size: tuple[float, ...] = ()  # box: (x, y, z); cylinder: (radius, length)
-
-
 class RobotModel:
     """Kinematics of the dual-arm robot, read from the URDF (no physics client needed)."""
 
@@ -205,7 +165,7 @@ class RobotModel:
                 kind=j.get("type"),
                 parent=j.find("parent").get("link"),
                 child=j.find("child").get("link"),
-                origin=_origin(j.find("origin")),
+                origin=origin_matrix(j.find("origin")),
                 axis=np.array([float(v) for v in axis.get("xyz").split()])
                 if axis is not None
                 else np.array([0.0, 0.0, 1.0]),
@@ -215,22 +175,7 @@ class RobotModel:
                 effort=float(limit.get("effort", 0)) if limit is not None else 0.0,
             )
         self.links = [link.get("name") for link in root.findall("link")]
-        self.visuals: list[Visual] = []
-        for link in root.findall("link"):
-            for v in link.findall("visual"):
-                geometry = v.find("geometry")[0]
-                origin = _origin(v.find("origin"))
-                if geometry.tag == "mesh":
-                    scale = tuple(float(s) for s in geometry.get("scale", "1 1 1").split())
-                    self.visuals.append(
-                        Visual(link.get("name"), origin, "mesh", geometry.get("filename"), scale)
-                    )
-                elif geometry.tag == "box":
-                    size = tuple(float(s) for s in geometry.get("size").split())
-                    self.visuals.append(Visual(link.get("name"), origin, "box", size=size))
-                elif geometry.tag == "cylinder":
-                    size = (float(geometry.get("radius")), float(geometry.get("length")))
-                    self.visuals.append(Visual(link.get("name"), origin, "cylinder", size=size))
+        self.visuals: list[Visual] = link_visuals(root)
         self._parent_joint = {j.child: j for j in self.joints.values()}
 
     def chain(self, link: str) -> list[Joint]:

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from functools import cache
 
 import numpy as np
 import pybullet as pb
-import trimesh
 
 from cplace import CameraIntrinsics, MeshRasterizer
 
+from ..urdf import boxes_mesh, visual_mesh
 from .camera import (
     LABEL_FLOOR,
     LABEL_RECEPTACLE,
@@ -42,23 +41,6 @@ BODY_LABELS = {
 }
 
 
-@cache
-def _visual_mesh(filename: str) -> tuple[np.ndarray, np.ndarray]:
-    mesh = trimesh.load(filename, force="mesh", process=False)
-    return np.asarray(mesh.vertices, dtype=np.float64), np.asarray(mesh.faces, dtype=np.int64)
-
-
-def _boxes_mesh(boxes) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices, faces) of boxes (each with a `pose` of its centre and a `size`), as one mesh."""
-    meshes = []
-    for b in boxes:
-        m = trimesh.creation.box(extents=np.asarray(b.size))
-        m.apply_transform(np.asarray(b.pose))
-        meshes.append(m)
-    m = trimesh.util.concatenate(meshes)
-    return np.asarray(m.vertices), np.asarray(m.faces)
-
-
 class Sensor:
     """The one fixed RGB-D sensor overlooking the pick and place regions (the paper's Azure
     Kinect): depth and labels from the core's rasterizer over the meshes and poses that PyBullet
@@ -87,27 +69,20 @@ class Sensor:
             )
         )
         self.T_world_camera = look_at(config.position, config.target)
+        # The last frame captured, with its labels: for the simulator's own observers (the
+        # recorder), which see the pipeline's frames without labels.
+        self.last_frame: CameraFrame | None = None
         self._noise = DepthNoise(config.noise, seed=int(rng.integers(2**31)))
         self._raster = MeshRasterizer(near_clip=NEAR)
         self._raster_static = [
-            (self._raster.add_mesh(*_boxes_mesh(boxes)), BODY_LABELS[name])
+            (self._raster.add_mesh(*boxes_mesh(boxes)), BODY_LABELS[name])
             for name, boxes in scene.boxes.items()
         ]
         shape = scene.truth.shape
         self._raster_object = self._raster.add_mesh(shape.surface_vertices, shape.surface_triangles)
         self._raster_robot = []  # (mesh handle, link index, T_link_visual)
         for visual in robot.model.visuals:
-            if visual.kind == "mesh":
-                vertices, faces = _visual_mesh(visual.filename)
-                vertices = vertices * np.asarray(visual.scale)
-            elif visual.kind == "box":
-                m = trimesh.creation.box(extents=visual.size)
-                vertices, faces = np.asarray(m.vertices), np.asarray(m.faces)
-            else:
-                m = trimesh.creation.cylinder(
-                    radius=visual.size[0], height=visual.size[1], sections=24
-                )
-                vertices, faces = np.asarray(m.vertices), np.asarray(m.faces)
+            vertices, faces = visual_mesh(visual)
             handle = self._raster.add_mesh(vertices, faces)
             self._raster_robot.append((handle, robot.link_index(visual.link), visual.origin))
         self._robot_link_indices = sorted({link for _, link, _ in self._raster_robot if link >= 0})
@@ -199,7 +174,7 @@ class Sensor:
         else:
             depth, labels = self._render_depth_labels(k)
             image = self._render_pybullet(False, intrinsics=k)[0] if rgb else None
-        return CameraFrame(
+        self.last_frame = CameraFrame(
             time=self._physics.time,
             intrinsics=k,
             T_world_camera=self.T_world_camera.copy(),
@@ -209,3 +184,4 @@ class Sensor:
             gripper_labels=self.gripper_labels,
             robot_labels=self.robot_labels,
         )
+        return self.last_frame

@@ -24,7 +24,7 @@ from .config import WorldConfig
 from .grippers import Fingers, Vacuum
 from .judge import Judge
 from .motion import ExecutionResult, Motion
-from .physics import Physics
+from .physics import Physics, rotation_z
 from .robot import FINGER_MAX_OPENING, TABLE_HEIGHT, RobotBody, arm_spec
 from .scene import Scene, object_from_config
 from .sensor import Sensor
@@ -55,6 +55,15 @@ class World:
 
     def _build(self, shape: ObjectShape) -> None:
         c, physics = self.config, self.physics
+        # The in-hand disturbance (config.disturbance): its own generator, so that enabling it
+        # leaves every other draw of the world as it was.
+        d = c.disturbance
+        rng = np.random.default_rng([c.seed, 0x5119])
+        self._slip_after = float(rng.uniform(*d.window_s))
+        self._slip_direction = float(rng.uniform(0.0, 2.0 * np.pi))
+        self._slip_sign = float(rng.choice([-1.0, 1.0]))
+        self._carried = 0.0  # seconds of carried motion so far
+        self.disturbed_at: float | None = None  # simulated time the slip happened
         physics(pb.setGravity, 0, 0, -9.81)
         physics(pb.setPhysicsEngineParameter, fixedTimeStep=c.time_step, numSolverIterations=100)
         self.robot = RobotBody(physics)
@@ -82,9 +91,25 @@ class World:
         for _ in range(steps):
             self.motion.apply_controls()
             self.fingers.apply_control()
+            self.vacuum.apply_control()
             self.physics.step()
             self.vacuum.update()
+            self._disturb()
             self._observe()
+
+    def _disturb(self) -> None:
+        """The configured slip, once, after `_slip_after` seconds of carried motion."""
+        d = self.config.disturbance
+        if not d.enabled or self.disturbed_at is not None:
+            return
+        if self.vacuum.holding and self.motion.following:
+            self._carried += self.physics.time_step
+            if self._carried >= self._slip_after:
+                c, s = np.cos(self._slip_direction), np.sin(self._slip_direction)
+                T = rotation_z(self._slip_sign * np.radians(d.turn_deg))
+                T[:3, 3] = [d.slip * c, d.slip * s, 0.0]
+                self.vacuum.disturb_held_object(T)
+                self.disturbed_at = self.physics.time
 
     def _observe(self) -> None:
         # PyBullet's contact manifolds keep points up to its contact threshold apart (millimetres
@@ -210,6 +235,11 @@ class World:
 
     def capture(self, rgb: bool = True, stream: bool = False) -> CameraFrame:
         return self.sensor.capture(rgb, stream)
+
+    @property
+    def last_frame(self) -> CameraFrame | None:
+        """The last frame the sensor captured, with its labels (for the simulator's observers)."""
+        return self.sensor.last_frame
 
     def render_rgb(self, T_world_camera: np.ndarray | None = None, intrinsics=None) -> np.ndarray:
         return self.sensor.render_rgb(T_world_camera, intrinsics)
