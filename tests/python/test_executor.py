@@ -136,3 +136,21 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     tracker.track = jumping
     decision = executor.check_pose("insert")
     assert decision.kind == "keep" and executor.log.decisions[-1]["predicted"]
+
+
+def test_the_shape_displacement_ignores_turns_a_symmetric_shape_cannot_show():
+    from cplace.pipeline import shape_displacement
+
+    rng = np.random.default_rng(0)
+    # A can: points on a cylinder of radius 3.3 cm and height 25 cm about the object's z.
+    angle, z = rng.uniform(0, 2 * np.pi, 4000), rng.uniform(-0.125, 0.125, 4000)
+    can = np.column_stack((0.033 * np.cos(angle), 0.033 * np.sin(angle), z))
+    turned = pose(np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]), [0, 0, 0])
+    assert shape_displacement(np.eye(4), turned, can) < 0.004  # 90 degrees about its axis
+    moved = pose(np.eye(3), [0.012, 0.0, 0.0])
+    assert shape_displacement(np.eye(4), moved, can) == pytest.approx(0.012, abs=0.002)
+    c, s = np.cos(np.radians(10)), np.sin(np.radians(10))
+    tipped = pose(np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]), [0, 0, 0])
+    assert shape_displacement(np.eye(4), tipped, can) > 0.008  # off its axis: the ends move
+    with pytest.raises(ValueError, match="points"):
+        shape_displacement(np.eye(4), moved, np.zeros((0, 3)))

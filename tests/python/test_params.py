@@ -123,7 +123,7 @@ def test_the_pipeline_uses_the_defaults_a_user_gets_by_hand():
     assert cplace.TrackerParams().min_fitness == 0.3
     t = AdaptationThresholds()
     assert (t.ignore_translation, t.correct_translation) == (0.004, 0.02)
-    assert (t.ignore_rotation, t.correct_rotation) == (math.radians(2.0), math.radians(5.0))
+    assert (t.ignore_rotation, t.correct_rotation) == (math.radians(2.0), math.radians(8.0))
 
 
 def test_pipeline_configuration_round_trips_through_yaml(tmp_path):

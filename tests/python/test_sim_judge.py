@@ -22,6 +22,9 @@ def make_world(opening="narrow"):
                     "initial_xy": [0.45, 0.33],
                 },
                 "camera": {"width": 80, "height": 60, "noise": {"enabled": False}},
+                # Scripted carries with an exact grasp: the judge's phases, not the bellows'
+                # sag, decide what touches what.
+                "vacuum": {"compliance": "rigid"},
             },
         )
     )

@@ -10,6 +10,7 @@ from .adaptation import (
     adapt_to_tracking,
     corrected_configuration,
     pose_error,
+    shape_displacement,
 )
 from .baselines import BaselinePipeline, HandoffBaselinePipeline
 from .config import (
@@ -57,4 +58,5 @@ __all__ = [
     "object_frame_points",
     "pose_error",
     "segment_points",
+    "shape_displacement",
 ]

@@ -71,14 +71,37 @@ def pose_error(T_a: np.ndarray, T_b: np.ndarray) -> tuple[float, float]:
     return dt, float(np.arccos(np.clip(c, -1.0, 1.0)))
 
 
+def shape_displacement(T_a, T_b, points: np.ndarray) -> float:
+    """How far the object's shape moves between poses `T_a` and `T_b`: the 95th percentile,
+    over `points` (Nx3, object frame) placed at `T_b`, of the distance to the nearest point
+    placed at `T_a`, metres. A turn that maps the shape onto itself (a can about its axis) moves
+    it by about nothing, though its rotation angle is large: only what changes the occupied
+    space matters to a placement."""
+    from scipy.spatial import cKDTree
+
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 3 or len(points) == 0:
+        raise ValueError("points: expected a non-empty Nx3 array")
+    T_a, T_b = np.asarray(T_a, dtype=np.float64), np.asarray(T_b, dtype=np.float64)
+    a = points @ T_a[:3, :3].T + T_a[:3, 3]
+    b = points @ T_b[:3, :3].T + T_b[:3, 3]
+    distances, _ = cKDTree(a).query(b)
+    return float(np.percentile(distances, 95))
+
+
 def adapt_to_tracking(
     T_world_tool: np.ndarray,
     T_tool_object_planned: np.ndarray,
     tracking,
     thresholds: AdaptationThresholds | None = None,
+    model_points: np.ndarray | None = None,
 ) -> AdaptationDecision:
     """Compares the expected object pose (T_world_tool · T_tool_object_planned) with the tracked
-    one (`tracking`: a `cplace.TrackingResult`) and decides; a lost track is a tracking failure."""
+    one (`tracking`: a `cplace.TrackingResult`) and decides; a lost track is a tracking failure.
+
+    With `model_points` (the model's S | U in the object frame) the decision is on the shape's
+    displacement (`shape_displacement`, against the `*_translation` thresholds), which ignores
+    the turns a symmetric shape cannot show; without, on the pose's translation and rotation."""
     thresholds = thresholds or AdaptationThresholds()
     expected = np.asarray(T_world_tool) @ np.asarray(T_tool_object_planned)
     if tracking is None or tracking.lost:
@@ -86,9 +109,16 @@ def adapt_to_tracking(
     tracked = tracking.T_world_object
     dt, dr = pose_error(expected, tracked)
     observed = np.linalg.inv(np.asarray(T_world_tool)) @ tracked
-    if dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation:
+    if model_points is not None:
+        moved = shape_displacement(expected, tracked, model_points)
+        small = moved <= thresholds.ignore_translation
+        within = moved <= thresholds.correct_translation
+    else:
+        small = dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation
+        within = dt <= thresholds.correct_translation and dr <= thresholds.correct_rotation
+    if small:
         return AdaptationDecision("keep", dt, dr, observed)
-    if dt <= thresholds.correct_translation and dr <= thresholds.correct_rotation:
+    if within:
         return AdaptationDecision("correct", dt, dr, observed)
     return AdaptationDecision("replan", dt, dr, observed)
 

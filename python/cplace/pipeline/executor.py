@@ -273,7 +273,8 @@ class Executor:
 
     def check_pose(self, where: str) -> AdaptationDecision | None:
         """Before a risky action: frames now (the arm is still), tracked, and the pose compared
-        with the plan's expectation (`adapt_to_tracking`: keep, correct or re-plan).
+        with the plan's expectation (`adapt_to_tracking` on the displacement of S | U: keep,
+        correct or re-plan).
 
         Who is right, the tracker or the gripper? The gripper's prediction (the tool's pose
         and the grasp) assumes a rigid grasp, which neither the bellows cup nor the fingers are;
@@ -312,7 +313,9 @@ class Executor:
         )
         predicted = False
         if fits and consistent:
-            decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds)
+            decision = adapt_to_tracking(
+                T_tool, held.T_tool_object, fits[-1], thresholds, self._shape_points()
+            )
         else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
             if self._gripper_holds() and any(not r.lost for r in window):
@@ -331,6 +334,16 @@ class Executor:
             }
         )
         return decision
+
+    def _shape_points(self) -> np.ndarray | None:
+        """S | U in the object frame, at most 2000 points (evenly thinned), for the adaptation's
+        shape displacement; None without a model."""
+        if self.model is None:
+            return None
+        points = self.model.conservative_points("object")
+        if len(points) == 0:
+            return None
+        return points[:: max(1, len(points) // 2000)]
 
     # --------------------------------------------------------------------- local correction
     def correct(self, steps: list, i: int, decision: AdaptationDecision):
