@@ -6,15 +6,21 @@
 #include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <pcl/registration/correspondence_estimation.h>
 #include <pcl/registration/icp.h>
 #include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "cplace/pose.h"
@@ -81,8 +87,107 @@ NormalCloud::Ptr as_normal_cloud(const Cloud& cloud, const NormalCloud* normals 
   return out;
 }
 
+/// Exact nearest neighbours within a radius, by hashing the points into cubic cells twice the
+/// radius wide: a query's ball lies in at most 2 x 2 x 2 cells, looked up in a hash map. ICP asks
+/// one nearest neighbour per source point per iteration; PCL's k-d tree (FLANN) answers each
+/// single query in an OpenMP parallel region of its own, whose start-up cost more than the
+/// search (measured: 40 % of a tracked frame in libgomp and futex calls).
+class RadiusGrid {
+ public:
+  RadiusGrid(const Cloud& cloud, double radius) : cell_(static_cast<float>(2.0 * radius)) {
+    std::vector<std::pair<std::int64_t, int>> sorted;
+    sorted.reserve(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const Eigen::Vector3f& p = cloud[i].getVector3fMap();
+      if (p.allFinite()) sorted.emplace_back(key(cell_of(p)), static_cast<int>(i));
+    }
+    std::sort(sorted.begin(), sorted.end());
+    points_.reserve(sorted.size());
+    indices_.reserve(sorted.size());
+    for (std::size_t i = 0; i < sorted.size(); ++i) {
+      if (i == 0 || sorted[i].first != sorted[i - 1].first) {
+        ranges_[sorted[i].first] = {static_cast<int>(i), static_cast<int>(i)};
+      }
+      ++ranges_[sorted[i].first].second;
+      points_.push_back(cloud[static_cast<std::size_t>(sorted[i].second)].getVector3fMap());
+      indices_.push_back(sorted[i].second);
+    }
+  }
+
+  /// The index of the point nearest `q` within `max_distance` (at most the grid's radius), and
+  /// its squared distance; -1 when there is none.
+  int nearest(const Eigen::Vector3f& q, double max_distance, float& squared) const {
+    squared = std::numeric_limits<float>::max();
+    if (!q.allFinite()) return -1;
+    const auto r = static_cast<float>(std::min<double>(max_distance, 0.5 * cell_));
+    const Eigen::Vector3i lo = cell_of((q.array() - r).matrix());
+    const Eigen::Vector3i hi = cell_of((q.array() + r).matrix());
+    const float limit = r * r;
+    int best = -1;
+    for (int x = lo.x(); x <= hi.x(); ++x) {
+      for (int y = lo.y(); y <= hi.y(); ++y) {
+        for (int z = lo.z(); z <= hi.z(); ++z) {
+          const auto it = ranges_.find(key(Eigen::Vector3i(x, y, z)));
+          if (it == ranges_.end()) continue;
+          for (int k = it->second.first; k < it->second.second; ++k) {
+            const float d = (points_[static_cast<std::size_t>(k)] - q).squaredNorm();
+            if (d <= limit && d < squared) {
+              squared = d;
+              best = indices_[static_cast<std::size_t>(k)];
+            }
+          }
+        }
+      }
+    }
+    return best;
+  }
+
+ private:
+  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const {
+    return (p / cell_).array().floor().cast<int>();
+  }
+  static std::int64_t key(const Eigen::Vector3i& c) {
+    constexpr std::int64_t kOffset = 1 << 20;  // 21 bits a coordinate: +-2^20 cells
+    return ((c.x() + kOffset) << 42) | ((c.y() + kOffset) << 21) | (c.z() + kOffset);
+  }
+
+  float cell_;
+  std::unordered_map<std::int64_t, std::pair<int, int>> ranges_;  ///< cell -> [begin, end)
+  std::vector<Eigen::Vector3f> points_;                           ///< grouped by cell
+  std::vector<int> indices_;  ///< each grouped point's index in the cloud
+};
+
+/// PCL's correspondence estimation for ICP, answered by a RadiusGrid of the target: the nearest
+/// target point of each source point within the maximum correspondence distance (the squared
+/// distance in `distance`, as PCL's own estimation reports it).
+template <typename PointT>
+class GridCorrespondences : public pcl::registration::CorrespondenceEstimationBase<PointT, PointT> {
+ public:
+  using Base = pcl::registration::CorrespondenceEstimationBase<PointT, PointT>;
+  explicit GridCorrespondences(std::shared_ptr<const RadiusGrid> grid) : grid_(std::move(grid)) {
+    Base::corr_name_ = "GridCorrespondences";
+  }
+  void determineCorrespondences(pcl::Correspondences& out, double max_distance) override {
+    out.clear();
+    const auto& source = *Base::input_;
+    out.reserve(source.size());
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      float squared = 0.0F;
+      const int j = grid_->nearest(source[i].getVector3fMap(), max_distance, squared);
+      if (j >= 0) out.emplace_back(static_cast<int>(i), j, squared);
+    }
+  }
+  void determineReciprocalCorrespondences(pcl::Correspondences& out, double max_distance) override {
+    determineCorrespondences(out, max_distance);  // the tracker's ICP is not reciprocal
+  }
+  typename Base::Ptr clone() const override { return std::make_shared<GridCorrespondences>(*this); }
+
+ private:
+  std::shared_ptr<const RadiusGrid> grid_;
+};
+
 /// A target for registration: the cloud, its normals when point-to-plane, and its k-d tree, built
-/// once and reused by every ICP run against it.
+/// once and reused by every ICP run against it; its radius grids, built on first use per radius.
 struct Target {
   Cloud::Ptr points;
   NormalCloud::Ptr with_normals;
@@ -104,6 +209,14 @@ struct Target {
     with_normals = as_normal_cloud(*points, &normals);
     normal_tree->setInputCloud(with_normals);
   }
+
+  /// The grid of cells of size `radius` (built once per radius).
+  std::shared_ptr<const RadiusGrid> grid(double radius) const {
+    auto& g = grids[radius];
+    if (!g) g = std::make_shared<const RadiusGrid>(*points, radius);
+    return g;
+  }
+  mutable std::map<double, std::shared_ptr<const RadiusGrid>> grids;
 };
 
 /// PCL's point-to-plane linear least squares, guarded: where the correspondences leave the 6x6
@@ -177,10 +290,14 @@ Eigen::Isometry3d icp(const Cloud::Ptr& source, const Target& target, double max
   if (target.with_normals) {
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> registration;
     registration.setTransformationEstimation(std::make_shared<GuardedPointToPlane>());
+    registration.setCorrespondenceEstimation(
+        std::make_shared<GridCorrespondences<pcl::PointNormal>>(target.grid(max_distance)));
     outcome = align(registration, as_normal_cloud(*source), target.with_normals, target.normal_tree,
                     max_distance, max_iterations);
   } else {
     pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> registration;
+    registration.setCorrespondenceEstimation(
+        std::make_shared<GridCorrespondences<pcl::PointXYZ>>(target.grid(max_distance)));
     outcome = align(registration, source, target.points, target.tree, max_distance, max_iterations);
   }
   const auto& [transform, converged] = outcome;
@@ -240,15 +357,14 @@ struct Tracker::Impl {
   /// Fitness and inlier RMSE of `segment` (world) against the model at `T_world_object_`.
   std::pair<double, double> fit(const Cloud& segment, const Eigen::Isometry3d& pose) const {
     const Cloud::Ptr local = transformed(segment, pose.inverse());
-    std::vector<int> index(1);
-    std::vector<float> squared(1);
-    const double threshold2 = params.refine_icp_max_distance * params.refine_icp_max_distance;
+    const auto grid = model->grid(params.refine_icp_max_distance);
     std::size_t inliers = 0;
     double sum = 0.0;
     for (const auto& p : *local) {
-      if (model->tree->nearestKSearch(p, 1, index, squared) == 1 && squared[0] <= threshold2) {
+      float squared = 0.0F;
+      if (grid->nearest(p.getVector3fMap(), params.refine_icp_max_distance, squared) >= 0) {
         ++inliers;
-        sum += squared[0];
+        sum += squared;
       }
     }
     if (inliers == 0) return {0.0, 0.0};
