@@ -335,6 +335,12 @@ class Executor:
         )
         return decision
 
+    def _measured(self, arm: str) -> np.ndarray:
+        """The arm's measured joint positions, clipped to its limits (a controller at a limit
+        overshoots it by a hair, which the planner's checks reject)."""
+        k = self.kinematics
+        return np.clip(self.robot.joint_positions(arm), k.lower_limits(arm), k.upper_limits(arm))
+
     def _shape_points(self) -> np.ndarray | None:
         """S | U in the object frame, at most 2000 points (evenly thinned), for the adaptation's
         shape displacement; None without a model."""
@@ -358,7 +364,7 @@ class Executor:
         if held is None or self.planner is None or decision.T_tool_object is None:
             return None
         arm = held.arm
-        q_now = self.robot.joint_positions(arm)
+        q_now = self._measured(arm)
         T_tool = self.tool_pose(arm)
         T_object_expected = T_tool @ held.T_tool_object
         T_goal = T_object_expected @ np.linalg.inv(decision.T_tool_object)
@@ -413,7 +419,7 @@ class Executor:
         object (S | U) carried at the observed grasp."""
         held = self.held
         other = "right" if held.arm == "left" else "left"
-        q_other = self.robot.joint_positions(other)
+        q_other = self._measured(other)
         saved = self.model.T_world_object
         try:
             for k, q in enumerate(path):
@@ -433,7 +439,7 @@ class Executor:
         released or handed over) for the robot against the cell and itself."""
         held = self.held
         other = "right" if held.arm == "left" else "left"
-        q_other = self.robot.joint_positions(other)
+        q_other = self._measured(other)
         saved = self.model.T_world_object
         try:
             for step in steps:
