@@ -465,7 +465,8 @@ class Executor:
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the
         true object out of U): while the gripper reports a hold, the grasp's prediction (the
         tool's pose and the grasp as last observed: measured at the attach, re-anchored to the
-        tracked one at every re-plan), which is better than a fit to a partial model (measured:
+        tracked one at every correction and re-plan), which is better than a fit to a partial
+        model between checks (measured:
         writing a hand-held box at its tracked poses lost its track); else the tracked pose if
         its fit is good; else None. Whether the object slipped is check_pose's question.
         `T_tool`: the holding tool's pose now, when the caller has it."""
