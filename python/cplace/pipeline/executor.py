@@ -190,15 +190,16 @@ class Executor:
             self.model.T_world_object = self.object_pose()
 
     # ----------------------------------------------------------------------- segmentation
-    def segment(self, frame) -> Segment:
+    def segment(self, frame, T_tool: np.ndarray | None = None) -> Segment:
         """The held object's pixels in `frame`, without labels: the region of interest around
         the model at the pose the robot expects (the tracker's estimate moved with the tool
         since its last frame, else the grasp's prediction), minus the robot's body at its
-        measured joints and the known cell."""
+        measured joints and the known cell. `T_tool`: the holding tool's pose now, when the
+        caller has it."""
         held = self.held
         if held is None:
             raise RuntimeError("segment: no object is held")
-        T_tool = self.tool_pose(held.arm)
+        T_tool = self.tool_pose(held.arm) if T_tool is None else T_tool
         tracker = held.tracker
         if tracker is not None and self._last_tool is not None:
             T_object = T_tool @ np.linalg.inv(self._last_tool) @ tracker.T_world_object
@@ -237,7 +238,7 @@ class Executor:
         if held is None or held.tracker is None:
             return
         T_tool = self.tool_pose(held.arm)
-        segment = segment if segment is not None else self.segment(frame)
+        segment = segment if segment is not None else self.segment(frame, T_tool)
         start = time.perf_counter()
         result = held.tracker.track(frame, T_tool, segment)
         self.log.tracking_seconds += time.perf_counter() - start
@@ -304,12 +305,10 @@ class Executor:
                 fits.append(tracker.results[-1])
             if len(fits) >= 2:
                 break
+        errors = [pose_error(f.T_world_object, fits[-1].T_world_object) for f in fits]
         consistent = bool(fits) and all(
-            pose_error(f.T_world_object, fits[-1].T_world_object)[0]
-            <= thresholds.ignore_translation
-            and pose_error(f.T_world_object, fits[-1].T_world_object)[1]
-            <= thresholds.ignore_rotation
-            for f in fits
+            dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation
+            for dt, dr in errors
         )
         predicted = False
         if fits and consistent:
@@ -359,7 +358,7 @@ class Executor:
         handoff) are re-made from the corrected configuration with the same displacement of the
         tool. Returns (the correction's joint path, the steps from `i` on), or None when the
         correction is out of reach or collides (then re-plan): every re-made path is checked
-        with the planner's collision model (see _free)."""
+        once with the planner's collision model (see _free_prefix)."""
         held = self.held
         if held is None or self.planner is None or decision.T_tool_object is None:
             return None
@@ -375,24 +374,17 @@ class Executor:
         if pose_error(self.kinematics.tip_pose(arm, q), T_goal)[0] > 0.002:
             return None
         correction = Step("move", arm, "correction", np.asarray(fix), True, held.grasp)
-        made = []
+        made = list(steps[i:])
         q_planned = q_now
-        for step in steps[i:]:
-            if (
-                step.arm != arm
-                or step.type not in ("move", "insert")
-                or step.label in ("transfer", "to_handoff", "to_view", "to_prehandoff", "home")
-            ):
-                made.append(step)
+        # The straight moves of this arm that follow, up to its next roadmap move (which starts
+        # from the plan's configuration: the arm rejoins the plan there).
+        for k, step in enumerate(made):
+            if step.arm != arm or step.type not in ("move", "insert") or not len(step.path):
                 continue
-            path = np.asarray(step.path)
-            if step.label not in ("insert", "retreat") or not len(path):
-                made.append(step)
-                q_planned = path[-1] if len(path) else q_planned
-                continue
-            # A straight move: the same displacement of the tool from where the arm now is.
+            if step.label not in ("insert", "retreat"):
+                break
             start = self.kinematics.tip_pose(arm, q_planned)
-            end = self.kinematics.tip_pose(arm, path[-1])
+            end = self.kinematics.tip_pose(arm, step.path[-1])
             target = self.kinematics.tip_pose(arm, q)
             target[:3, 3] += end[:3, 3] - start[:3, 3]
             line = self.kinematics.cartesian_path(arm, q, target, 0.002)
@@ -402,64 +394,44 @@ class Executor:
             ):
                 return None
             line = np.asarray(line[1:])
-            if step.type == "insert":
+            carried = step.label == "insert"
+            if carried:
                 # As deep as the robot allows from here (the planner's rule): the insertion ends
                 # before the first waypoint that would collide.
-                line = line[: self._free_prefix(line, decision)]
+                line = line[: self._free_prefix(line, decision, carried)]
                 if not len(line):
                     return None
-            made.append(replace(step, path=line))
-            q_planned, q = path[-1], np.asarray(line[-1])
-        if not self._free([correction, *made], decision):
+            elif self._free_prefix(line, decision, carried) < len(line):
+                return None
+            made[k] = replace(step, path=line)
+            q_planned, q = step.path[-1], line[-1]
+        if self._free_prefix(correction.path, decision, True) < len(correction.path):
             return None
         return correction.path[1:], made
 
-    def _free_prefix(self, path: np.ndarray, decision: AdaptationDecision) -> int:
+    def _free_prefix(self, path: np.ndarray, decision: AdaptationDecision, carried: bool) -> int:
         """How many waypoints of the holding arm's `path` are collision-free from the start, the
-        object (S | U) carried at the observed grasp."""
+        other arm where it is: with the object (S | U) carried at the observed grasp, or (a
+        retreat after the release or the handoff) the robot against the cell and itself."""
         held = self.held
         other = "right" if held.arm == "left" else "left"
         q_other = self._measured(other)
         saved = self.model.T_world_object
         try:
-            for k, q in enumerate(path):
+            for k, q in enumerate(np.asarray(path)):
                 q_left, q_right = (q, q_other) if held.arm == "left" else (q_other, q)
-                self.model.T_world_object = (
-                    self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
-                )
-                if self.planner.colliding_pairs(q_left, q_right, self.model, held.arm):
+                if carried:
+                    self.model.T_world_object = (
+                        self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
+                    )
+                    hit = self.planner.colliding_pairs(q_left, q_right, self.model, held.arm)
+                else:
+                    hit = self.planner.colliding_pairs(q_left, q_right)
+                if hit:
                     return k
         finally:
             self.model.T_world_object = saved
         return len(path)
-
-    def _free(self, steps: list, decision: AdaptationDecision) -> bool:
-        """Whether the re-made paths of `steps` are collision-free: the correction and the
-        insertion with the object (S | U) carried at the observed grasp, a retreat (the object
-        released or handed over) for the robot against the cell and itself."""
-        held = self.held
-        other = "right" if held.arm == "left" else "left"
-        q_other = self._measured(other)
-        saved = self.model.T_world_object
-        try:
-            for step in steps:
-                if step.arm != held.arm or step.label not in ("correction", "insert", "retreat"):
-                    continue
-                carried = step.label != "retreat"
-                for q in np.asarray(step.path):
-                    q_left, q_right = (q, q_other) if held.arm == "left" else (q_other, q)
-                    if carried:
-                        self.model.T_world_object = (
-                            self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
-                        )
-                        hit = self.planner.colliding_pairs(q_left, q_right, self.model, held.arm)
-                    else:
-                        hit = self.planner.colliding_pairs(q_left, q_right)
-                    if hit:
-                        return False
-        finally:
-            self.model.T_world_object = saved
-        return True
 
     def trusted_pose(self, result, T_tool=None):
         """The held object's pose to write voxels at (a wrong one would corrupt S and carve the

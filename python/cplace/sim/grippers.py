@@ -57,6 +57,7 @@ class Vacuum:
         self._R_cup_object_rest = np.eye(3)
         self._pivot_object = np.zeros(3)
         self.tilt = 0.0  # the bellows' tilt off the rest orientation at the last step, radians
+        self._moment = np.zeros(3)  # the bellows' moment applied in the last step, N m
         self.slide = 0.0  # how far the seal has slid over the surface since it formed, metres
         self._attached_at = 0.0  # simulated time the seal formed
         self._overload = 0.0  # seconds the seal has been overloaded without a break
@@ -130,13 +131,14 @@ class Vacuum:
             self._R_cup_object_rest = self._robot.link_pose(CUP_LINK)[:3, :3].T @ R_world_object
             self._pivot_object = np.asarray(object_point, dtype=np.float64)
             self.tilt = self.slide = 0.0
+            self._moment = np.zeros(3)
 
     def apply_control(self) -> None:
         """Before a physics step: the bellows' spring and damping moments between the cup and
         the sealed object (equal and opposite, so that the wrist's sensor feels them)."""
         if not (self._bellows and self._constraint is not None):
             return
-        torque = self._bellows_moment()
+        self._moment = torque = self._bellows_moment()
         body, cup = self._scene.truth.body, self._cup
         self._physics(pb.applyExternalTorque, body, -1, list(torque), pb.WORLD_FRAME)
         self._physics(pb.applyExternalTorque, self._robot.body, cup, list(-torque), pb.WORLD_FRAME)
@@ -253,7 +255,7 @@ class Vacuum:
         # a point-to-point one's on the child (the object). The bellows pass their springs'
         # moment; a fixed seal, the constraint's.
         force = -state[:3] if self._bellows else state[:3]
-        moment = self._bellows_moment() if self._bellows else state[3:]
+        moment = self._moment if self._bellows else state[3:]
         axis = self._robot.tool_pose("left")[:3, 2]
         # The constraint force acts on the cup (parent): pulling it along its axis is tension.
         pull = max(0.0, float(np.dot(force, axis)))
