@@ -57,6 +57,7 @@ add_library(cplace_core ${_cplace_library_type}
   cpp/src/enclosing_box.cpp
   cpp/src/grasp.cpp
   cpp/src/grasp_sampler.cpp
+  cpp/src/load.cpp
   cpp/src/handoff_stage.cpp
   cpp/src/manipulation_planner.cpp
   cpp/src/next_best_view.cpp

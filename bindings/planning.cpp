@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -54,6 +55,80 @@ void bind_planning(py::module_& m) {
                         "shortest-path searches, each after invalidating a colliding edge"),
                   param("time_limit", &Q::time_limit, "seconds before giving up"),
                   param("check", &Q::check, "density of the edge checks")});
+  using S = SealCapacity;
+  bind_params<S>(
+      m, "SealCapacity",
+      "What the suction seal bears: pull, shear and moment, combined linearly (newtons, N m).",
+      {param("holding_force", &S::holding_force, "pull-off force along the cup's axis, N"),
+       param("shear_coefficient", &S::shear_coefficient, "shear capacity = this x holding_force"),
+       param("moment_capacity", &S::moment_capacity, "moment about the cup's face, N m"),
+       param("safety_factor", &S::safety_factor,
+             "the static load is multiplied by this (>= 1) before it is compared")});
+  using G = GripCapacity;
+  bind_params<G>(
+      m, "GripCapacity",
+      "What the two-finger grip bears: the pads' friction against the weight in their plane and "
+      "their torsional friction against its twist about the closing axis.",
+      {param("grip_force", &G::grip_force, "each finger's squeeze, N"),
+       param("friction", &G::friction, "friction coefficient of the pads on the object"),
+       param("pad_radius", &G::pad_radius,
+             "half a pad's contact patch: its torsional friction is friction x grip_force x this, "
+             "the moment its pressure bears grip_force x this, m"),
+       param("safety_factor", &G::safety_factor,
+             "the static load is multiplied by this (>= 1) before it is compared")});
+  using L = ObjectLoad;
+  bind_params<L>(m, "ObjectLoad",
+                 "The object's weight as the planner knows it (mass 0: unknown, not checked).",
+                 {param("mass", &L::mass, "kilograms"),
+                  param("center_of_mass", &L::center_of_mass, "object frame, metres")});
+  m.def(
+      "load_bound",
+      [](const ObjectModel& model, double density) { return load_bound(model, density); },
+      "model"_a, "density"_a,
+      "A bound on the model's load before anything weighed it: `density` (kg/m^3) filling all "
+      "of S u U, the centre of mass at its centroid (object frame).");
+  py::class_<GraspLoad>(m, "GraspLoad",
+                        "The static load of the object's weight on a grasp, at the tool frame's "
+                        "origin, in the tool frame (newtons, N m).")
+      .def_readonly("force", &GraspLoad::force)
+      .def_readonly("moment", &GraspLoad::moment)
+      .def_property_readonly("pull", &GraspLoad::pull,
+                             "along the tool's +z (a pull off the seal), N; 0 when pressed on")
+      .def_property_readonly("shear", &GraspLoad::shear, "across the tool's z, N")
+      .def("__repr__", [](const GraspLoad& l) {
+        std::ostringstream out;
+        out << "GraspLoad(pull=" << l.pull() << ", shear=" << l.shear()
+            << ", moment=" << l.moment.norm() << ")";
+        return out.str();
+      });
+  m.def(
+      "grasp_load",
+      [](const py::object& T_world_tool, const Eigen::Vector3d& com_world, double mass) {
+        if (!(mass >= 0.0) || !std::isfinite(mass)) {
+          throw py::value_error("mass: expected a finite mass >= 0 kg");
+        }
+        if (!com_world.allFinite()) throw py::value_error("com_world: expected 3 finite numbers");
+        return grasp_load(pose_from_array(T_world_tool, "T_world_tool"), com_world, mass);
+      },
+      "T_world_tool"_a, "com_world"_a, "mass"_a,
+      "The load of `mass` kg, centre of mass at `com_world`, on a tool at `T_world_tool`.");
+  m.def(
+      "seal_utilization",
+      [](const GraspLoad& load, const SealCapacity& capacity) {
+        capacity.validate();
+        return seal_utilization(load, capacity);
+      },
+      "load"_a, "capacity"_a = SealCapacity(),
+      "The share of the seal's capacity the load uses, safety factor included (<= 1: holds).");
+  m.def(
+      "grip_utilization",
+      [](const GraspLoad& load, const GripCapacity& capacity) {
+        capacity.validate();
+        return grip_utilization(load, capacity);
+      },
+      "load"_a, "capacity"_a = GripCapacity(),
+      "The share of the grip's capacity the load uses, safety factor included (<= 1: holds).");
+
   using P = PlannerParams;
   bind_params<P>(
       m, "PlannerParams", "Settings of the manipulation planner (metres, seconds).",
@@ -91,7 +166,9 @@ void bind_planning(py::module_& m) {
        param("query", &P::query, "limits of each roadmap query"),
        param("world", &P::world, "the collision world (mesh padding, allowed collisions)"),
        param("roadmap_build_resolution", &P::roadmap_build_resolution,
-             "joint-space step of the edge checks while a roadmap is grown, radians")});
+             "joint-space step of the edge checks while a roadmap is grown, radians"),
+       param("seal", &P::seal, "what the suction seal bears (every carried configuration)"),
+       param("grip", &P::grip, "what the finger grip bears (every carried configuration)")});
 
   py::class_<PlanningObject>(m, "PlanningObject",
                              "The object for the planner: geometry of S ∪ U and of S, and pose.")
@@ -104,9 +181,15 @@ void bind_planning(py::module_& m) {
       .def_static("from_model", &PlanningObject::from_model, "model"_a, "conservative"_a = true,
                   "The model's geometry: S u U and S; conservative=False: S stands for the whole\n"
                   "object (no U).")
-      .def_property_readonly("T_world_object", [](const PlanningObject& o) {
-        return pose_to_array(o.T_world_object);
-      });
+      .def_property_readonly(
+          "T_world_object", [](const PlanningObject& o) { return pose_to_array(o.T_world_object); })
+      .def_property(
+          "load", [](const PlanningObject& o) { return o.load; },
+          [](PlanningObject& o, const ObjectLoad& load) {
+            load.validate();
+            o.load = load;
+          },
+          "the object's weight and centre of mass as known (mass 0: loads not checked)");
 
   py::class_<Action>(m, "Action", "One step of a plan.")
       .def_property_readonly("type", [](const Action& a) { return to_string(a.type); })

@@ -77,6 +77,8 @@ void PlannerParams::validate() const {
   if (!(max_release_height >= 0.0)) {
     throw std::invalid_argument("max_release_height: expected a height >= 0 (or infinity)");
   }
+  seal.validate();
+  grip.validate();
   if (release_search_placements < 0) {
     throw std::invalid_argument("release_search_placements: expected a count >= 0");
   }
@@ -168,6 +170,7 @@ void check_planning_object(const PlanningObject& object) {
   if (!object.conservative) throw std::invalid_argument("object: no conservative geometry");
   if (!object.optimistic) throw std::invalid_argument("object: no optimistic geometry");
   check_rigid_transform(object.T_world_object, "object.T_world_object");
+  object.load.validate();
 }
 
 void check_grasps(const std::vector<Grasp>& grasps, GripperKind kind, const std::string& name) {
@@ -237,6 +240,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
                                        bool pick_only) const {
   using detail::Pick;
   detail::Search search(robot_, *world_, roadmaps_, params_);
+  search.load = object.load;
   PlanResult result;
   const auto finish = [&](PlanStatus status) { return search.finish(result, status); };
   if (placements.empty() && !pick_only) return finish(PlanStatus::kNotSolvable);
@@ -353,6 +357,10 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       held_left.attached_arm = kLeft;
       held_left.pose = p.T_tool_object;
       const Eigen::Isometry3d T_left_tool = T_handoff * p.T_tool_object.inverse();
+      if (!search.bears(kLeft, T_left_tool, p.T_tool_object)) {
+        search.reject("handoff: the seal cannot bear the object at the handoff pose");
+        continue;
+      }
       for (const auto& q_lh : search.ik(kLeft, T_left_tool, &p.q_lift)) {
         if (search.out_of_time()) return conclude();
         if (!search.state_free({q_lh, q_right}, held_left)) continue;
@@ -360,7 +368,12 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         std::vector<Eigen::VectorXd> to_handoff;
         for (const Grasp* f : fingers) {
           if (search.out_of_time()) return conclude();
-          for (const auto& q_rh : search.ik(kRight, T_handoff * f->T_object_tool, &q_right)) {
+          const Eigen::Isometry3d T_right_tool = T_handoff * f->T_object_tool;
+          if (!search.bears(kRight, T_right_tool, f->T_object_tool.inverse())) {
+            search.reject("handoff: the grip cannot bear the object");
+            continue;
+          }
+          for (const auto& q_rh : search.ik(kRight, T_right_tool, &q_right)) {
             if (search.out_of_time()) return conclude();
             const auto exchange = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, *f);
             if (!exchange) continue;
@@ -382,6 +395,10 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
               to_handoff =
                   search.roadmap_path(kLeft, p.q_lift, q_lh, {p.q_lift, q_right}, held_left);
               left_reaches = true;
+            }
+            if (!to_handoff.empty() && !search.bears_along(kLeft, to_handoff, p.T_tool_object)) {
+              search.reject("handoff: the seal cannot bear the object on the way");
+              to_handoff.clear();
             }
             if (to_handoff.empty()) break;
             auto right_to = search.roadmap_path(kRight, q_right, exchange->right_approach.front(),
@@ -431,7 +448,13 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
   carried.geometry = object.conservative;
   carried.attached_arm = arm;
   carried.pose = robot_.tip_pose(arm, scene[arm]).inverse() * object.T_world_object;
-  const auto solutions = search.ik(arm, T_world_object_goal * carried.pose.inverse(), &scene[arm]);
+  search.load = object.load;
+  const Eigen::Isometry3d T_tool_goal = T_world_object_goal * carried.pose.inverse();
+  if (!search.bears(arm, T_tool_goal, carried.pose)) {
+    search.reject("view: the grasp cannot bear the object at the viewpoint");
+    return finish(PlanStatus::kNoSolution);
+  }
+  const auto solutions = search.ik(arm, T_tool_goal, &scene[arm]);
   if (solutions.empty()) search.reject("view: no IK at the viewpoint");
   for (const auto& q_goal : solutions) {
     if (search.out_of_time()) break;
@@ -444,6 +467,10 @@ PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, 
     auto path = search.roadmap_path(arm, scene[arm], q_goal, scene, carried);
     if (path.empty()) {
       search.reject("view: no roadmap path to the viewpoint");
+      continue;
+    }
+    if (!search.bears_along(arm, path, carried.pose)) {
+      search.reject("view: the grasp cannot bear the object on the way");
       continue;
     }
     result.plan.mode = "view";

@@ -19,6 +19,11 @@ PickStage::PickStage(Search& search, const PlanningObject& object, const Eigen::
 std::optional<Pick> PickStage::operator()(const Grasp& g) const {
   const std::vector<Eigen::VectorXd> scene0{q_left_, q_right_};
   const Eigen::Isometry3d T_grasp = object_.T_world_object * g.T_object_tool;
+  // The lift keeps the grasp's orientation: the seal bears the object there or nowhere.
+  if (!search_.bears(kLeft, T_grasp, g.T_object_tool.inverse())) {
+    search_.reject("pick: the seal cannot bear the object");
+    return std::nullopt;
+  }
   ObjectState touching = standing_;
   touching.gripper_contact_arms = 1u << kLeft;
   const auto solutions = search_.ik(kLeft, T_grasp, &q_left_);

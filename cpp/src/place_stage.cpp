@@ -24,6 +24,11 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
   const double raise = search_.preplace_raise(placement, carried_);
   const Eigen::Isometry3d T_tool_preplace =
       raised(T_tool_release, raise - search_.params.release_height);
+  // The insertion keeps the orientation of the pre-place pose.
+  if (!search_.bears(arm, T_tool_preplace, T_tool_object)) {
+    search_.reject("place: the grasp cannot bear the object at the placement");
+    return false;
+  }
   const auto solutions = search_.ik(arm, T_tool_preplace, &q_from);
   if (solutions.empty()) search_.reject("place: no IK at the pre-place pose");
   for (const auto& q_pre : solutions) {
@@ -78,6 +83,10 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     auto transfer = search_.roadmap_path(arm, q_from, q_pre, scene, held);
     if (transfer.empty()) {
       search_.reject("place: no roadmap path to the pre-place pose");
+      continue;
+    }
+    if (!search_.bears_along(arm, transfer, T_tool_object)) {
+      search_.reject("place: the grasp cannot bear the object on the way");
       continue;
     }
     out.push_back(move(arm, "transfer", transfer, true));

@@ -76,6 +76,23 @@ double LowestPoints::operator()(const CollisionGeometryPtr& geometry, const Eige
   return it->second->lowest(T);
 }
 
+bool Search::bears(int arm, const Eigen::Isometry3d& T_world_tool,
+                   const Eigen::Isometry3d& T_tool_object) const {
+  if (load.mass <= 0.0) return true;
+  const GraspLoad l =
+      grasp_load(T_world_tool, T_world_tool * T_tool_object * load.center_of_mass, load.mass);
+  return (arm == kLeft ? seal_utilization(l, params.seal) : grip_utilization(l, params.grip)) <=
+         1.0;
+}
+
+bool Search::bears_along(int arm, const std::vector<Eigen::VectorXd>& path,
+                         const Eigen::Isometry3d& T_tool_object) const {
+  if (load.mass <= 0.0) return true;
+  return std::all_of(path.begin(), path.end(), [&](const Eigen::VectorXd& q) {
+    return bears(arm, robot.tip_pose(arm, q), T_tool_object);
+  });
+}
+
 std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {
   std::vector<const Grasp*> out;
   for (const auto& g : grasps) out.push_back(&g);

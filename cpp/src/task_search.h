@@ -64,6 +64,8 @@ struct Search {
   std::mt19937_64 rng;
   std::uint64_t checks_before;
   LowestPoints lowest_point;
+  /// The carried object's weight (PlanningObject::load; mass 0: not checked).
+  ObjectLoad load;
 
   /// `result` with `status` and the statistics of the search so far.
   PlanResult finish(PlanResult& result, PlanStatus status) const;
@@ -83,6 +85,14 @@ struct Search {
   bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) const {
     return !world.in_collision(q, object);
   }
+  /// Whether the gripper of `arm` (the left arm's seal, the right arm's grip) bears the object's
+  /// weight with its tool at `T_world_tool`, holding the object as `T_tool_object`
+  /// (PlannerParams::seal, grip); true while the mass is unknown.
+  bool bears(int arm, const Eigen::Isometry3d& T_world_tool,
+             const Eigen::Isometry3d& T_tool_object) const;
+  /// ... at every state of the arm's `path`.
+  bool bears_along(int arm, const std::vector<Eigen::VectorXd>& path,
+                   const Eigen::Isometry3d& T_tool_object) const;
   /// Inverse kinematics of `arm` at `T` (seeded restarts offset by the calls so far).
   std::vector<Eigen::VectorXd> ik(int arm, const Eigen::Isometry3d& T,
                                   const Eigen::VectorXd* seed = nullptr);

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspSamplingResult', 'GraspSamplingStats', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'back_project', 'build_info', 'next_best_view', 'next_best_view_scores', 'project_points']
+__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealCapacity', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
 class CameraIntrinsics:
     """
     Pinhole camera intrinsics (OpenCV convention: x right, y down, z forward; pixel (u, v) = (column, row)).
@@ -1484,6 +1484,202 @@ class RoadmapQueryParams:
     @time_limit.setter
     def time_limit(self, arg1: typing.Any) -> None:
         ...
+class SealCapacity:
+    """
+    What the suction seal bears: pull, shear and moment, combined linearly (newtons, N m).
+    
+    Keyword arguments (defaults):
+      holding_force = 30.0: pull-off force along the cup's axis, N
+      shear_coefficient = 0.8: shear capacity = this x holding_force
+      moment_capacity = 1.0: moment about the cup's face, N m
+      safety_factor = 1.5: the static load is multiplied by this (>= 1) before it is compared
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('holding_force', 'shear_coefficient', 'moment_capacity', 'safety_factor')
+    def __copy__(self) -> SealCapacity:
+        ...
+    def __deepcopy__(self, arg0: dict) -> SealCapacity:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, holding_force: float = 30.0, shear_coefficient: float = 0.8, moment_capacity: float = 1.0, safety_factor: float = 1.5) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def holding_force(self) -> float:
+        """
+        pull-off force along the cup's axis, N
+        """
+    @holding_force.setter
+    def holding_force(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def moment_capacity(self) -> float:
+        """
+        moment about the cup's face, N m
+        """
+    @moment_capacity.setter
+    def moment_capacity(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def safety_factor(self) -> float:
+        """
+        the static load is multiplied by this (>= 1) before it is compared
+        """
+    @safety_factor.setter
+    def safety_factor(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def shear_coefficient(self) -> float:
+        """
+        shear capacity = this x holding_force
+        """
+    @shear_coefficient.setter
+    def shear_coefficient(self, arg1: typing.Any) -> None:
+        ...
+class GripCapacity:
+    """
+    What the two-finger grip bears: the pads' friction against the weight in their plane and their torsional friction against its twist about the closing axis.
+    
+    Keyword arguments (defaults):
+      grip_force = 20.0: each finger's squeeze, N
+      friction = 0.8: friction coefficient of the pads on the object
+      pad_radius = 0.01: half a pad's contact patch: its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
+      safety_factor = 1.5: the static load is multiplied by this (>= 1) before it is compared
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('grip_force', 'friction', 'pad_radius', 'safety_factor')
+    def __copy__(self) -> GripCapacity:
+        ...
+    def __deepcopy__(self, arg0: dict) -> GripCapacity:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, grip_force: float = 20.0, friction: float = 0.8, pad_radius: float = 0.01, safety_factor: float = 1.5) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def friction(self) -> float:
+        """
+        friction coefficient of the pads on the object
+        """
+    @friction.setter
+    def friction(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def grip_force(self) -> float:
+        """
+        each finger's squeeze, N
+        """
+    @grip_force.setter
+    def grip_force(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def pad_radius(self) -> float:
+        """
+        half a pad's contact patch: its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
+        """
+    @pad_radius.setter
+    def pad_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def safety_factor(self) -> float:
+        """
+        the static load is multiplied by this (>= 1) before it is compared
+        """
+    @safety_factor.setter
+    def safety_factor(self, arg1: typing.Any) -> None:
+        ...
+class ObjectLoad:
+    """
+    The object's weight as the planner knows it (mass 0: unknown, not checked).
+    
+    Keyword arguments (defaults):
+      mass = 0.0: kilograms
+      center_of_mass = (0.0, 0.0, 0.0): object frame, metres
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('mass', 'center_of_mass')
+    def __copy__(self) -> ObjectLoad:
+        ...
+    def __deepcopy__(self, arg0: dict) -> ObjectLoad:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, mass: float = 0.0, center_of_mass: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ...) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def center_of_mass(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        object frame, metres
+        """
+    @center_of_mass.setter
+    def center_of_mass(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def mass(self) -> float:
+        """
+        kilograms
+        """
+    @mass.setter
+    def mass(self, arg1: typing.Any) -> None:
+        ...
+class GraspLoad:
+    """
+    The static load of the object's weight on a grasp, at the tool frame's origin, in the tool frame (newtons, N m).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def force(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def moment(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        ...
+    @property
+    def pull(self) -> float:
+        """
+        along the tool's +z (a pull off the seal), N; 0 when pressed on
+        """
+    @property
+    def shear(self) -> float:
+        """
+        across the tool's z, N
+        """
 class PlannerParams:
     """
     Settings of the manipulation planner (metres, seconds).
@@ -1512,9 +1708,11 @@ class PlannerParams:
       query = RoadmapQueryParams(connect_k=10, max_searches=200, time_limit=5.0, check=MotionCheckParams(max_joint_step=0.017453292519943295, max_cartesian_step=0.01)): limits of each roadmap query
       world = CollisionWorldParams(acm_samples=1000, seed=0, sample_pairs_between_arms=False, mesh_padding=0.004): the collision world (mesh padding, allowed collisions)
       roadmap_build_resolution = 0.05: joint-space step of the edge checks while a roadmap is grown, radians
+      seal = SealCapacity(holding_force=30.0, shear_coefficient=0.8, moment_capacity=1.0, safety_factor=1.5): what the suction seal bears (every carried configuration)
+      grip = GripCapacity(grip_force=20.0, friction=0.8, pad_radius=0.01, safety_factor=1.5): what the finger grip bears (every carried configuration)
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution')
+    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip')
     def __copy__(self) -> PlannerParams:
         ...
     def __deepcopy__(self, arg0: dict) -> PlannerParams:
@@ -1523,7 +1721,7 @@ class PlannerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05) -> None:
+    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05, seal: SealCapacity | dict = ..., grip: GripCapacity | dict = ...) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -1558,6 +1756,14 @@ class PlannerParams:
         """
     @cartesian_step.setter
     def cartesian_step(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def grip(self) -> GripCapacity:
+        """
+        what the finger grip bears (every carried configuration)
+        """
+    @grip.setter
+    def grip(self, arg1: typing.Any) -> None:
         ...
     @property
     def handoff_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -1688,6 +1894,14 @@ class PlannerParams:
     def roadmap_nodes(self, arg1: typing.Any) -> None:
         ...
     @property
+    def seal(self) -> SealCapacity:
+        """
+        what the suction seal bears (every carried configuration)
+        """
+    @seal.setter
+    def seal(self, arg1: typing.Any) -> None:
+        ...
+    @property
     def seed(self) -> int:
         """
         seed of roadmaps, IK restarts and handoff samples
@@ -1736,6 +1950,14 @@ class PlanningObject:
         """
     @property
     def T_world_object(self) -> numpy.typing.NDArray[numpy.float64]:
+        ...
+    @property
+    def load(self) -> ObjectLoad:
+        """
+        the object's weight and centre of mass as known (mass 0: loads not checked)
+        """
+    @load.setter
+    def load(self, arg1: ObjectLoad) -> None:
         ...
 class Action:
     """
@@ -1964,6 +2186,18 @@ def build_info() -> dict:
     """
     The cplace version and the libraries this build was compiled against, with their versions.
     """
+def grasp_load(T_world_tool: typing.Any, com_world: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], mass: typing.SupportsFloat | typing.SupportsIndex) -> GraspLoad:
+    """
+    The load of `mass` kg, centre of mass at `com_world`, on a tool at `T_world_tool`.
+    """
+def grip_utilization(load: GraspLoad, capacity: GripCapacity = ...) -> float:
+    """
+    The share of the grip's capacity the load uses, safety factor included (<= 1: holds).
+    """
+def load_bound(model: ObjectModel, density: typing.SupportsFloat | typing.SupportsIndex) -> ObjectLoad:
+    """
+    A bound on the model's load before anything weighed it: `density` (kg/m^3) filling all of S u U, the centre of mass at its centroid (object frame).
+    """
 def next_best_view(model: ObjectModel, candidate_T_camera_object: typing.Any, intrinsics: CameraIntrinsics) -> int:
     """
     Index of the candidate with the largest next_best_view_scores (the first of equals).
@@ -1978,5 +2212,9 @@ def project_points(intrinsics: CameraIntrinsics, points: typing.Any, T_world_cam
     """
     Projects Nx3 points (world frame when T_world_camera is given, else camera frame).
     Returns (pixels Nx2 as (u, v), depth N); pixels are NaN where depth <= 0.
+    """
+def seal_utilization(load: GraspLoad, capacity: SealCapacity = ...) -> float:
+    """
+    The share of the seal's capacity the load uses, safety factor included (<= 1: holds).
     """
 __version__: str = '0.1.0'

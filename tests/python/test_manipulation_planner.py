@@ -309,21 +309,22 @@ def lowest_point(T: np.ndarray, size) -> float:
     return float(T[2, 3] - 0.5 * np.abs(T[2, :3]) @ np.asarray(size))
 
 
-def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
-    """A lying cracker box and the narrow opening ((b + 2 cm) x (a + 2 cm)): from a vacuum grasp
-    on its large face the cup is sideways over the opening and the tool meets the table with the
-    box partly in; the hand, holding the box by its far end, lets it go near the floor."""
-    robot, _, params = setup
-    narrow = cplace.Opening(translation(0.52, 0.0, TABLE_TOP), (0.178, 0.08), 0.26)
+NARROW = cplace.Opening(translation(0.52, 0.0, TABLE_TOP), (0.178, 0.08), 0.26)
+
+
+def lying_cracker_box(mass: float = 0.0):
+    """A lying cracker box (its 6 cm up) at the left arm, the cup on the centre of its top face,
+    four finger grasps across its 6 cm 1.5 cm in from its +z end (approaching along -z), and its
+    placements in the narrow opening ((b + 2 cm) x (a + 2 cm)), where it stands."""
     T_box = np.eye(4)
     T_box[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # the box's x (its 6 cm) up
     T_box[:3, 3] = (0.45, 0.3, TABLE_TOP + CRACKER[0] / 2)
     box = cplace.PlanningObject.box(CRACKER, T_box)
+    box.load = cplace.ObjectLoad(mass=mass)
     T_cup = np.eye(4)
     T_cup[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # the cup's axis into the +x face
     T_cup[:3, 3] = (CRACKER[0] / 2, 0.0, 0.0)
     vacuum = [cplace.Grasp("vacuum", T_cup, 1.0)]
-    # The hand closes across the box's 6 cm, 1.5 cm in from its +z end, approaching along -z.
     fingers = [
         cplace.Grasp(
             "fingers",
@@ -333,18 +334,32 @@ def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
         )
         for a in (0.0, np.pi / 2, np.pi, 1.5 * np.pi)
     ]
-    candidates = cplace.PlacementGenerator().generate_for_box(np.eye(4), CRACKER, narrow)
+    candidates = cplace.PlacementGenerator().generate_for_box(np.eye(4), CRACKER, NARROW)
     assert candidates
+    return box, vacuum, fingers, candidates
+
+
+def narrow_planner(robot, params, **overrides):
+    """A planner for the narrow opening's cell on the module's cached roadmaps."""
+    p = cplace.PlannerParams(
+        roadmap_nodes=params.roadmap_nodes, cache_dir=params.cache_dir, seed=params.seed,
+        world=params.world, **overrides,
+    )  # fmt: skip
+    env = cplace.Environment.table_with_opening(
+        translation(0.60, 0.0, TABLE_TOP), (0.80, 1.20), 0.04, NARROW
+    )
+    return cplace.ManipulationPlanner(robot, env, p, environment())
+
+
+def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
+    """From the vacuum grasp on the lying cracker box's large face the cup is sideways over the
+    narrow opening and the tool meets the table with the box partly in; the hand, holding the box
+    by its far end, lets it go near the floor."""
+    robot, _, params = setup
+    box, vacuum, fingers, candidates = lying_cracker_box()
 
     def plan(max_release_height, finger_grasps):
-        p = cplace.PlannerParams(
-            roadmap_nodes=params.roadmap_nodes, cache_dir=params.cache_dir, seed=params.seed,
-            world=params.world, max_release_height=max_release_height,
-        )  # fmt: skip
-        env = cplace.Environment.table_with_opening(
-            translation(0.60, 0.0, TABLE_TOP), (0.80, 1.20), 0.04, narrow
-        )
-        planner = cplace.ManipulationPlanner(robot, env, p, environment())  # cached roadmaps
+        planner = narrow_planner(robot, params, max_release_height=max_release_height)
         result = planner.plan(box, vacuum, finger_grasps, candidates, *home(robot))
         assert result.solved, result.stats
         assert planner.verify(result.plan, box, *home(robot)) == ""
@@ -365,3 +380,75 @@ def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
     # The handoff lets go lower than any direct placement from the same pick, within the limit.
     assert chosen.plan.mode == "hoff-place"
     assert chosen.plan.release_height <= min(0.03, direct.plan.release_height)
+
+
+def carried_loads(robot, plan, load: cplace.ObjectLoad):
+    """(arm, utilization) at every state of every carried path of `plan`, computed here from the
+    arms' tool poses (the seal's for the left arm, the grip's for the right)."""
+    out = []
+    for action in plan.actions:
+        if action.type not in ("move", "insert") or not action.carrying:
+            continue
+        left = action.arm == "left"
+        T_tool_object = plan.T_left_tool_object if left else plan.T_right_tool_object
+        for q in action.path:
+            T_tool = robot.tip_pose(action.arm, q)
+            com = (T_tool @ T_tool_object @ np.append(load.center_of_mass, 1.0))[:3]
+            w = cplace.grasp_load(T_tool, com, load.mass)
+            out.append(
+                (action.arm, cplace.seal_utilization(w) if left else cplace.grip_utilization(w))
+            )
+    return out
+
+
+def test_the_seal_rejects_a_sideways_carry_of_a_heavy_box(setup):
+    """The lying cracker box as heavy as 1.2 kg: its pick holds (the cup's axis is down), but
+    standing in the narrow opening it would hang sideways from the cup, which cannot bear it."""
+    robot, _, params = setup
+    planner = narrow_planner(robot, params)
+    light, vacuum, _, candidates = lying_cracker_box()
+    direct = planner.plan(light, vacuum, [], candidates, *home(robot))
+    assert direct.solved and direct.plan.mode == "place"
+    sideways = [u for _, u in carried_loads(robot, direct.plan, cplace.ObjectLoad(mass=1.2))]
+    assert max(sideways) > 1.0  # the light box's plan would overload the heavy box's seal
+    heavy, *_ = lying_cracker_box(mass=1.2)
+    refused = planner.plan(heavy, vacuum, [], candidates, *home(robot))
+    assert not refused.solved
+    assert refused.stats.rejections["place: the grasp cannot bear the object at the placement"] > 0
+    # The pick alone is fine: the cup's axis points down through the centre of mass.
+    picked = planner.plan_pick(heavy, vacuum, *home(robot))
+    assert picked.solved
+    assert max(u for _, u in carried_loads(robot, picked.plan, heavy.load)) <= 1.0
+
+
+def test_a_handoff_takes_what_the_seal_cannot_carry(setup):
+    """A 1.2 kg box held at its top end: the cup bears it hanging straight down, but not on its
+    side; the hand, holding the other end, places it upside down. Every carried state of the plan
+    keeps the seal's and the grip's load within their capacity (computed here independently)."""
+    robot, planner, _ = setup
+    lying = [p for p in placements(vacuum_face_down=False) if abs(p.T_world_object[2, 2]) < 0.1]
+    candidates = lying + placements(vacuum_face_down=True)
+    box = box_standing()
+    box.load = cplace.ObjectLoad(mass=1.2)
+    result = planner.plan(
+        box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, *home(robot)
+    )
+    assert result.solved, result.stats
+    assert result.plan.mode == "hoff-place"
+    assert result.stats.rejections["place: the grasp cannot bear the object at the placement"] > 0
+    loads = carried_loads(robot, result.plan, box.load)
+    assert {arm for arm, _ in loads} == {"left", "right"}
+    assert max(u for _, u in loads) <= 1.0
+    assert planner.verify(result.plan, box, *home(robot)) == ""
+    # With a tenth of the squeeze the hand cannot take it either: no plan.
+    _, _, params = setup
+    weak = cplace.ManipulationPlanner(
+        robot, environment(),
+        cplace.PlannerParams(
+            roadmap_nodes=params.roadmap_nodes, cache_dir=params.cache_dir, seed=params.seed,
+            world=params.world, grip={"grip_force": 2.0},
+        ),
+    )  # fmt: skip
+    refused = weak.plan(box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, *home(robot))
+    assert not refused.solved
+    assert refused.stats.rejections["handoff: the grip cannot bear the object"] > 0

@@ -14,6 +14,7 @@
 
 #include "cplace/collision_world.h"
 #include "cplace/grasp.h"
+#include "cplace/load.h"
 #include "cplace/placement.h"
 #include "cplace/roadmap.h"
 #include "cplace/robot_model.h"
@@ -87,6 +88,11 @@ struct PlannerParams {
   CollisionWorldParams world = padded_world_params(0.004);
   /// Largest joint-space step between the states checked along an edge while a roadmap is grown.
   double roadmap_build_resolution = 0.05;
+  /// What the left arm's suction seal and the right arm's finger grip bear: every carried
+  /// configuration of a plan (the pick, the carried paths' states, the handoff, the insertion)
+  /// keeps the object's weight (PlanningObject::load) within them.
+  SealCapacity seal;
+  GripCapacity grip;
 
   void validate() const;
 };
@@ -97,6 +103,9 @@ struct PlanningObject {
   CollisionGeometryPtr conservative;
   CollisionGeometryPtr optimistic;
   Eigen::Isometry3d T_world_object = Eigen::Isometry3d::Identity();
+  /// The object's weight and centre of mass, as far as they are known (mass 0: unknown, the
+  /// grasps' loads are not checked).
+  ObjectLoad load;
 
   /// A box of full sides `size` known completely (S ∪ U = S).
   static PlanningObject box(const Eigen::Vector3d& size, const Eigen::Isometry3d& T_world_object);
