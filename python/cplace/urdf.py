@@ -81,6 +81,41 @@ def link_visuals(root: ET.Element, element: str = "visual") -> list[Visual]:
     return visuals
 
 
+@dataclass(frozen=True)
+class Inertial:
+    """One link of a subtree (see `subtree_inertials`): its frame, its mass, its centre of mass."""
+
+    link: str
+    pose: np.ndarray  # 4x4: the link frame in the subtree root's frame, every joint at zero
+    mass: float  # kilograms (0 for a link without an `<inertial>`)
+    origin: np.ndarray  # 4x4: the link's centre-of-mass frame (`<inertial><origin>`) in its frame
+
+
+def subtree_inertials(root: ET.Element, link: str) -> list[Inertial]:
+    """The links of a parsed URDF from `link` down (`link` first, then its descendants, parents
+    before children), each with its pose in `link`'s frame with every joint at zero and its
+    `<inertial>` mass and origin: a gripper's own mass and centre of mass, as the robot's
+    description states them."""
+    links = {element.get("name"): element for element in root.findall("link")}
+    if link not in links:
+        raise ValueError(f"link: no link named {link!r} in the robot")
+    children: dict[str, list[tuple[str, np.ndarray]]] = {}
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent").get("link"), joint.find("child").get("link")
+        children.setdefault(parent, []).append((child, origin_matrix(joint.find("origin"))))
+    inertials, queue = [], [(link, np.eye(4))]
+    while queue:
+        name, pose = queue.pop(0)
+        inertial = links[name].find("inertial")
+        mass = inertial.find("mass") if inertial is not None else None
+        inertials.append(Inertial(
+            name, pose, float(mass.get("value")) if mass is not None else 0.0,
+            origin_matrix(inertial.find("origin") if inertial is not None else None),
+        ))  # fmt: skip
+        queue.extend((child, pose @ origin) for child, origin in children.get(name, ()))
+    return inertials
+
+
 @cache
 def _mesh_file(filename: str) -> tuple[np.ndarray, np.ndarray]:
     import trimesh

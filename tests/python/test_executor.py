@@ -43,7 +43,6 @@ def holding():
         world.execute(
             "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.010])))
         )
-        unloaded = robot.wrist_wrench("left")[:3]  # the cup off the object
         assert not robot.suction(True)
         path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.016)
         robot.execute("left", path, guard=lambda: robot.vacuum_holding, speed_scale=0.05)
@@ -51,7 +50,6 @@ def holding():
         world.execute(
             "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.10])))
         )
-        world.unloaded = unloaded
         yield world, robot, kinematics
 
 
@@ -85,10 +83,12 @@ def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(hol
     config = ExecutionConfig()
     executor = Executor(robot, kinematics, None, config)
     executor.held = Held("left", None, np.eye(4))
-    executor._unloaded = world.unloaded
-    executor._weigh("left")
+    assert executor.object_load() is None  # nothing weighed yet
+    assert executor._weigh("left", "lift")
     weight = world.judge.object_shape.mass * 9.81  # the cracker box, about 4 N
-    assert executor.held.load == pytest.approx(weight, rel=0.15)
+    assert executor.held.load == pytest.approx(weight, rel=0.05)
+    assert executor.object_load().mass == pytest.approx(weight / 9.81, rel=0.05)
+    assert not executor._weigh("left", "transfer")  # weighed: only viewpoints add readings
     assert not executor.heavy() and executor._carry_scale("left", True) is None
     heavy = Executor(robot, kinematics, None, ExecutionConfig(heavy_load=0.5 * weight))
     heavy.held = Held("left", None, np.eye(4), load=executor.held.load)

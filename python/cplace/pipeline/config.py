@@ -111,6 +111,12 @@ class ExecutionConfig:
     # weighed, is slow too.
     heavy_load: float = 8.0  # newtons
     heavy_carry_speed: float = 0.2  # fraction of the joint velocity limits
+    # The wrist weighs the object (WristLoadEstimator) with the arm still after the lift and at
+    # each viewpoint: it waits this long for the arm and the bellows to settle, then averages
+    # this many readings one physics step apart. The rest of the plan is re-checked against the
+    # seal and the grip with what it measured, and re-planned when they would be overloaded.
+    weigh_settle_time: float = 0.3  # seconds
+    weigh_samples: int = 8
 
     def __post_init__(self) -> None:
         if not self.contact_force > 0:
@@ -127,6 +133,14 @@ class ExecutionConfig:
             raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
         if self.max_replans < 0:
             raise ValueError(f"execution.max_replans: expected >= 0, got {self.max_replans}")
+        if not 0 <= self.weigh_settle_time <= 5:
+            raise ValueError(
+                f"execution.weigh_settle_time: expected 0 to 5 s, got {self.weigh_settle_time}"
+            )
+        if not 1 <= self.weigh_samples <= 1000:
+            raise ValueError(
+                f"execution.weigh_samples: expected 1 to 1000, got {self.weigh_samples}"
+            )
         if not 0 < self.heavy_carry_speed <= 1:
             raise ValueError(
                 f"execution.heavy_carry_speed: expected (0, 1], got {self.heavy_carry_speed}"

@@ -18,8 +18,10 @@ from typing import Literal
 
 import numpy as np
 
+from .. import _core
 from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error
 from .config import ExecutionConfig
+from .load import GRAVITY, WristLoadEstimator
 from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
@@ -66,6 +68,9 @@ class ContactDetector:
         return self.sensed
 
 
+WEIGH_INTERVAL = 0.01  # seconds between the wrist readings averaged into one
+
+
 @dataclass(frozen=True)
 class Step:
     """An action of a plan as the executor runs it: the plan's own, or one re-made by a local
@@ -101,7 +106,8 @@ class ExecutionReport:
     """How far a plan got.
 
     status: "done" (every action executed), "stopped" (`stop_after` reached), "replan" (tracking
-    saw the object off the plan's pose before a handoff or an insertion: re-plan from here),
+    saw the object off the plan's pose before a handoff or an insertion, or the wrist weighed a
+    load the rest of the plan would overload the seal or the grip with: re-plan from here),
     "pick_failure", "handoff_failure", "tracking_failure".
     """
 
@@ -112,6 +118,7 @@ class ExecutionReport:
     detail: str = ""
     decision: AdaptationDecision | None = None
     insertion_contact: bool = False
+    overload: bool = False  # a "replan" for the load the wrist weighed, not for tracking
 
 
 @dataclass
@@ -165,7 +172,9 @@ class Executor:
         # The tracker's estimate on every tracked frame: (frame time, T_world_object, fitness,
         # lost). Kept apart from the log (it goes into recordings, not into trial records).
         self.tracked: list[tuple[float, np.ndarray, float, bool]] = []
-        self._unloaded = np.zeros(3)  # the wrist force before the cup sealed
+        # What the wrist weighs of the object on the vacuum (readings after the lift and at
+        # viewpoints).
+        self.weigher = WristLoadEstimator(kinematics, self.vacuum_arm)
         self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
 
     # ------------------------------------------------------------------------------ poses
@@ -495,26 +504,39 @@ class Executor:
             side = plan.T_left_tool_object if self.held.arm == "left" else plan.T_right_tool_object
             self.held.T_tool_object = np.asarray(side)
 
-    def run(self, plan, stop_after: str | None = None, accept_corrections: bool = False):
-        """Executes `plan`'s actions in order; with `stop_after`, stops after the first action
-        of that label (the pick of a plan over S ends at "lift"). A tracked pose off the plan's
-        stops it for a re-plan ("replan"), unless the error is small enough to correct and
-        `accept_corrections` is set (no re-plans left): then it goes on."""
-        start = time.perf_counter()
+    def run(
+        self,
+        plan,
+        stop_after: str | None = None,
+        accept_corrections: bool = False,
+        start: int = 0,
+        check_load: bool = False,
+    ):
+        """Executes `plan`'s actions in order from action `start`; with `stop_after`, stops
+        after the first action of that label (the pick of a plan over S ends at "lift"). A
+        tracked pose off the plan's stops it for a re-plan ("replan"), unless the error is small
+        enough to correct and `accept_corrections` is set (no re-plans left): then it goes on.
+        With `check_load`, a weighing (after the lift, at a viewpoint) that says the rest of the
+        plan would overload the seal or the grip stops it too ("replan", `overload` set)."""
+        wall = time.perf_counter()
         try:
-            report = self._run(plan, stop_after, accept_corrections)
-            if report.status == "replan":
+            report = self._run(plan, stop_after, accept_corrections, start, check_load)
+            if report.status == "replan" and report.decision is not None:
                 # Re-planning starts from the grasp as tracking observed it.
                 self.held.T_tool_object = np.asarray(report.decision.T_tool_object)
             self._locate()
             return report
         finally:
-            self.log.wall_seconds += time.perf_counter() - start
+            self.log.wall_seconds += time.perf_counter() - wall
 
-    def _run(self, plan, stop_after: str | None, accept_corrections: bool) -> ExecutionReport:
+    def _run(
+        self, plan, stop_after: str | None, accept_corrections: bool, start: int, check_load: bool
+    ) -> ExecutionReport:
         contact = False
         steps = [Step.of(a) for a in plan.actions]
-        i = 0
+        if not 0 <= start <= len(steps):
+            raise ValueError(f"start: expected an action index 0 to {len(steps)}, got {start}")
+        i = start
         while i < len(steps):
             action = steps[i]
             kind, arm = action.type, action.arm
@@ -551,11 +573,14 @@ class Executor:
                     arm, action.path, on_frame=self._stream(action.carrying),
                     speed_scale=self._carry_scale(arm, action.carrying),
                 )  # fmt: skip
-                self._weigh(arm)
+                if self._weigh(arm, action.label) and check_load:
+                    overload = self.overload(steps[i + 1 :], plan)
+                    if overload:
+                        self.log.actions[-1]["end"] = self.robot.time
+                        return ExecutionReport("replan", i + 1, overload, overload=True)
             elif kind == "insert":
                 contact = self._insert(arm, action.path)
             elif kind == "attach":
-                unloaded = self.robot.wrist_wrench(arm)[:3]
                 if not self.robot.suction(True) and not self._press(arm):
                     self.robot.suction(False)
                     return ExecutionReport("pick_failure", i, "the vacuum did not seal")
@@ -564,7 +589,7 @@ class Executor:
                 # the arm was sent to).
                 T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
                 self.held = Held(arm, action.grasp, T_tool_object)
-                self._unloaded = unloaded
+                self.weigher.clear()
                 self._start_tracking()
             elif kind == "handoff":
                 if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:
@@ -603,12 +628,79 @@ class Executor:
             and held.load >= self.config.heavy_load
         )
 
-    def _weigh(self, arm: str) -> None:
-        """After the first motion with the object in the cup (the lift, still now): its weight
-        is the change of the wrist force since before the seal."""
+    def _weigh(self, arm: str, label: str) -> bool:
+        """After the first motion with the object in the cup (the lift) and at a viewpoint, the
+        arm still: a wrist reading for the load's estimate (the first gives the weight and the
+        line through the centre of mass, one at another orientation the point). Whether it
+        took one."""
         held = self.held
-        if held is not None and held.arm == arm == self.vacuum_arm and held.load is None:
-            held.load = float(np.linalg.norm(self.robot.wrist_wrench(arm)[:3] - self._unloaded))
+        if held is None or not held.arm == arm == self.vacuum_arm:
+            return False
+        if held.load is not None and label != "to_view":
+            return False
+        self.robot.wait(self.config.weigh_settle_time)
+        readings = []
+        for k in range(self.config.weigh_samples):
+            if k:
+                self.robot.wait(WEIGH_INTERVAL)
+            readings.append(self.robot.wrist_wrench(arm))
+        self.weigher.add(np.mean(readings, axis=0), self.tool_pose(arm))
+        held.load = self.object_load().mass * float(np.linalg.norm(GRAVITY))
+        return True
+
+    def object_load(self):
+        """The object's load as weighed so far (`cplace.ObjectLoad`, centre of mass in the
+        object frame), or None before the wrist has weighed it. With one orientation only, the
+        point on the measured line nearest the model's centroid (S | U)."""
+        held = self.held
+        if held is None or held.arm != self.vacuum_arm:
+            return None
+        T_tool_object = np.asarray(held.T_tool_object)
+        prior = None
+        if self.model is not None and self.model.num_conservative:
+            centroid = self.model.conservative_points().mean(axis=0)
+            prior = (T_tool_object @ np.append(centroid, 1.0))[:3]
+        estimate = self.weigher.estimate(prior)
+        if estimate is None:
+            return None
+        com = (np.linalg.inv(T_tool_object) @ np.append(estimate.com_tool, 1.0))[:3]
+        return _core.ObjectLoad(
+            mass=max(0.0, estimate.mass), center_of_mass=np.nan_to_num(com, nan=0.0)
+        )
+
+    def overload(self, steps: list, plan) -> str:
+        """Whether the rest of a plan (`steps`) would overload the seal or the grip with the
+        object's load as weighed: '' when not, else what and where."""
+        load, planner = self.object_load(), self.planner
+        if load is None or planner is None:
+            return ""
+        params = planner.params
+        T_tool_object = {self.vacuum_arm: np.asarray(self.held.T_tool_object)}
+        for step in steps:
+            if step.type == "handoff":
+                T_tool_object[step.arm] = np.asarray(plan.T_right_tool_object)
+            if step.type not in ("move", "insert") or not step.carrying:
+                continue
+            T_held = T_tool_object.get(step.arm)
+            if T_held is None:
+                continue
+            seal = step.arm == self.vacuum_arm
+            for q in step.path:
+                T_tool = self.kinematics.tip_pose(step.arm, q)
+                com = (T_tool @ T_held @ np.append(load.center_of_mass, 1.0))[:3]
+                w = _core.grasp_load(T_tool, com, load.mass)
+                used = (
+                    _core.seal_utilization(w, params.seal)
+                    if seal
+                    else _core.grip_utilization(w, params.grip)
+                )
+                if used > 1.0:
+                    what = "seal" if seal else "grip"
+                    return (
+                        f"the {what} would be overloaded ({used:.2f} of its capacity) on "
+                        f"{step.label}: {load.mass:.2f} kg weighed"
+                    )
+        return ""
 
     def _carry_scale(self, arm: str, carrying: bool) -> float | None:
         """On the vacuum, a load not weighed yet (the lift) and a heavy load are carried slowly;

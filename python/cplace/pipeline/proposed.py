@@ -281,12 +281,17 @@ class Pipeline:
         executor.planner = tools["planner"]  # its collision model checks local corrections
         return RunContext(model=model, executor=executor, **tools)
 
-    def planning_object(self, model):
+    def planning_object(self, model, executor: Executor | None = None):
         """What the planner is told the object is: the model (S and S | U), or S alone when
-        the method believes S is the whole object."""
-        if self.method.conservative:
+        the method believes S is the whole object; with the load the executor's wrist weighed
+        (before the lift the load is unknown, and the seal's and the grip's loads unchecked)."""
+        load = executor.object_load() if executor is not None else None
+        if self.method.conservative and load is None:
             return model
-        return _core.PlanningObject.from_model(model, conservative=False)
+        planned = _core.PlanningObject.from_model(model, conservative=self.method.conservative)
+        if load is not None:
+            planned.load = load
+        return planned
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         run = self._begin(robot, on_frame, kinematics, result)
@@ -437,7 +442,12 @@ class Pipeline:
             result.finger_grasps = list(fingers)
         with self._stage(result, "planning"):
             planned = run.planner.plan_holding(
-                self.planning_object(model), held_grasp, fingers, targets, *self._q(robot), u
+                self.planning_object(model, run.executor),
+                held_grasp,
+                fingers,
+                targets,
+                *self._q(robot),
+                u,
             )
         self._record(result, "from the hand", planned)
         if planned.solved:
@@ -502,7 +512,10 @@ class Pipeline:
                 break
             with self._stage(result, "planning"):
                 planned = run.planner.plan_move_holding(
-                    self.planning_object(model), held_grasp, candidates[i], *self._q(robot)
+                    self.planning_object(model, run.executor),
+                    held_grasp,
+                    candidates[i],
+                    *self._q(robot),
                 )
             self._record(result, "to a viewpoint", planned)
             if planned.solved:
@@ -517,7 +530,7 @@ class Pipeline:
         T_view[:3, 3] = np.asarray(self.config.sensing.positions[0], dtype=np.float64)
         with self._stage(result, "planning"):
             moved = run.planner.plan_move_holding(
-                self.planning_object(run.model), held_grasp, T_view, *self._q(robot)
+                self.planning_object(run.model, run.executor), held_grasp, T_view, *self._q(robot)
             )
         self._record(result, "to a viewpoint", moved)
         return (T_view, moved.plan) if moved.solved else None
@@ -548,10 +561,14 @@ class Pipeline:
         planner, model, executor = run.planner, run.model, run.executor
         replans = 0
         handed_off = False  # a re-plan after the handoff is still a hoff-place
+        start = 0  # the action a run starts from (the rest of a plan kept after an overload)
         while True:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
-            report = executor.run(plan, accept_corrections=last_chance)
+            report = executor.run(
+                plan, accept_corrections=last_chance, start=start, check_load=start == 0
+            )
+            start = 0
             result.executed_plans.append((plan, report.actions_done))
             handed_off = handed_off or any(
                 a.type == "handoff" for a in plan.actions[: report.actions_done]
@@ -572,10 +589,16 @@ class Pipeline:
                         executor, held.grasp,
                     )  # fmt: skip
                     planned = planner.plan_holding(
-                        self.planning_object(model), held.grasp, fingers, targets,
+                        self.planning_object(model, executor), held.grasp, fingers, targets,
                         *self._q(executor.robot), u,
                     )  # fmt: skip
                 self._record(result, "re-plan", planned)
+                if not planned.solved and report.overload:
+                    # Nothing bears the weighed load better: the plan goes on as it was (no worse
+                    # than not weighing), and its outcome says whether the seal held.
+                    result.detail = f"kept the plan: {report.detail}; the re-plan found nothing"
+                    start = report.actions_done
+                    continue
                 if not planned.solved:
                     result.status = "no_solution"
                     result.detail = f"re-plan after tracking ({report.detail}) found nothing"
