@@ -250,8 +250,19 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   const detail::PlaceStage place(search, carry);
   const detail::HandoffStage handoff(search, carry, q_right);
 
-  const auto vacuum = detail::best_first(vacuum_grasps, params_.max_grasps);
-  const auto fingers = detail::best_first(finger_grasps, params_.max_finger_grasps);
+  // Grasps best first. The limits count only grasps whose gripper bears the object: the seal at
+  // the pick pose (known now), the grip at each handoff pose (below); a heavy object's best
+  // grasps are often the ones that cannot carry it.
+  std::vector<Grasp> bearable;
+  for (const auto& g : vacuum_grasps) {
+    if (search.bears(kLeft, object.T_world_object * g.T_object_tool, g.T_object_tool.inverse())) {
+      bearable.push_back(g);
+    } else {
+      search.reject("pick: the seal cannot bear the object");
+    }
+  }
+  const auto vacuum = detail::best_first(bearable, params_.max_grasps);
+  const auto fingers = detail::best_first(finger_grasps, std::numeric_limits<int>::max());
   std::vector<std::pair<const Grasp*, Pick>> picks;
 
   // The lowest release wins (PlannerParams::max_release_height): a solution that releases within
@@ -366,13 +377,16 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         if (!search.state_free({q_lh, q_right}, held_left)) continue;
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
+        int fingers_tried = 0;
         for (const Grasp* f : fingers) {
           if (search.out_of_time()) return conclude();
+          if (fingers_tried == params_.max_finger_grasps) break;
           const Eigen::Isometry3d T_right_tool = T_handoff * f->T_object_tool;
           if (!search.bears(kRight, T_right_tool, f->T_object_tool.inverse())) {
             search.reject("handoff: the grip cannot bear the object");
             continue;
           }
+          ++fingers_tried;
           for (const auto& q_rh : search.ik(kRight, T_right_tool, &q_right)) {
             if (search.out_of_time()) return conclude();
             const auto exchange = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, *f);

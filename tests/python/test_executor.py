@@ -9,7 +9,7 @@ from test_sim_grippers import DOWN, pose, upright
 
 import cplace
 from cplace.pipeline import ExecutionConfig
-from cplace.pipeline.executor import ContactDetector, Executor, Held, straight_line
+from cplace.pipeline.executor import ContactDetector, Executor, Held, Step, straight_line
 from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World
 from cplace.sim.motion import _runs_between_corners
 
@@ -37,19 +37,18 @@ def holding():
     with World(upright("cracker_box", [0.47, 0.33], camera=camera)) as world:
         robot = SimulatedRobot(world)
         kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
-        top = world.judge.object_pose()[:3, 3] + [0.0, 0.0, 0.105]
+        world.picked_from = world.judge.object_pose()
+        top = world.picked_from[:3, 3] + [0.0, 0.0, 0.105]
         world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.05]))))
         # The cup stops 1 cm short of the face: the seal needs the cup pressed on.
-        world.execute(
-            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.010])))
-        )
+        world.approach = world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.010])))
+        world.execute("left", world.approach)
         assert not robot.suction(True)
         path = straight_line(kinematics, "left", robot.joint_positions("left"), 0.016)
         robot.execute("left", path, guard=lambda: robot.vacuum_holding, speed_scale=0.05)
         assert robot.vacuum_holding
-        world.execute(
-            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.10])))
-        )
+        world.lift = world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.10])))
+        world.execute("left", world.lift)
         yield world, robot, kinematics
 
 
@@ -154,3 +153,71 @@ def test_the_shape_displacement_ignores_turns_a_symmetric_shape_cannot_show():
     assert shape_displacement(np.eye(4), tipped, can) > 0.008  # off its axis: the ends move
     with pytest.raises(ValueError, match="points"):
         shape_displacement(np.eye(4), moved, np.zeros((0, 3)))
+
+
+def test_the_rest_of_a_plan_is_checked_against_the_seal_with_the_weighed_load(holding):
+    """The box weighed after the lift; a carry that turns the cup's axis sideways would overload
+    a seal of a third of the default's pull-off (the box's weight as shear, its centre 10 cm off
+    the cup as a moment), while one that keeps the axis down would not."""
+    world, robot, kinematics = holding
+    # One reading gives the line through the centre of mass; the model's centroid the point.
+    frame = world.capture(rgb=False)
+    model = cplace.ObjectModel.from_view(
+        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
+    )
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor.planner = SimpleNamespace(params=cplace.PlannerParams(seal={"holding_force": 10.0}))
+    T_tool_object = np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    executor.held = Held("left", None, T_tool_object)
+    executor._weigh("left", "lift")
+    q = robot.joint_positions("left")
+    p = executor.tool_pose("left")[:3, 3]
+    c, s = np.cos(np.pi / 2), np.sin(np.pi / 2)
+    sideways = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]) @ DOWN
+    q_side = world.solve_ik("left", pose(sideways, p))
+    q_down = world.solve_ik("left", pose(DOWN, p + np.array([0.0, 0.1, 0.0])))
+    plan = SimpleNamespace(T_right_tool_object=np.eye(4))
+
+    def carry(q_to):
+        return [Step("move", "left", "transfer", np.array([q, q_to]), True)]
+
+    assert "seal would be overloaded" in executor.overload(carry(q_side), plan)
+    assert executor.overload(carry(q_down), plan) == ""
+    # Without the object the same carry is no load; with the check off, nothing is weighed.
+    assert (
+        executor.overload([Step("move", "left", "transfer", np.array([q, q_side]), False)], plan)
+        == ""
+    )
+    off = Executor(robot, kinematics, model, ExecutionConfig(weigh_load=False))
+    off.held, off.planner = executor.held, executor.planner
+    off._weigh("left", "lift")
+    assert off.object_load() is None and off.overload(carry(q_side), plan) == ""
+
+
+def test_a_load_is_set_down_where_it_was_picked(holding):
+    """The lift-off and the approach reversed: the box stands where it stood, the cup off it and
+    back at the pre-grasp pose."""
+    world, robot, kinematics = holding
+    frame = world.capture(rgb=False)
+    model = cplace.ObjectModel.from_view(
+        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
+    )
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor.held = Held(
+        "left", None, np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    )
+    plan = SimpleNamespace(
+        actions=[
+            SimpleNamespace(type="move", label="approach", path=world.approach),
+            SimpleNamespace(type="move", label="lift_off", path=world.lift),
+        ]
+    )
+    assert executor.set_down(plan, 2)
+    assert not robot.vacuum_holding and executor.held is None and executor.log.set_downs == 1
+    T = world.judge.object_pose()
+    assert T[2, 3] == pytest.approx(world.picked_from[2, 3], abs=0.004)
+    assert np.linalg.norm(T[:2, 3] - world.picked_from[:2, 3]) < 0.01
+    assert T[2, 2] > 0.999  # upright
+    pregrasp = kinematics.tip_pose("left", world.approach[0])[:3, 3]
+    assert np.linalg.norm(executor.tool_pose("left")[:3, 3] - pregrasp) < 0.01
+    assert not executor.set_down(plan, 2)  # nothing held any more

@@ -64,10 +64,11 @@ struct PlannerParams {
   /// Once a solution that releases higher is in hand, the search goes on for a lower one for at
   /// most this many more placements tried (PlanStats::placements_tried; within `time_limit`).
   int release_search_placements = 300;
-  /// Vacuum grasps tried (best first): a pick is cheap to reject, and the grasps that suit the
-  /// placement are often far down the ranking.
+  /// Vacuum grasps tried (best first, of those whose seal bears the object at the pick): a pick
+  /// is cheap to reject, and the grasps that suit the placement are often far down the ranking.
   int max_grasps = 100;
-  /// Finger grasps tried per handoff pose (best first).
+  /// Finger grasps tried per handoff pose (best first, of those whose grip bears the object
+  /// there).
   int max_finger_grasps = 10;
   /// Object poses sampled for handoffs per vacuum grasp.
   int handoff_samples = 12;

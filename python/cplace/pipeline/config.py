@@ -117,6 +117,12 @@ class ExecutionConfig:
     # seal and the grip with what it measured, and re-planned when they would be overloaded.
     weigh_settle_time: float = 0.3  # seconds
     weigh_samples: int = 8
+    # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
+    weigh_load: bool = True
+    # When nothing from the hand bears the weighed load, the object is put back where it was
+    # picked (the lift-off and the approach reversed) and the whole task re-planned with the
+    # load, at most once; when that finds nothing either, the first plan is picked again.
+    regrasp: bool = True
 
     def __post_init__(self) -> None:
         if not self.contact_force > 0:

@@ -132,6 +132,12 @@ class ExecutionLog:
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
+    # The wrist's weighings: robot clock, mass, centre of mass (object frame), located or not.
+    weighings: list[dict] = field(default_factory=list)
+    set_downs: int = 0  # the object put back where it was picked, for a re-grasp
+    # Each re-check of a plan's rest against the weighed load: robot clock, the highest share of
+    # a capacity (safety factor included), which gripper and on which action.
+    load_checks: list[dict] = field(default_factory=list)
     wall_seconds: float = 0.0
 
 
@@ -175,6 +181,7 @@ class Executor:
         # What the wrist weighs of the object on the vacuum (readings after the lift and at
         # viewpoints).
         self.weigher = WristLoadEstimator(kinematics, self.vacuum_arm)
+        self.load = None  # the last weighed load (cplace.ObjectLoad, object frame)
         self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
 
     # ------------------------------------------------------------------------------ poses
@@ -645,44 +652,51 @@ class Executor:
                 self.robot.wait(WEIGH_INTERVAL)
             readings.append(self.robot.wrist_wrench(arm))
         self.weigher.add(np.mean(readings, axis=0), self.tool_pose(arm))
-        held.load = self.object_load().mass * float(np.linalg.norm(GRAVITY))
+        self.load = self._estimate_load()
+        held.load = self.load.mass * float(np.linalg.norm(GRAVITY))
+        self.log.weighings.append(
+            {"time": self.robot.time, "mass_kg": self.load.mass,
+             "center_of_mass": [float(c) for c in self.load.center_of_mass],
+             "located": self.weigher.estimate().located}
+        )  # fmt: skip
         return True
 
-    def object_load(self):
-        """The object's load as weighed so far (`cplace.ObjectLoad`, centre of mass in the
-        object frame), or None before the wrist has weighed it. With one orientation only, the
-        point on the measured line nearest the model's centroid (S | U)."""
-        held = self.held
-        if held is None or held.arm != self.vacuum_arm:
-            return None
-        T_tool_object = np.asarray(held.T_tool_object)
+    def _estimate_load(self):
+        """The load from the wrist's readings with the current grasp (`cplace.ObjectLoad`,
+        centre of mass in the object frame). With one orientation only, the point on the
+        measured line nearest the model's centroid (S | U)."""
+        T_tool_object = np.asarray(self.held.T_tool_object)
         prior = None
         if self.model is not None and self.model.num_conservative:
             centroid = self.model.conservative_points().mean(axis=0)
             prior = (T_tool_object @ np.append(centroid, 1.0))[:3]
         estimate = self.weigher.estimate(prior)
-        if estimate is None:
-            return None
         com = (np.linalg.inv(T_tool_object) @ np.append(estimate.com_tool, 1.0))[:3]
         return _core.ObjectLoad(
             mass=max(0.0, estimate.mass), center_of_mass=np.nan_to_num(com, nan=0.0)
         )
 
+    def object_load(self):
+        """The object's load as last weighed (`cplace.ObjectLoad`, object frame: it holds
+        through a handoff and a re-grasp), or None before the wrist has weighed it or with
+        `ExecutionConfig.weigh_load` off."""
+        return self.load if self.config.weigh_load else None
+
     def overload(self, steps: list, plan) -> str:
         """Whether the rest of a plan (`steps`) would overload the seal or the grip with the
-        object's load as weighed: '' when not, else what and where."""
+        object's load as weighed: '' when not, else what and where (the highest share of a
+        capacity, safety factor included; logged in `log.load_checks`)."""
         load, planner = self.object_load(), self.planner
         if load is None or planner is None:
             return ""
         params = planner.params
         T_tool_object = {self.vacuum_arm: np.asarray(self.held.T_tool_object)}
+        worst = (0.0, "", "")
         for step in steps:
             if step.type == "handoff":
                 T_tool_object[step.arm] = np.asarray(plan.T_right_tool_object)
-            if step.type not in ("move", "insert") or not step.carrying:
-                continue
             T_held = T_tool_object.get(step.arm)
-            if T_held is None:
+            if step.type not in ("move", "insert") or not step.carrying or T_held is None:
                 continue
             seal = step.arm == self.vacuum_arm
             for q in step.path:
@@ -694,13 +708,16 @@ class Executor:
                     if seal
                     else _core.grip_utilization(w, params.grip)
                 )
-                if used > 1.0:
-                    what = "seal" if seal else "grip"
-                    return (
-                        f"the {what} would be overloaded ({used:.2f} of its capacity) on "
-                        f"{step.label}: {load.mass:.2f} kg weighed"
-                    )
-        return ""
+                worst = max(worst, (used, "seal" if seal else "grip", step.label))
+        used, what, where = worst
+        self.log.load_checks.append({"time": self.robot.time, "utilization": used,
+                                     "gripper": what, "action": where})  # fmt: skip
+        if used <= 1.0:
+            return ""
+        return (
+            f"the {what} would be overloaded ({used:.2f} of its capacity) on {where}: "
+            f"{load.mass:.2f} kg weighed"
+        )
 
     def _carry_scale(self, arm: str, carrying: bool) -> float | None:
         """On the vacuum, a load not weighed yet (the lift) and a heavy load are carried slowly;
@@ -726,6 +743,36 @@ class Executor:
 
         self.robot.execute(arm, path, guard=guard, speed_scale=self._guarded_scale(arm, path))
         return self.robot.vacuum_holding
+
+    def set_down(self, plan, actions_done: int) -> bool:
+        """Puts the object on the vacuum back where it was picked: the executed lift-off of
+        `plan` reversed (slowly), the vacuum off, the approach reversed. Whether the object was
+        still held and is now down (the model keeps the pose tracking gave it)."""
+        done = plan.actions[:actions_done]
+        paths = {a.label: np.asarray(a.path) for a in done if a.type == "move"}
+        held = self.held
+        if (
+            held is None
+            or held.arm != self.vacuum_arm
+            or not {"approach", "lift_off"} <= set(paths)
+        ):
+            return False
+        arm = held.arm
+        if "lift" in paths:
+            self.robot.execute(arm, paths["lift"][::-1], on_frame=self._stream(True),
+                               speed_scale=self.config.heavy_carry_speed)  # fmt: skip
+        down = paths["lift_off"][::-1]
+        self.robot.execute(arm, down, on_frame=self._stream(True),
+                           speed_scale=self._guarded_scale(arm, down))  # fmt: skip
+        if not self.robot.vacuum_holding:
+            return False
+        self._locate()
+        self.robot.suction(False)
+        self.held = None
+        self.robot.wait(self.config.settle_time)
+        self.robot.execute(arm, paths["approach"][::-1])  # back to the pre-grasp pose
+        self.log.set_downs += 1
+        return True
 
     def _insert(self, arm: str, path) -> bool:
         """Straight down along the planned insertion until its end (the planner's release: as

@@ -293,6 +293,14 @@ class Pipeline:
             planned.load = load
         return planned
 
+    def _beliefs(self, model, executor: Executor, kind: str):
+        """(planning object, plan-call kind) to plan with in turn: with the load the wrist
+        weighed, then, when that found nothing, without it (no plan bears the load: the best the
+        robot has is one that ignores it, no worse than not weighing)."""
+        yield self.planning_object(model, executor), kind
+        if executor.object_load() is not None:
+            yield self.planning_object(model), kind + ", load unchecked"
+
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         run = self._begin(robot, on_frame, kinematics, result)
         if self.method.pick == "task-aware":
@@ -440,16 +448,14 @@ class Pipeline:
             )
         if not result.finger_grasps:
             result.finger_grasps = list(fingers)
-        with self._stage(result, "planning"):
-            planned = run.planner.plan_holding(
-                self.planning_object(model, run.executor),
-                held_grasp,
-                fingers,
-                targets,
-                *self._q(robot),
-                u,
-            )
-        self._record(result, "from the hand", planned)
+        for belief, kind in self._beliefs(model, run.executor, "from the hand"):
+            with self._stage(result, "planning"):
+                planned = run.planner.plan_holding(
+                    belief, held_grasp, fingers, targets, *self._q(robot), u
+                )
+            self._record(result, kind, planned)
+            if planned.solved:
+                break
         if planned.solved:
             self._execute(planned.plan, run, result, "sense-")
             return True
@@ -507,19 +513,17 @@ class Pipeline:
             scores = [
                 s if t <= limit + 1.0 else -math.inf for s, t in zip(scores, tilt, strict=True)
             ]
-        for i in np.argsort(-np.asarray(scores), kind="stable"):
-            if scores[i] < self.config.sensing.min_score:
-                break
-            with self._stage(result, "planning"):
-                planned = run.planner.plan_move_holding(
-                    self.planning_object(model, run.executor),
-                    held_grasp,
-                    candidates[i],
-                    *self._q(robot),
-                )
-            self._record(result, "to a viewpoint", planned)
-            if planned.solved:
-                return candidates[i], planned.plan
+        for belief, kind in self._beliefs(model, executor, "to a viewpoint"):
+            for i in np.argsort(-np.asarray(scores), kind="stable"):
+                if scores[i] < self.config.sensing.min_score:
+                    break
+                with self._stage(result, "planning"):
+                    planned = run.planner.plan_move_holding(
+                        belief, held_grasp, candidates[i], *self._q(robot)
+                    )
+                self._record(result, kind, planned)
+                if planned.solved:
+                    return candidates[i], planned.plan
         return None
 
     def _turn_view(self, k: int, R0, run: RunContext, robot, held_grasp, result):
@@ -528,12 +532,13 @@ class Pipeline:
         T_view = np.eye(4)
         T_view[:3, :3] = Rotation.from_euler("z", k * np.pi / 2).as_matrix() @ R0
         T_view[:3, 3] = np.asarray(self.config.sensing.positions[0], dtype=np.float64)
-        with self._stage(result, "planning"):
-            moved = run.planner.plan_move_holding(
-                self.planning_object(run.model, run.executor), held_grasp, T_view, *self._q(robot)
-            )
-        self._record(result, "to a viewpoint", moved)
-        return (T_view, moved.plan) if moved.solved else None
+        for belief, kind in self._beliefs(run.model, run.executor, "to a viewpoint"):
+            with self._stage(result, "planning"):
+                moved = run.planner.plan_move_holding(belief, held_grasp, T_view, *self._q(robot))
+            self._record(result, kind, moved)
+            if moved.solved:
+                return T_view, moved.plan
+        return None
 
     @staticmethod
     def _for_the_load(targets, executor: Executor, held_grasp) -> list:
@@ -558,15 +563,16 @@ class Pipeline:
     def _execute(self, plan, run: RunContext, result, prefix: str) -> None:
         """Executes a complete plan; re-plans from the hand when tracking says the object is not
         where the plan expects it."""
-        planner, model, executor = run.planner, run.model, run.executor
+        model, executor = run.model, run.executor
         replans = 0
         handed_off = False  # a re-plan after the handoff is still a hoff-place
         start = 0  # the action a run starts from (the rest of a plan kept after an overload)
+        check_load = True  # the weighing after the lift may stop the plan (not after a re-grasp)
         while True:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
             report = executor.run(
-                plan, accept_corrections=last_chance, start=start, check_load=start == 0
+                plan, accept_corrections=last_chance, start=start, check_load=check_load
             )
             start = 0
             result.executed_plans.append((plan, report.actions_done))
@@ -575,30 +581,31 @@ class Pipeline:
             )
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
-                held = executor.held
-                # Re-plan from the pose tracking observed (the executor moved the model there).
-                with self._stage(result, "planning"):
-                    u = self.method.conservative
-                    fingers = (
-                        run.finger_sampler.sample(model, u, self.seed)
-                        if held.arm == executor.vacuum_arm and self.method.handoffs
-                        else []
-                    )
-                    targets = self._for_the_load(
-                        run.placements.generate(model, run.opening, u),
-                        executor, held.grasp,
-                    )  # fmt: skip
-                    planned = planner.plan_holding(
-                        self.planning_object(model, executor), held.grasp, fingers, targets,
-                        *self._q(executor.robot), u,
-                    )  # fmt: skip
-                self._record(result, "re-plan", planned)
+                planned = self._replan_from_hand(run, result, executor.object_load())
                 if not planned.solved and report.overload:
-                    # Nothing bears the weighed load better: the plan goes on as it was (no worse
-                    # than not weighing), and its outcome says whether the seal held.
+                    check_load = False
+                    if self.config.execution.regrasp and executor.set_down(
+                        plan, report.actions_done
+                    ):
+                        # Put back: the whole task again with the load the wrist weighed, or
+                        # else the first plan's pick again.
+                        regrasp = self._replan_with_load(run, result)
+                        plan = regrasp.plan if regrasp.solved else plan
+                        continue
+                    if executor.held is None:
+                        report = ExecutionReport("pick_failure", report.actions_done,
+                                                 "the vacuum lost the object")  # fmt: skip
+                        self._finish(result, report, executor, model)
+                        return
+                    # Nothing bears the weighed load better: the plan goes on as it was (no
+                    # worse than not weighing), and its outcome says whether the seal held.
                     result.detail = f"kept the plan: {report.detail}; the re-plan found nothing"
                     start = report.actions_done
                     continue
+                if not planned.solved and executor.object_load() is not None:
+                    # No plan bears the weighed load: plan as if it were unknown (no worse
+                    # than not weighing).
+                    planned = self._replan_from_hand(run, result, None)
                 if not planned.solved:
                     result.status = "no_solution"
                     result.detail = f"re-plan after tracking ({report.detail}) found nothing"
@@ -615,6 +622,47 @@ class Pipeline:
                 result.planned_release_height = float(plan.release_height)
             self._finish(result, report, executor, model)
             return
+
+    def _replan_from_hand(self, run: RunContext, result, load):
+        """A plan from the hand from the pose tracking observed (the executor moved the model
+        there), with the object's `load` (None: unknown, unchecked)."""
+        model, executor = run.model, run.executor
+        held = executor.held
+        u = self.method.conservative
+        with self._stage(result, "planning"):
+            fingers = (
+                run.finger_sampler.sample(model, u, self.seed)
+                if held.arm == executor.vacuum_arm and self.method.handoffs
+                else []
+            )
+            targets = self._for_the_load(
+                run.placements.generate(model, run.opening, u), executor, held.grasp
+            )
+            planned_object = self.planning_object(model)
+            if load is not None:
+                planned_object = _core.PlanningObject.from_model(model, conservative=u)
+                planned_object.load = load
+            planned = run.planner.plan_holding(
+                planned_object, held.grasp, fingers, targets, *self._q(executor.robot), u
+            )
+        self._record(result, "re-plan" if load is not None else "re-plan, load unchecked", planned)
+        return planned
+
+    def _replan_with_load(self, run: RunContext, result):
+        """The object back on the table: the whole task planned again over the method's belief,
+        with the load the wrist weighed."""
+        model, u = run.model, self.method.conservative
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
+            fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
+            targets = run.placements.generate(model, run.opening, u)
+        with self._stage(result, "planning"):
+            planned = run.planner.plan(
+                self.planning_object(model, run.executor), vacuum, fingers, targets,
+                *self._q(run.executor.robot), u,
+            )  # fmt: skip
+        self._record(result, "re-grasp", planned)
+        return planned
 
     def _finish(self, result, report: ExecutionReport | None, executor: Executor, model) -> None:
         if report is not None:
