@@ -45,6 +45,31 @@ TEST_F(PickStageTest, PicksTheStandingBoxFromAbove) {
   EXPECT_TRUE(search.stats.rejections.empty());
 }
 
+TEST_F(PickStageTest, RefusesAGraspWhoseSealCannotBearTheObject) {
+  // The cup on a side face of the 10 cm box, 4 cm up from its centre: 1.5 kg hangs from it as a
+  // shear of 14.7 N and a moment of 0.37 N m (the 2.5 cm half-width across the weight): 1.5 ×
+  // (14.7 / 24 + 0.37) = 1.47 of the seal's capacity. Without the mass the same pick is made.
+  Grasp side = top_vacuum_grasp();
+  side.T_object_tool = testing::translation(kBox.x() / 2, 0.0, 0.04);
+  side.T_object_tool.linear() =
+      Eigen::AngleAxisd(-M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Isometry3d T_tool = box_.T_world_object * side.T_object_tool;
+  const GraspLoad load = grasp_load(T_tool, box_.T_world_object.translation(), 1.5);
+  EXPECT_NEAR(load.shear(), 1.5 * kGravity, 1e-9);
+  EXPECT_NEAR(load.pull(), 0.0, 1e-9);
+  EXPECT_NEAR(load.moment.norm(), 1.5 * kGravity * kBox.x() / 2, 1e-9);
+  EXPECT_GT(seal_utilization(load, params_.seal), 1.0);
+
+  auto search = this->search();
+  search.load.mass = 1.5;
+  const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+  EXPECT_FALSE(pick(side).has_value());
+  EXPECT_EQ(search.stats.rejections["pick: the seal cannot bear the object"], 1);
+  EXPECT_EQ(search.stats.ik_calls, 0u);  // refused before any inverse kinematics
+  // From above the seal bears it (pull 14.7 N: 0.74 with the factor).
+  EXPECT_TRUE(pick(top_vacuum_grasp()).has_value());
+}
+
 TEST_F(PickStageTest, GivesUpAGraspThroughTheTableAndSaysWhy) {
   auto search = this->search();
   const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
