@@ -31,13 +31,15 @@ struct SealCapacity {
 /// its twist about the closing axis against the pads' torsional friction, and its moment about
 /// the axes in the pads' plane against the squeeze's pressure, which can shift at most to a
 /// pad's edge.
+/// The defaults are the simulated Panda hand's, measured (third_party_notes.md): it holds boxes up to
+/// about 1.1–1.3 of this model's capacity, before the safety factor.
 struct GripCapacity {
   double grip_force = 20.0;  ///< each finger's squeeze, N
-  double friction = 0.8;     ///< friction coefficient of the pads on the object
+  double friction = 1.0;     ///< friction coefficient of the pads on the object
   /// Half the size of a pad's contact patch, m: one pad's torsional friction is friction ×
   /// grip_force × this, and the moment its pressure bears about an axis in its plane grip_force ×
   /// this.
-  double pad_radius = 0.01;
+  double pad_radius = 0.012;
   double safety_factor = 1.5;  ///< as SealCapacity::safety_factor
 
   void validate() const;
