@@ -31,8 +31,8 @@ struct SealCapacity {
 /// its twist about the closing axis against the pads' torsional friction, and its moment about
 /// the axes in the pads' plane against the squeeze's pressure, which can shift at most to a
 /// pad's edge.
-/// The defaults are the simulated Panda hand's, measured (third_party_notes.md): it holds boxes up to
-/// about 1.1–1.3 of this model's capacity, before the safety factor.
+/// The defaults are the simulated Panda hand's, measured (third_party_notes.md): it slips from
+/// about 1.06–1.27 of this model's capacity, before the safety factor.
 struct GripCapacity {
   double grip_force = 20.0;  ///< each finger's squeeze, N
   double friction = 1.0;     ///< friction coefficient of the pads on the object
