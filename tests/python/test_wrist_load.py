@@ -10,6 +10,7 @@ only judges."""
 
 import numpy as np
 import pytest
+from test_sim_grippers import DOWN, pose
 
 import cplace
 from cplace.config import from_dict
@@ -18,15 +19,8 @@ from cplace.sim import SimulatedRobot, World, WorldConfig
 from cplace.sim.robot import resolved_urdf_path
 
 MASS = 1.131  # the bleach bottle's, kilograms
-DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
 TILT = np.radians(35.0)
 UP = np.array([0.0, 0.0, 1.0])
-
-
-def pose(R, p):
-    T = np.eye(4)
-    T[:3, :3], T[:3, 3] = R, p
-    return T
 
 
 def rot_y(angle):
