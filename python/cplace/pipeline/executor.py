@@ -182,6 +182,7 @@ class Executor:
         # viewpoints).
         self.weigher = WristLoadEstimator(kinematics, self.vacuum_arm)
         self.load = None  # the last weighed load (cplace.ObjectLoad, object frame)
+        self.picked_from: np.ndarray | None = None  # the object's pose when the cup took it
         self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
 
     # ------------------------------------------------------------------------------ poses
@@ -596,6 +597,7 @@ class Executor:
                 # the arm was sent to).
                 T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
                 self.held = Held(arm, action.grasp, T_tool_object)
+                self.picked_from = np.array(self.model.T_world_object)
                 self.weigher.clear()
                 self._start_tracking()
             elif kind == "handoff":

@@ -584,13 +584,15 @@ class Pipeline:
                 planned = self._replan_from_hand(run, result, executor.object_load())
                 if not planned.solved and report.overload:
                     check_load = False
-                    if self.config.execution.regrasp and executor.set_down(
-                        plan, report.actions_done
-                    ):
-                        # Put back: the whole task again with the load the wrist weighed, or
-                        # else the first plan's pick again.
-                        regrasp = self._replan_with_load(run, result)
-                        plan = regrasp.plan if regrasp.solved else plan
+                    regrasp = (
+                        self._replan_with_load(run, result, plan, report.actions_done)
+                        if self.config.execution.regrasp
+                        else None
+                    )
+                    if regrasp is not None and executor.set_down(plan, report.actions_done):
+                        # Put back where it was picked: the task again, with a grasp that bears
+                        # the load the wrist weighed.
+                        plan = regrasp
                         continue
                     if executor.held is None:
                         report = ExecutionReport("pick_failure", report.actions_done,
@@ -648,21 +650,35 @@ class Pipeline:
         self._record(result, "re-plan" if load is not None else "re-plan, load unchecked", planned)
         return planned
 
-    def _replan_with_load(self, run: RunContext, result):
-        """The object back on the table: the whole task planned again over the method's belief,
-        with the load the wrist weighed."""
-        model, u = run.model, self.method.conservative
-        with self._stage(result, "grasps_and_placements"):
-            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
-            fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
-            targets = run.placements.generate(model, run.opening, u)
-        with self._stage(result, "planning"):
-            planned = run.planner.plan(
-                self.planning_object(model, run.executor), vacuum, fingers, targets,
-                *self._q(run.executor.robot), u,
-            )  # fmt: skip
+    def _replan_with_load(self, run: RunContext, result, plan, actions_done: int):
+        """The whole task planned again with the load the wrist weighed, for the object put back
+        where it was picked and the left arm back at the pre-grasp pose of `plan` (executed up
+        to `actions_done`, the lift-off): the new plan, or None when none bears the load (then
+        the object stays in the cup)."""
+        model, executor, u = run.model, run.executor, self.method.conservative
+        approach = next((a for a in plan.actions[:actions_done] if a.label == "approach"), None)
+        if approach is None or executor.picked_from is None:
+            return None
+        T_now = np.array(model.T_world_object)
+        model.T_world_object = executor.picked_from
+        try:
+            with self._stage(result, "grasps_and_placements"):
+                vacuum = run.vacuum_sampler.sample(model, u, self.seed)
+                fingers = (
+                    run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
+                )
+                targets = run.placements.generate(model, run.opening, u)
+            q_left, q_right = self._q(executor.robot)
+            q_left = np.asarray(approach.path)[0]
+            with self._stage(result, "planning"):
+                planned = run.planner.plan(
+                    self.planning_object(model, executor), vacuum, fingers, targets,
+                    q_left, q_right, u,
+                )  # fmt: skip
+        finally:
+            model.T_world_object = T_now
         self._record(result, "re-grasp", planned)
-        return planned
+        return planned.plan if planned.solved else None
 
     def _finish(self, result, report: ExecutionReport | None, executor: Executor, model) -> None:
         if report is not None:
