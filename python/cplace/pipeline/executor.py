@@ -654,19 +654,20 @@ class Executor:
                 self.robot.wait(WEIGH_INTERVAL)
             readings.append(self.robot.wrist_wrench(arm))
         self.weigher.add(np.mean(readings, axis=0), self.tool_pose(arm))
-        self.load = self._estimate_load()
+        self.load, located = self._estimate_load()
         held.load = self.load.mass * float(np.linalg.norm(GRAVITY))
         self.log.weighings.append(
             {"time": self.robot.time, "mass_kg": self.load.mass,
              "center_of_mass": [float(c) for c in self.load.center_of_mass],
-             "located": self.weigher.estimate().located}
+             "located": located}
         )  # fmt: skip
         return True
 
     def _estimate_load(self):
         """The load from the wrist's readings with the current grasp (`cplace.ObjectLoad`,
-        centre of mass in the object frame). With one orientation only, the point on the
-        measured line nearest the model's centroid (S | U)."""
+        centre of mass in the object frame) and whether readings at two orientations located
+        its centre of mass; with one orientation only, the point on the measured line nearest
+        the model's centroid (S | U)."""
         T_tool_object = np.asarray(self.held.T_tool_object)
         prior = None
         if self.model is not None and self.model.num_conservative:
@@ -674,9 +675,10 @@ class Executor:
             prior = (T_tool_object @ np.append(centroid, 1.0))[:3]
         estimate = self.weigher.estimate(prior)
         com = (np.linalg.inv(T_tool_object) @ np.append(estimate.com_tool, 1.0))[:3]
-        return _core.ObjectLoad(
+        load = _core.ObjectLoad(
             mass=max(0.0, estimate.mass), center_of_mass=np.nan_to_num(com, nan=0.0)
         )
+        return load, estimate.located
 
     def object_load(self):
         """The object's load as last weighed (`cplace.ObjectLoad`, object frame: it holds
@@ -747,22 +749,22 @@ class Executor:
         return self.robot.vacuum_holding
 
     def set_down(self, plan, actions_done: int) -> bool:
-        """Puts the object on the vacuum back where it was picked: the executed lift-off of
-        `plan` reversed (slowly), the vacuum off, the approach reversed. Whether the object was
-        still held and is now down (the model keeps the pose tracking gave it)."""
+        """Right after the lift-off (where the first weighing stops a plan), puts the object on
+        the vacuum back where it was picked: the executed lift-off of `plan` reversed (slowly),
+        the vacuum off, the approach reversed. Whether the object was still held and is now down
+        (the model keeps the pose tracking gave it)."""
         done = plan.actions[:actions_done]
         paths = {a.label: np.asarray(a.path) for a in done if a.type == "move"}
         held = self.held
+        last = done[-1].label if len(done) else None
         if (
             held is None
             or held.arm != self.vacuum_arm
-            or not {"approach", "lift_off"} <= set(paths)
+            or last != "lift_off"
+            or "approach" not in paths
         ):
             return False
         arm = held.arm
-        if "lift" in paths:
-            self.robot.execute(arm, paths["lift"][::-1], on_frame=self._stream(True),
-                               speed_scale=self.config.heavy_carry_speed)  # fmt: skip
         down = paths["lift_off"][::-1]
         self.robot.execute(arm, down, on_frame=self._stream(True),
                            speed_scale=self._guarded_scale(arm, down))  # fmt: skip

@@ -581,7 +581,7 @@ class Pipeline:
             )
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
-                planned = self._replan_from_hand(run, result, executor.object_load())
+                planned = self._replan_from_hand(run, result, weighed=True)
                 if not planned.solved and report.overload:
                     check_load = False
                     regrasp = (
@@ -607,7 +607,7 @@ class Pipeline:
                 if not planned.solved and executor.object_load() is not None:
                     # No plan bears the weighed load: plan as if it were unknown (no worse
                     # than not weighing).
-                    planned = self._replan_from_hand(run, result, None)
+                    planned = self._replan_from_hand(run, result, weighed=False)
                 if not planned.solved:
                     result.status = "no_solution"
                     result.detail = f"re-plan after tracking ({report.detail}) found nothing"
@@ -625,9 +625,9 @@ class Pipeline:
             self._finish(result, report, executor, model)
             return
 
-    def _replan_from_hand(self, run: RunContext, result, load):
+    def _replan_from_hand(self, run: RunContext, result, weighed: bool):
         """A plan from the hand from the pose tracking observed (the executor moved the model
-        there), with the object's `load` (None: unknown, unchecked)."""
+        there), with the load the wrist weighed (`weighed`) or with it unchecked."""
         model, executor = run.model, run.executor
         held = executor.held
         u = self.method.conservative
@@ -640,14 +640,11 @@ class Pipeline:
             targets = self._for_the_load(
                 run.placements.generate(model, run.opening, u), executor, held.grasp
             )
-            planned_object = self.planning_object(model)
-            if load is not None:
-                planned_object = _core.PlanningObject.from_model(model, conservative=u)
-                planned_object.load = load
             planned = run.planner.plan_holding(
-                planned_object, held.grasp, fingers, targets, *self._q(executor.robot), u
-            )
-        self._record(result, "re-plan" if load is not None else "re-plan, load unchecked", planned)
+                self.planning_object(model, executor if weighed else None),
+                held.grasp, fingers, targets, *self._q(executor.robot), u,
+            )  # fmt: skip
+        self._record(result, "re-plan" if weighed else "re-plan, load unchecked", planned)
         return planned
 
     def _replan_with_load(self, run: RunContext, result, plan, actions_done: int):
@@ -668,12 +665,11 @@ class Pipeline:
                     run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
                 )
                 targets = run.placements.generate(model, run.opening, u)
-            q_left, q_right = self._q(executor.robot)
-            q_left = np.asarray(approach.path)[0]
+            q_pregrasp = np.asarray(approach.path)[0]  # where the arm will be once it let go
             with self._stage(result, "planning"):
                 planned = run.planner.plan(
                     self.planning_object(model, executor), vacuum, fingers, targets,
-                    q_left, q_right, u,
+                    q_pregrasp, self._q(executor.robot)[1], u,
                 )  # fmt: skip
         finally:
             model.T_world_object = T_now
