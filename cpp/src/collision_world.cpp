@@ -292,6 +292,8 @@ struct CollisionWorld::Impl {
   std::vector<std::pair<int, int>> self_pairs;  ///< checked robot body pairs
   std::vector<std::pair<int, int>> allowed_pairs;
   std::vector<std::vector<bool>> gripper;  ///< [arm][robot body]: a gripper link of that arm
+  /// [arm]: the robot bodies that move rigidly with the arm's tip, and their pose in the tip frame.
+  std::vector<std::vector<std::pair<int, Eigen::Isometry3d>>> tip_bodies;
   mutable std::atomic<std::uint64_t> checks{0};
 
   Impl(const RobotModel& r, const Environment& e, const CollisionWorldParams& p)
@@ -413,6 +415,33 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Environment& envir
       if (l >= 0 && body_of_link[l] >= 0) impl_->gripper[a][body_of_link[l]] = true;
     }
   }
+  // Bodies rigid with an arm's tip: the same pose in the tip frame at the arm's lower limits, its
+  // upper limits and their midpoint (any joint between them moves them apart at one of these).
+  impl_->tip_bodies.resize(robot.num_arms());
+  {
+    std::vector<std::vector<Eigen::Isometry3d>> poses(3);
+    for (int k = 0; k < 3; ++k) {
+      std::vector<Eigen::VectorXd> q;
+      for (int a = 0; a < robot.num_arms(); ++a) {
+        const ArmInfo& info = robot.arm(a);
+        q.push_back(k == 0 ? info.lower : k == 1 ? info.upper : 0.5 * (info.lower + info.upper));
+      }
+      robot.link_poses(q, poses[k]);
+    }
+    for (int a = 0; a < robot.num_arms(); ++a) {
+      const int tip = robot.link_index(robot.arm(a).spec.tip_link);
+      for (int b = 0; b < n; ++b) {
+        const Body& body = impl_->robot_bodies[b];
+        if (body.arm != a) continue;
+        const Eigen::Isometry3d T = poses[0][tip].inverse() * poses[0][body.link];
+        bool rigid = true;
+        for (int k = 1; k < 3; ++k) {
+          rigid = rigid && (poses[k][tip].inverse() * poses[k][body.link]).isApprox(T, 1e-9);
+        }
+        if (rigid) impl_->tip_bodies[a].emplace_back(b, T);
+      }
+    }
+  }
   // Adjacent bodies: one is the nearest ancestor with geometry of the other.
   const auto geometric_parent = [&](int link) {
     for (int p = robot.parent_link(link); p >= 0; p = robot.parent_link(p)) {
@@ -508,6 +537,32 @@ bool CollisionWorld::in_collision(const std::vector<Eigen::VectorXd>& q, const O
         hit = parts_collide(a, Ta, b, Tb);
         return hit;
       });
+  impl_->checks += checks;
+  return hit;
+}
+
+bool CollisionWorld::tip_in_collision(int arm, const Eigen::Isometry3d& T_world_tip,
+                                      const ObjectState& object) const {
+  if (arm < 0 || arm >= impl_->robot.num_arms()) {
+    throw std::invalid_argument("arm: index " + std::to_string(arm) + " out of range");
+  }
+  std::uint64_t checks = 0;
+  const auto hits_environment = [&](const Body& a, const Eigen::Isometry3d& Ta) {
+    for (const Body& e : impl_->env_bodies) {
+      if (!impl_->spheres_overlap(a, Ta, e, Eigen::Isometry3d::Identity())) continue;
+      ++checks;
+      if (parts_collide(a, Ta, e, Eigen::Isometry3d::Identity())) return true;
+    }
+    return false;
+  };
+  bool hit = false;
+  for (const auto& [b, T_tip_body] : impl_->tip_bodies[arm]) {
+    hit = hits_environment(impl_->robot_bodies[b], T_world_tip * T_tip_body);
+    if (hit) break;
+  }
+  if (!hit && object.geometry && object.attached_arm == arm && object.check_environment) {
+    hit = hits_environment(object_body(object), T_world_tip * object.pose);
+  }
   impl_->checks += checks;
   return hit;
 }

@@ -268,7 +268,8 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // The lowest release wins (PlannerParams::max_release_height): a solution that releases within
   // the limit ends the search; one that releases higher is kept while the search goes on, and a
   // later candidate is completed (its roadmap queries made) only if it lets go a centimetre lower,
-  // for at most PlannerParams::release_search_placements more placements after the first.
+  // for at most PlannerParams::release_search_placements more placements after the first in each
+  // phase (direct placements, handoffs).
   constexpr double kLowerBy = 0.01;
   std::optional<Plan> best;
   const auto bar = [&] {
@@ -343,7 +344,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     if (place_directly(held, p)) return finish(PlanStatus::kSolved);
   }
   for (const Grasp* g : vacuum) {
-    if (search.out_of_time()) return conclude();
+    if (search.out_of_time()) break;
     ++search.stats.grasps_tried;
     auto p = pick(*g);
     if (!p) continue;
@@ -358,6 +359,10 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     if (place_directly(g, *p)) return finish(PlanStatus::kSolved);
   }
   // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
+  // A direct solution that lets go too high spent the release search's budget on direct
+  // placements; handoffs, the other way to let go lower, get a budget of their own.
+  if (fingers.empty() || search.time_left() <= 0.0) return conclude();
+  search.renew(params_.release_search_placements);
   for (auto& [g, p] : picks) {
     for (int h = 0; h < params_.handoff_samples; ++h) {
       if (search.out_of_time()) return conclude();

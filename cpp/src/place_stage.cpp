@@ -29,6 +29,31 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     search_.reject("place: the grasp cannot bear the object at the placement");
     return false;
   }
+  const double table_top = search_.table_top(placement.T_world_object.translation());
+  const double floor = search_.lowest_point(carried_, placement.T_world_object);
+  // Before any inverse kinematics: the tool and the object alone (their poses follow from the
+  // tool's) bound how deep the insertion goes; the rest of the arm can only stop it higher. The
+  // same rejections as below, from the same line's poses: the bound changes no verdict (up to the
+  // inverse kinematics' tolerance on those poses), it only spares the IK of hopeless candidates.
+  {
+    const std::size_t free = search_.tip_free_prefix(arm, T_tool_preplace, T_tool_release, held);
+    if (free == 0) {
+      search_.reject("place: collision at the pre-place pose");
+      return false;
+    }
+    const Eigen::Isometry3d deepest =
+        search_.line_pose(T_tool_preplace, T_tool_release, free - 1) * T_tool_object;
+    const double lowest = search_.lowest_point(carried_, deepest);
+    const bool blocked = free <= search_.line_steps(T_tool_preplace, T_tool_release);
+    if (blocked && lowest > table_top - search_.params.insertion_depth) {
+      search_.reject("place: insertion blocked above the opening");
+      return false;
+    }
+    if (lowest - floor > max_release_height) {
+      search_.reject("place: released higher than a solution found");
+      return false;
+    }
+  }
   const auto solutions = search_.ik(arm, T_tool_preplace, &q_from);
   if (solutions.empty()) search_.reject("place: no IK at the pre-place pose");
   for (const auto& q_pre : solutions) {
@@ -54,8 +79,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
           insert.size() >= 2 &&
           search_.lowest_point(carried_,
                                search_.robot.tip_pose(arm, insert.back()) * T_tool_object) <=
-              search_.table_top(placement.T_world_object.translation()) -
-                  search_.params.insertion_depth;
+              table_top - search_.params.insertion_depth;
       if (!deep_enough) {
         search_.reject("place: insertion blocked above the opening");
         continue;
@@ -65,8 +89,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     released.geometry = carried_;
     released.pose = search_.robot.tip_pose(arm, insert.back()) * T_tool_object;
     // The drop after the release: the object's lowest point above where it comes to rest.
-    const double height = search_.lowest_point(carried_, released.pose) -
-                          search_.lowest_point(carried_, placement.T_world_object);
+    const double height = search_.lowest_point(carried_, released.pose) - floor;
     if (height > max_release_height) {
       search_.reject("place: released higher than a solution found");
       continue;

@@ -134,6 +134,12 @@ void Search::hurry(int placements) {
   placement_budget = std::min(placement_budget, stats.placements_tried + placements);
 }
 
+void Search::renew(int placements) {
+  if (placement_budget != std::numeric_limits<int>::max()) {
+    placement_budget = stats.placements_tried + placements;
+  }
+}
+
 std::vector<Eigen::VectorXd> Search::ik(int arm, const Eigen::Isometry3d& T,
                                         const Eigen::VectorXd* seed) {
   IkParams p = params.ik;
@@ -186,6 +192,31 @@ std::size_t Search::free_prefix(int arm, const std::vector<Eigen::VectorXd>& pat
     }
   }
   return path.size();
+}
+
+std::size_t Search::line_steps(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1) const {
+  // As RobotModel::cartesian_path divides the line.
+  const double length = (T1.translation() - T0.translation()).norm();
+  return static_cast<std::size_t>(
+      std::max(1, static_cast<int>(std::ceil(length / params.cartesian_step))));
+}
+
+Eigen::Isometry3d Search::line_pose(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                                    std::size_t i) const {
+  const std::size_t n = line_steps(T0, T1);
+  const double t = static_cast<double>(std::min(i, n)) / static_cast<double>(n);
+  Eigen::Isometry3d T = T0;
+  T.translation() = (1 - t) * T0.translation() + t * T1.translation();
+  return T;
+}
+
+std::size_t Search::tip_free_prefix(int arm, const Eigen::Isometry3d& T0,
+                                    const Eigen::Isometry3d& T1, const ObjectState& object) const {
+  const std::size_t n = line_steps(T0, T1);
+  for (std::size_t i = 0; i <= n; ++i) {
+    if (world.tip_in_collision(arm, line_pose(T0, T1, i), object)) return i;
+  }
+  return n + 1;
 }
 
 double Search::table_top(const Eigen::Vector3d& position) const {

@@ -82,6 +82,9 @@ struct Search {
   /// From now on, at most `placements` more placements tried (the budget never grows). A count,
   /// not a time: the same search on a slower machine ends with the same plan.
   void hurry(int placements);
+  /// A new phase of the search gets a budget of its own: `placements` more from now, when `hurry`
+  /// has set one (no effect otherwise).
+  void renew(int placements);
   bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) const {
     return !world.in_collision(q, object);
   }
@@ -113,6 +116,17 @@ struct Search {
   std::size_t free_prefix(int arm, const std::vector<Eigen::VectorXd>& path,
                           const std::vector<Eigen::VectorXd>& scene,
                           const ObjectState& object) const;
+  /// The tool moved on the straight line from `T0` to `T1` in the steps of `cartesian_line`: the
+  /// number of leading poses at which the links rigid with `arm`'s tip and the object it carries
+  /// are clear of the environment (CollisionWorld::tip_in_collision; steps + 1 when all are).
+  /// No inverse kinematics: an upper bound on `free_prefix` of that line's joint path.
+  std::size_t tip_free_prefix(int arm, const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                              const ObjectState& object) const;
+  /// The steps of `cartesian_line` from `T0` to `T1` (the line has one pose more).
+  std::size_t line_steps(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1) const;
+  /// The pose of that line's step `i`.
+  Eigen::Isometry3d line_pose(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
+                              std::size_t i) const;
   /// The table top around `position`: the highest top of the static environment's boxes within
   /// 30 cm horizontally (a wall or a shelf farther away does not count).
   double table_top(const Eigen::Vector3d& position) const;

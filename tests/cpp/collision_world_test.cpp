@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 #include <stdexcept>
 
 #include "planning_test_util.h"
@@ -102,6 +103,55 @@ TEST_F(CollisionWorldTest, ToolTipInsideTheTableIsACollision) {
     }
   }
   EXPECT_GT(inside, 0);
+}
+
+TEST_F(CollisionWorldTest, TipCheckIsTheToolsShareOfTheFullCheck) {
+  // Links that keep their pose in the tip frame between two random configurations move with it.
+  std::mt19937 rng(11);
+  const auto q0 = random_q(rng);
+  const auto q1 = random_q(rng);
+  const auto links0 = robot_->link_poses(q0);
+  const auto links1 = robot_->link_poses(q1);
+  std::vector<std::set<std::string>> rigid(2);
+  for (int a = 0; a < 2; ++a) {
+    const int tip = robot_->link_index(robot_->arm(a).spec.tip_link);
+    for (const auto& name : world_->collision_links()) {
+      const int l = robot_->link_index(name);
+      if (robot_->arm_of_link(l) != a) continue;
+      const Eigen::Isometry3d T0 = links0[tip].inverse() * links0[l];
+      if (T0.isApprox(links1[tip].inverse() * links1[l], 1e-9)) rigid[a].insert("link:" + name);
+    }
+    EXPECT_FALSE(rigid[a].empty());
+  }
+  ObjectState carried;
+  carried.geometry = box_geometry({0.06, 0.06, 0.06});
+  carried.pose.translation() << 0, 0, 0.04;
+  int tip_hits = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    const auto q = random_q(rng);
+    for (int a = 0; a < 2; ++a) {
+      carried.attached_arm = trial % 2 == 0 ? a : -1;
+      ObjectState object = carried;
+      if (object.attached_arm < 0) object.geometry = nullptr;
+      const bool tip_hit = world_->tip_in_collision(a, robot_->tip_pose(a, q[a]), object);
+      // Whatever the tip check finds, the full check of that arm finds too ...
+      if (tip_hit) {
+        ++tip_hits;
+        EXPECT_TRUE(world_->in_collision(q, object, a));
+      }
+      // ... and it finds every collision of a tip-rigid link or the carried object with the cell.
+      bool tip_pair = false;
+      for (const auto& [x, y] : world_->colliding_pairs(q, object)) {
+        const bool env = x.rfind("env:", 0) == 0 || y.rfind("env:", 0) == 0;
+        const bool mine = rigid[a].count(x) || rigid[a].count(y) ||
+                          (object.geometry && (x == "object" || y == "object"));
+        tip_pair = tip_pair || (env && mine);
+      }
+      EXPECT_EQ(tip_hit, tip_pair) << "trial " << trial << " arm " << a;
+    }
+  }
+  EXPECT_GT(tip_hits, 10);
+  EXPECT_THROW(world_->tip_in_collision(2, Eigen::Isometry3d::Identity()), std::invalid_argument);
 }
 
 TEST_F(CollisionWorldTest, ObjectStandingAttachedAndGripperContact) {

@@ -125,6 +125,13 @@ class CollisionWorld {
   /// links, or the object when it carries it): what changes when only that arm moves.
   bool in_collision(const std::vector<Eigen::VectorXd>& q, const ObjectState& object = {},
                     int moving_arm = -1) const;
+  /// True when a link that moves rigidly with `arm`'s tip (the gripper, and every link after the
+  /// arm's last joint) or the object the arm carries (`object.attached_arm == arm`; ignored
+  /// otherwise) collides with the static environment, the tip at `T_world_tip`. It needs no
+  /// joint configuration: a bound before inverse kinematics (the rest of the arm is not
+  /// checked, so false says only that the tip and the object are free).
+  bool tip_in_collision(int arm, const Eigen::Isometry3d& T_world_tip,
+                        const ObjectState& object = {}) const;
   /// Every checked pair in collision.
   std::vector<BodyPair> colliding_pairs(const std::vector<Eigen::VectorXd>& q,
                                         const ObjectState& object = {}) const;

@@ -62,7 +62,8 @@ struct PlannerParams {
   /// the executor does not yet carry out reliably (issue 15's closing note has the numbers).
   double max_release_height = std::numeric_limits<double>::infinity();
   /// Once a solution that releases higher is in hand, the search goes on for a lower one for at
-  /// most this many more placements tried (PlanStats::placements_tried; within `time_limit`).
+  /// most this many more placements tried (PlanStats::placements_tried; within `time_limit`)
+  /// among the direct placements, and as many again among the handoffs.
   int release_search_placements = 300;
   /// Vacuum grasps tried (best first, of those whose seal bears the object at the pick): a pick
   /// is cheap to reject, and the grasps that suit the placement are often far down the ranking.
