@@ -102,6 +102,17 @@ void bind_collision(py::module_& m) {
           },
           "q"_a, "The checked pairs in collision ('link:<name>', 'env:<name>').")
       .def(
+          "tip_in_collision",
+          [](const CollisionWorld& w, const py::object& arm, const py::object& T_world_tip) {
+            const int a = arm_from(w.robot(), arm, "arm");
+            const Eigen::Isometry3d T = pose_from_array(T_world_tip, "T_world_tip");
+            return w.tip_in_collision(a, T);
+          },
+          "arm"_a, "T_world_tip"_a,
+          "True when a link that moves rigidly with the arm's tip (the gripper) collides with "
+          "the environment, the tip at T_world_tip (4x4): no configuration needed; the rest of "
+          "the arm is not checked.")
+      .def(
           "min_distance",
           [](const CollisionWorld& w, const py::object& q) {
             return w.min_distance(configurations(w.robot(), q, "q", false));

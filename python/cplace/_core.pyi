@@ -1371,6 +1371,10 @@ class CollisionWorld:
         """
         Smallest distance over the checked pairs, metres (0 in collision).
         """
+    def tip_in_collision(self, arm: typing.Any, T_world_tip: typing.Any) -> bool:
+        """
+        True when a link that moves rigidly with the arm's tip (the gripper) collides with the environment, the tip at T_world_tip (4x4): no configuration needed; the rest of the arm is not checked.
+        """
     @property
     def collision_checks(self) -> int:
         ...

@@ -103,3 +103,26 @@ def test_bad_configuration_raises(setup):
         world.in_collision([np.zeros(7)])
     with pytest.raises(ValueError, match="q"):
         world.in_collision([np.zeros(7), np.full(7, np.nan)])
+
+
+def test_the_tip_check_needs_no_configuration_and_is_part_of_the_full_check(setup):
+    robot, world = setup[0], setup[1]
+    rng = np.random.default_rng(3)
+    found = 0
+    for _ in range(400):
+        q = random_configuration(robot, rng)
+        for i, arm in enumerate(robot.arm_names):
+            if world.tip_in_collision(arm, robot.tip_pose(arm, q[i])):
+                found += 1
+                assert world.in_collision(q)
+    assert found > 0
+    # The tool pointing down: 20 cm above the table top it is free, 1 cm into it it is not.
+    down = np.diag([1.0, -1.0, -1.0, 1.0])
+    down[:3, 3] = (0.45, 0.35, 0.95)
+    assert not world.tip_in_collision("left", down)
+    down[2, 3] = 0.74
+    assert world.tip_in_collision("left", down)
+    with pytest.raises(ValueError, match="arm"):
+        world.tip_in_collision("middle", down)
+    with pytest.raises(ValueError, match="T_world_tip"):
+        world.tip_in_collision("left", np.eye(3))
