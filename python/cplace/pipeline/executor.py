@@ -19,7 +19,7 @@ from typing import Literal
 import numpy as np
 
 from .. import _core
-from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error
+from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error, shape_displacement
 from .config import ExecutionConfig
 from .load import GRAVITY, WristLoadEstimator
 from .segmentation import FrameSegmenter, Segment
@@ -28,6 +28,10 @@ from .tracking import InHandTracker
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
 FRAME_PERIOD = 0.05  # seconds between frames of the 20 Hz stream
 MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update the model
+# Frames in a row whose good fit the tracker rejected as a jump from its own estimate, while that
+# estimate is farther from the grasp's prediction than such a jump, before the tracker starts over
+# from the prediction (Executor._reseed).
+RESEED_FRAMES = 3
 
 
 def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002, direction=None):
@@ -135,6 +139,8 @@ class ExecutionLog:
     # The wrist's weighings: robot clock, mass, centre of mass (object frame), located or not.
     weighings: list[dict] = field(default_factory=list)
     set_downs: int = 0  # the object put back where it was picked, for a re-grasp
+    # The tracker started over from the grasp's prediction after drifting off it (_reseed).
+    reseeds: int = 0
     # Each re-check of a plan's rest against the weighed load: robot clock, the highest share of
     # a capacity (safety factor included), which gripper and on which action.
     load_checks: list[dict] = field(default_factory=list)
@@ -184,6 +190,7 @@ class Executor:
         self.load = None  # the last weighed load (cplace.ObjectLoad, object frame)
         self.picked_from: np.ndarray | None = None  # the object's pose when the cup took it
         self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
+        self._rejected_fits = 0  # frames in a row counted by _reseed
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -264,6 +271,7 @@ class Executor:
         self.tracked.append(
             (frame.time, np.array(result.T_world_object), result.fitness, result.lost)
         )
+        self._reseed(result, T_tool)
         if not update or self.config.update_model_every_deg <= 0:
             return
         T_predicted = T_tool @ held.T_tool_object
@@ -277,6 +285,35 @@ class Executor:
                 self.log.model_seconds += time.perf_counter() - start
                 self.log.model_updates += 1
                 self._last_update_pose = T_predicted
+
+    def _reseed(self, result, T_tool: np.ndarray) -> None:
+        """A track that drifted off the grasp starts over from it. On a small segment (the
+        object turned edge-on, mostly hidden) ICP can slide to a wrong pose with a perfect
+        fitness; every later fit, good as it is, is then rejected as a jump from that estimate,
+        and the track is lost for good (measured: a mustard bottle on the cup, 26 mm / 32 deg
+        off after a view turn, then 114 good fits rejected and a tracking failure at the
+        handoff). The evidence that the tracker, not the object, moved: `RESEED_FRAMES` good
+        fits in a row rejected only as jumps, while the tracker's estimate is farther from the
+        grasp's prediction than a jump and the gripper reports a hold. The tracker then starts
+        from the prediction, and its own test decides whether the next fits are believed. A
+        real slip leaves the estimate at the prediction (both stale), so it never reseeds."""
+        held, p = self.held, self.config.tracker
+        only_jumped = (
+            result.lost
+            and result.fitness >= p.min_fitness
+            and 0.0 < result.inlier_rmse <= p.max_inlier_rmse
+        )
+        if not only_jumped:
+            self._rejected_fits = 0
+            return
+        T_grasp = T_tool @ held.T_tool_object
+        dt, dr = pose_error(held.tracker.T_world_object, T_grasp)
+        drifted = dt > p.max_jump_translation or dr > p.max_jump_rotation
+        self._rejected_fits = self._rejected_fits + 1 if drifted else 0
+        if self._rejected_fits >= RESEED_FRAMES and self._gripper_holds():
+            held.tracker.reset(T_grasp, T_tool)
+            self.log.reseeds += 1
+            self._rejected_fits = 0
 
     def _stream(self, carrying: bool):
         if not (carrying and self.held is not None and self.held.tracker is not None):
@@ -322,16 +359,16 @@ class Executor:
                 fits.append(tracker.results[-1])
             if len(fits) >= 2:
                 break
-        errors = [pose_error(f.T_world_object, fits[-1].T_world_object) for f in fits]
+        # Agreement is judged as the decision is: by how far S | U moves between the fits (a
+        # turn that maps the shape onto itself, which the tracker cannot see, does not count).
+        shape = self._shape_points()
         consistent = bool(fits) and all(
-            dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation
-            for dt, dr in errors
+            self._fits_agree(f.T_world_object, fits[-1].T_world_object, shape, thresholds)
+            for f in fits
         )
         predicted = False
         if fits and consistent:
-            decision = adapt_to_tracking(
-                T_tool, held.T_tool_object, fits[-1], thresholds, self._shape_points()
-            )
+            decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
         else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
             if self._gripper_holds() and any(not r.lost for r in window):
@@ -350,6 +387,15 @@ class Executor:
             }
         )
         return decision
+
+    @staticmethod
+    def _fits_agree(T_a, T_b, shape, thresholds) -> bool:
+        """Two fits of still frames agree: S | U moves by at most `ignore_translation` between
+        them (without a shape, the pose moves by at most the `ignore_*` thresholds)."""
+        if shape is not None:
+            return shape_displacement(T_a, T_b, shape) <= thresholds.ignore_translation
+        dt, dr = pose_error(T_a, T_b)
+        return dt <= thresholds.ignore_translation and dr <= thresholds.ignore_rotation
 
     def _measured(self, arm: str) -> np.ndarray:
         """The arm's measured joint positions, clipped to its limits (a controller at a limit
@@ -604,9 +650,18 @@ class Executor:
                 if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:
                     self.robot.open_fingers()
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
+                # The grasp as made: the object, still on the cup, is where the cup's grasp
+                # puts it (the plan's is where the object was expected when it was planned).
+                held = self.held
+                T_object = self.object_pose() if held is not None else None
                 self.robot.suction(False)
-                tracker = self.held.tracker if self.held is not None else None
-                self.held = Held(arm, action.grasp, np.asarray(plan.T_right_tool_object), tracker)
+                tracker = held.tracker if held is not None else None
+                T_tool_object = (
+                    np.linalg.inv(self.tool_pose(arm)) @ T_object
+                    if T_object is not None
+                    else np.asarray(plan.T_right_tool_object)
+                )
+                self.held = Held(arm, action.grasp, T_tool_object, tracker)
                 self._start_tracking()
             elif kind == "detach":
                 if arm == self.vacuum_arm:
