@@ -363,9 +363,28 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // placements; handoffs, the other way to let go lower, get a budget of their own.
   if (fingers.empty() || search.time_left() <= 0.0) return conclude();
   search.renew(params_.release_search_placements);
+  // The lowest release each finger grasp allows at any placement, by the hand and the object
+  // alone (PlaceStage::release_bound, found once per grasp when a solution is in hand): a grasp
+  // that cannot let go lower than the bar is not worth a handoff's inverse kinematics.
+  std::map<const Grasp*, double> hand_release;
+  const auto hand_cannot_go_lower = [&](const Grasp* f) {
+    if (!best) return false;
+    auto [it, fresh] = hand_release.try_emplace(f, std::numeric_limits<double>::infinity());
+    if (fresh) {
+      for (const auto& placement : placements) {
+        it->second = std::min(it->second,
+                              place.release_bound(kRight, f->T_object_tool.inverse(), placement));
+      }
+    }
+    return it->second > bar();
+  };
+  // The bar only falls: once no finger grasp can go under it, no handoff can.
+  const auto no_hand_goes_lower = [&] {
+    return std::all_of(fingers.begin(), fingers.end(), hand_cannot_go_lower);
+  };
   for (auto& [g, p] : picks) {
     for (int h = 0; h < params_.handoff_samples; ++h) {
-      if (search.out_of_time()) return conclude();
+      if (search.out_of_time() || no_hand_goes_lower()) return conclude();
       ++search.stats.handoffs_tried;
       const Eigen::Isometry3d T_handoff = handoff.sample_pose(h, p, placements);
       ObjectState held_left;
@@ -386,6 +405,10 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         for (const Grasp* f : fingers) {
           if (search.out_of_time()) return conclude();
           if (fingers_tried == params_.max_finger_grasps) break;
+          if (hand_cannot_go_lower(f)) {
+            search.reject("handoff: the hand cannot let go lower than a solution found");
+            continue;
+          }
           const Eigen::Isometry3d T_right_tool = T_handoff * f->T_object_tool;
           if (!search.bears(kRight, T_right_tool, f->T_object_tool.inverse())) {
             search.reject("handoff: the grip cannot bear the object");

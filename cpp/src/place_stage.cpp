@@ -8,6 +8,47 @@ namespace cplace::detail {
 PlaceStage::PlaceStage(Search& search, CollisionGeometryPtr carried)
     : search_(search), carried_(std::move(carried)) {}
 
+PlaceStage::Descent PlaceStage::descent(const Eigen::Isometry3d& T_tool_object,
+                                        const Placement& placement) const {
+  Descent d;
+  d.T_tool_release =
+      raised(placement.T_world_object, search_.params.release_height) * T_tool_object.inverse();
+  const double raise = search_.preplace_raise(placement, carried_);
+  d.T_tool_preplace = raised(d.T_tool_release, raise - search_.params.release_height);
+  return d;
+}
+
+double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object,
+                         const Placement& placement, const Descent& d, bool bisect,
+                         const char** why) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  ObjectState held;
+  held.geometry = carried_;
+  held.attached_arm = arm;
+  held.pose = T_tool_object;
+  const std::size_t free =
+      search_.tip_free_prefix(arm, d.T_tool_preplace, d.T_tool_release, held, bisect);
+  if (free == 0) {
+    *why = "place: collision at the pre-place pose";
+    return kNone;
+  }
+  const double lowest = search_.lowest_point(
+      carried_, search_.line_pose(d.T_tool_preplace, d.T_tool_release, free - 1) * T_tool_object);
+  const bool blocked = free <= search_.line_steps(d.T_tool_preplace, d.T_tool_release);
+  const double table_top = search_.table_top(placement.T_world_object.translation());
+  if (blocked && lowest > table_top - search_.params.insertion_depth) {
+    *why = "place: insertion blocked above the opening";
+    return kNone;
+  }
+  return lowest - search_.lowest_point(carried_, placement.T_world_object);
+}
+
+double PlaceStage::release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
+                                 const Placement& placement) const {
+  const char* why = nullptr;
+  return bound(arm, T_tool_object, placement, descent(T_tool_object, placement), true, &why);
+}
+
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
                             const Eigen::Isometry3d& T_tool_object, const Placement& placement,
                             std::vector<Action>& out, double max_release_height,
@@ -19,11 +60,9 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
   held.pose = T_tool_object;
   std::vector<Eigen::VectorXd> scene = arm == kLeft ? std::vector<Eigen::VectorXd>{q_from, q_other}
                                                     : std::vector<Eigen::VectorXd>{q_other, q_from};
-  const Eigen::Isometry3d T_tool_release =
-      raised(placement.T_world_object, search_.params.release_height) * T_tool_object.inverse();
-  const double raise = search_.preplace_raise(placement, carried_);
-  const Eigen::Isometry3d T_tool_preplace =
-      raised(T_tool_release, raise - search_.params.release_height);
+  const Descent d = descent(T_tool_object, placement);
+  const Eigen::Isometry3d& T_tool_release = d.T_tool_release;
+  const Eigen::Isometry3d& T_tool_preplace = d.T_tool_preplace;
   // The insertion keeps the orientation of the pre-place pose.
   if (!search_.bears(arm, T_tool_preplace, T_tool_object)) {
     search_.reject("place: the grasp cannot bear the object at the placement");
@@ -36,20 +75,13 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
   // same rejections as below, from the same line's poses: the bound changes no verdict (up to the
   // inverse kinematics' tolerance on those poses), it only spares the IK of hopeless candidates.
   {
-    const std::size_t free = search_.tip_free_prefix(arm, T_tool_preplace, T_tool_release, held);
-    if (free == 0) {
-      search_.reject("place: collision at the pre-place pose");
+    const char* why = nullptr;
+    const double lowest = bound(arm, T_tool_object, placement, d, false, &why);
+    if (why != nullptr) {
+      search_.reject(why);
       return false;
     }
-    const Eigen::Isometry3d deepest =
-        search_.line_pose(T_tool_preplace, T_tool_release, free - 1) * T_tool_object;
-    const double lowest = search_.lowest_point(carried_, deepest);
-    const bool blocked = free <= search_.line_steps(T_tool_preplace, T_tool_release);
-    if (blocked && lowest > table_top - search_.params.insertion_depth) {
-      search_.reject("place: insertion blocked above the opening");
-      return false;
-    }
-    if (lowest - floor > max_release_height) {
+    if (lowest > max_release_height) {
       search_.reject("place: released higher than a solution found");
       return false;
     }

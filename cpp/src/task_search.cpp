@@ -211,12 +211,27 @@ Eigen::Isometry3d Search::line_pose(const Eigen::Isometry3d& T0, const Eigen::Is
 }
 
 std::size_t Search::tip_free_prefix(int arm, const Eigen::Isometry3d& T0,
-                                    const Eigen::Isometry3d& T1, const ObjectState& object) const {
+                                    const Eigen::Isometry3d& T1, const ObjectState& object,
+                                    bool bisect) const {
   const std::size_t n = line_steps(T0, T1);
-  for (std::size_t i = 0; i <= n; ++i) {
-    if (world.tip_in_collision(arm, line_pose(T0, T1, i), object)) return i;
+  const auto hits = [&](std::size_t i) {
+    return world.tip_in_collision(arm, line_pose(T0, T1, i), object);
+  };
+  if (!bisect) {
+    for (std::size_t i = 0; i <= n; ++i) {
+      if (hits(i)) return i;
+    }
+    return n + 1;
   }
-  return n + 1;
+  if (hits(0)) return 0;
+  if (!hits(n)) return n + 1;
+  // A free pose before a colliding one; every colliding pose lies at or after the first.
+  std::size_t free = 0, colliding = n;
+  while (colliding - free > 1) {
+    const std::size_t mid = (free + colliding) / 2;
+    (hits(mid) ? colliding : free) = mid;
+  }
+  return colliding;
 }
 
 double Search::table_top(const Eigen::Vector3d& position) const {

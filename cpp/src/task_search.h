@@ -120,8 +120,10 @@ struct Search {
   /// number of leading poses at which the links rigid with `arm`'s tip and the object it carries
   /// are clear of the environment (CollisionWorld::tip_in_collision; steps + 1 when all are).
   /// No inverse kinematics: an upper bound on `free_prefix` of that line's joint path.
+  /// With `bisect`, the first collision is found by bisection (a few checks): it can only be
+  /// found deeper than it is, so the count can only grow (a bound, not a verdict).
   std::size_t tip_free_prefix(int arm, const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1,
-                              const ObjectState& object) const;
+                              const ObjectState& object, bool bisect = false) const;
   /// The steps of `cartesian_line` from `T0` to `T1` (the line has one pose more).
   std::size_t line_steps(const Eigen::Isometry3d& T0, const Eigen::Isometry3d& T1) const;
   /// The pose of that line's step `i`.
@@ -185,8 +187,22 @@ class PlaceStage {
                   std::vector<Action>& out,
                   double max_release_height = std::numeric_limits<double>::infinity(),
                   double* release_height = nullptr) const;
+  /// The lowest release at `placement` that the tool and the object alone allow (no inverse
+  /// kinematics; the rest of the arm can only stop the insertion higher): a lower bound of the
+  /// release height operator() finds, infinity when they cannot go deep enough.
+  double release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
+                       const Placement& placement) const;
 
  private:
+  struct Descent {
+    Eigen::Isometry3d T_tool_preplace, T_tool_release;
+  };
+  Descent descent(const Eigen::Isometry3d& T_tool_object, const Placement& placement) const;
+  /// The tool-and-object bound of the descent: its release height, or infinity with `why` set
+  /// to the rejection (the pre-place pose collides, the insertion is blocked above the opening).
+  double bound(int arm, const Eigen::Isometry3d& T_tool_object, const Placement& placement,
+               const Descent& d, bool bisect, const char** why) const;
+
   Search& search_;
   CollisionGeometryPtr carried_;
 };

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 
 #include "task_search_fixture.h"
@@ -85,6 +86,36 @@ TEST_F(PlaceStageTest, ReportsTheReleaseHeightAndRejectsAPlacementThatReleasesHi
   EXPECT_TRUE(none.empty());
   EXPECT_EQ(search.stats.roadmap_queries, queries);
   EXPECT_GE(search.stats.rejections["place: released higher than a solution found"], 1);
+}
+
+TEST_F(PlaceStageTest, TheToolsBoundIsALowerBoundAndSparesTheIkOfWhatItRejects) {
+  auto search = this->search();
+  const detail::Pick p = pick_top(search);
+  const detail::PlaceStage place(search, box_.conservative);
+  int placed = 0;
+  for (const auto& placement : placements()) {
+    std::vector<Action> actions;
+    double height = -1.0;
+    const double bound = place.release_bound(kLeft, p.T_tool_object, placement);
+    const bool ok = place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, placement, actions,
+                          std::numeric_limits<double>::infinity(), &height);
+    if (ok) {
+      ++placed;
+      // The arm can only stop the insertion higher than the tool and the object alone do.
+      EXPECT_LE(bound, height + 1e-9);
+    }
+    // A release no lower than the bound is sought: given up before any inverse kinematics.
+    std::vector<Action> none;
+    const std::uint64_t ik_mid = search.stats.ik_calls;
+    if (std::isfinite(bound)) {
+      EXPECT_FALSE(
+          place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, placement, none, bound - 1e-3));
+      EXPECT_EQ(search.stats.ik_calls, ik_mid);
+    } else {
+      EXPECT_FALSE(ok);  // the tool or the object cannot go deep enough: no placement
+    }
+  }
+  EXPECT_GT(placed, 0);
 }
 
 TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {
