@@ -186,8 +186,9 @@ class GridCorrespondences : public pcl::registration::CorrespondenceEstimationBa
   std::shared_ptr<const RadiusGrid> grid_;
 };
 
-/// A target for registration: the cloud, its normals when point-to-plane, and its k-d tree, built
-/// once and reused by every ICP run against it; its radius grids, built on first use per radius.
+/// A target for registration: the cloud and, when point-to-plane, its normals (from a k-d tree),
+/// built once and reused by every ICP run against it; its radius grids, built on first use per
+/// radius, answer the correspondences. The trees handed to PCL's registration stay unbuilt.
 struct Target {
   Cloud::Ptr points;
   NormalCloud::Ptr with_normals;
@@ -195,8 +196,10 @@ struct Target {
   pcl::search::KdTree<pcl::PointNormal>::Ptr normal_tree{new pcl::search::KdTree<pcl::PointNormal>};
 
   Target(const Cloud::Ptr& cloud, bool point_to_plane) : points(cloud) {
-    tree->setInputCloud(points);
+    // Correspondences come from the radius grids. PCL's registration only holds the trees and
+    // never builds them (force_no_recompute), so the one tree built is the normals' search.
     if (!point_to_plane) return;
+    tree->setInputCloud(points);
     pcl::NormalEstimation<pcl::PointXYZ, pcl::PointNormal> estimation;
     estimation.setInputCloud(points);
     estimation.setSearchMethod(tree);
@@ -207,7 +210,6 @@ struct Target {
       if (!std::isfinite(n.normal_x)) n.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
     }
     with_normals = as_normal_cloud(*points, &normals);
-    normal_tree->setInputCloud(with_normals);
   }
 
   /// The grid of cells of size `radius` (built once per radius).
