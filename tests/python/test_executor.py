@@ -1,6 +1,7 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -135,6 +136,12 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     tracker.track = jumping
     decision = executor.check_pose("insert")
     assert decision.kind == "keep" and executor.log.decisions[-1]["predicted"]
+    # The hand's word never stands alone (its pads let an object slide by centimetres): the
+    # same disagreeing fits with the object taken as the hand's, which reports a hold, are a
+    # tracking failure. (The grasp is relabelled to test the rule; nothing is handed over.)
+    executor.held = replace(executor.held, arm="right")
+    assert executor._gripper_holds()
+    assert executor.check_pose("insert").kind == "tracking_failure"
 
 
 def test_a_track_that_drifted_off_the_grasp_starts_over_from_it_and_a_slip_does_not(holding):

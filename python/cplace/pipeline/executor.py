@@ -294,9 +294,11 @@ class Executor:
         off after a view turn, then 114 good fits rejected and a tracking failure at the
         handoff). The evidence that the tracker, not the object, moved: `RESEED_FRAMES` good
         fits in a row rejected only as jumps, while the tracker's estimate is farther from the
-        grasp's prediction than a jump and the gripper reports a hold. The tracker then starts
-        from the prediction, and its own test decides whether the next fits are believed. A
-        real slip leaves the estimate at the prediction (both stale), so it never reseeds."""
+        grasp's prediction than a jump and the cup's seal holds. The tracker then starts from
+        the prediction, and its own test decides whether the next fits are believed. Only the
+        sealed cup's word counts: the hand's pads let an object slide and turn by centimetres
+        in a carry (measured after handoffs: a mustard bottle 22 mm, a sugar box 36 mm, both
+        followed by the tracker), so there a tracker off the prediction is a slip."""
         held, p = self.held, self.config.tracker
         only_jumped = (
             result.lost
@@ -310,7 +312,7 @@ class Executor:
         dt, dr = pose_error(held.tracker.T_world_object, T_grasp)
         drifted = dt > p.max_jump_translation or dr > p.max_jump_rotation
         self._rejected_fits = self._rejected_fits + 1 if drifted else 0
-        if self._rejected_fits >= RESEED_FRAMES and self._gripper_holds():
+        if self._rejected_fits >= RESEED_FRAMES and self._sealed():
             held.tracker.reset(T_grasp, T_tool)
             self.log.reseeds += 1
             self._rejected_fits = 0
@@ -336,10 +338,12 @@ class Executor:
         the tracker is wrong when its fit is (a wrong fit to a partial model). The evidence is
         the tracker's own consistency: the frames at the check are taken with the arm still, so
         the object does not move between them; fits of those frames that agree with one
-        another (within the `ignore_*` thresholds) are believed, whatever the gripper says.
-        Fits that disagree, or no fit at all, are not: then the gripper's word stands ("keep",
-        logged as predicted) while it reports a hold and the track was good during the motion
-        here, else it is a tracking failure."""
+        another (S | U moves by at most `ignore_translation` between them) are believed,
+        whatever the gripper says. Fits that disagree, or no fit at all, are not: then the
+        sealed cup's word stands ("keep", logged as predicted) while the track was good during
+        the motion here, else it is a tracking failure. The hand's word never stands alone: its
+        pads let the object slide by centimetres in a carry (see _reseed), and kept, a 36 mm
+        slip put a sugar box on the rim (2 safety violations)."""
         held = self.held
         if held is None or held.tracker is None:
             return None
@@ -371,7 +375,7 @@ class Executor:
             decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
         else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            if self._gripper_holds() and any(not r.lost for r in window):
+            if self._sealed() and any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
@@ -540,6 +544,14 @@ class Executor:
                 occluder_mask=segment.robot_mask,
             )  # fmt: skip
         return True
+
+    def _sealed(self) -> bool:
+        """The object is on the vacuum cup and its seal holds (the near-rigid grasp)."""
+        return (
+            self.held is not None
+            and self.held.arm == self.vacuum_arm
+            and bool(self.robot.vacuum_holding)
+        )
 
     def _gripper_holds(self) -> bool:
         """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
