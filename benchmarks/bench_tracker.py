@@ -1,6 +1,7 @@
 """Tracker speed and accuracy at 640x480: time per frame (segmenting + both ICP steps) for
-point-to-point and point-to-plane ICP, and, when Open3D is installed (`pip install
-'cplace[bench]'`), Open3D's registration_icp on the same clouds with the same thresholds.
+point-to-point and point-to-plane ICP, and, when Open3D is importable (`pip install open3d-cpu`,
+a 105 MB wheel; in its own environment, added to PYTHONPATH, it leaves the project's alone),
+Open3D's registration_icp on the same clouds with the same thresholds.
 
 A cracker box (60 x 158 x 210 mm) hangs from the tool and moves through 60 frames in front of a
 camera 1 m away; the frames are rendered with cplace.MeshRasterizer and back-projected whole
@@ -139,7 +140,7 @@ def main():
     try:
         import open3d as o3d
     except ImportError:
-        print("open3d not installed (pip install open3d, about 2 GB) to compare")
+        print("open3d not installed (pip install open3d-cpu) to compare")
         return
     t_o3d, e_o3d = run_open3d(data, o3d)
     report("Open3D point-to-plane", t_o3d, e_o3d)
