@@ -244,6 +244,7 @@ class Executor:
             return
         self._last_update_pose = T_object
         self._last_tool = T_tool  # the tool when the tracker's estimate was last set
+        self._rejected_fits = 0
         if held.tracker is None:
             params = self.config.tracker
             # The executor, not the tracker, decides when the model grows, and at which pose
