@@ -665,16 +665,10 @@ class Executor:
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
                 # The grasp as made: the object, still on the cup, is where the cup's grasp
                 # puts it (the plan's is where the object was expected when it was planned).
-                held = self.held
-                T_object = self.object_pose() if held is not None else None
+                T_object = self.object_pose()  # a handoff follows a pick: the cup holds it
                 self.robot.suction(False)
-                tracker = held.tracker if held is not None else None
-                T_tool_object = (
-                    np.linalg.inv(self.tool_pose(arm)) @ T_object
-                    if T_object is not None
-                    else np.asarray(plan.T_right_tool_object)
-                )
-                self.held = Held(arm, action.grasp, T_tool_object, tracker)
+                T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ T_object
+                self.held = Held(arm, action.grasp, T_tool_object, self.held.tracker)
                 self._start_tracking()
             elif kind == "detach":
                 if arm == self.vacuum_arm:
