@@ -161,6 +161,7 @@ if(BUILD_TESTING)
     tests/cpp/pose_test.cpp
     tests/cpp/rasterizer_test.cpp
     tests/cpp/tracker_test.cpp
+    tests/cpp/point_grid_test.cpp
     tests/cpp/build_info_test.cpp
     tests/cpp/collision_world_test.cpp
     tests/cpp/robot_model_test.cpp
@@ -172,10 +173,12 @@ if(BUILD_TESTING)
     tests/cpp/grasp_sampler_test.cpp
     tests/cpp/roadmap_test.cpp
   )
-  # fcl: the object-model test checks its collision geometry with fcl::collide.
-  target_link_libraries(cplace_tests PRIVATE cplace_core fcl GTest::gtest_main)
+  # fcl: the object-model test checks its collision geometry with fcl::collide; pcl_common: the
+  # grid test builds PCL clouds.
+  target_link_libraries(cplace_tests PRIVATE cplace_core fcl pcl_common GTest::gtest_main)
   target_compile_options(cplace_tests PRIVATE -Wall -Wextra)
-  # The stage tests reach the task search's internal header (cpp/src/task_search.h).
+  # The stage tests reach the task search's internal header (cpp/src/task_search.h), the grid test
+  # the tracker's (cpp/src/point_grid.h).
   target_include_directories(cplace_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
   # The planning tests load the dual-arm URDF with pybullet_data's Panda meshes (from .venv).
   file(GLOB _cplace_panda_meshes LIST_DIRECTORIES true

@@ -3,7 +3,6 @@
 #include <pcl/console/print.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/filters/voxel_grid.h>
-#include <pcl/kdtree/kdtree_flann.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/correspondence_estimation.h>
@@ -15,15 +14,14 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <map>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "cplace/pose.h"
+#include "point_grid.h"
 
 namespace cplace {
 namespace {
@@ -39,14 +37,6 @@ Cloud::Ptr to_cloud(const Eigen::Ref<const Points>& points) {
         points.row(i).transpose().cast<float>();
   }
   return cloud;
-}
-
-Points to_points(const Cloud& cloud) {
-  Points points(static_cast<Eigen::Index>(cloud.size()), 3);
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    points.row(static_cast<Eigen::Index>(i)) = cloud[i].getVector3fMap().cast<double>().transpose();
-  }
-  return points;
 }
 
 Cloud::Ptr transformed(const Cloud& cloud, const Eigen::Isometry3d& T) {
@@ -71,100 +61,25 @@ Cloud::Ptr downsampled(const Cloud::Ptr& cloud, double leaf) {
   return out;
 }
 
-/// The cloud with normals from `normals` (or +z placeholders: point-to-plane ICP reads only the
-/// target's normals).
-NormalCloud::Ptr as_normal_cloud(const Cloud& cloud, const NormalCloud* normals = nullptr) {
+/// The cloud with +z placeholder normals (point-to-plane ICP reads only the target's normals).
+NormalCloud::Ptr as_normal_cloud(const Cloud& cloud) {
   NormalCloud::Ptr out(new NormalCloud);
   out->resize(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     (*out)[i].getVector3fMap() = cloud[i].getVector3fMap();
-    if (normals != nullptr) {
-      (*out)[i].getNormalVector3fMap() = (*normals)[i].getNormalVector3fMap();
-    } else {
-      (*out)[i].getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
-    }
+    (*out)[i].getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
   }
   return out;
 }
 
-/// Exact nearest neighbours within a radius, by hashing the points into cubic cells twice the
-/// radius wide: a query's ball lies in at most 2 x 2 x 2 cells, looked up in a hash map. ICP asks
-/// one nearest neighbour per source point per iteration; PCL's k-d tree (FLANN) answers each
-/// single query in an OpenMP parallel region of its own, whose start-up cost more than the
-/// search (measured: 40 % of a tracked frame in libgomp and futex calls).
-class RadiusGrid {
- public:
-  RadiusGrid(const Cloud& cloud, double radius) : cell_(static_cast<float>(2.0 * radius)) {
-    std::vector<std::pair<std::int64_t, int>> sorted;
-    sorted.reserve(cloud.size());
-    for (std::size_t i = 0; i < cloud.size(); ++i) {
-      const Eigen::Vector3f& p = cloud[i].getVector3fMap();
-      if (p.allFinite()) sorted.emplace_back(key(cell_of(p)), static_cast<int>(i));
-    }
-    std::sort(sorted.begin(), sorted.end());
-    points_.reserve(sorted.size());
-    indices_.reserve(sorted.size());
-    for (std::size_t i = 0; i < sorted.size(); ++i) {
-      if (i == 0 || sorted[i].first != sorted[i - 1].first) {
-        ranges_[sorted[i].first] = {static_cast<int>(i), static_cast<int>(i)};
-      }
-      ++ranges_[sorted[i].first].second;
-      points_.push_back(cloud[static_cast<std::size_t>(sorted[i].second)].getVector3fMap());
-      indices_.push_back(sorted[i].second);
-    }
-  }
-
-  /// The index of the point nearest `q` within `max_distance` (at most the grid's radius), and
-  /// its squared distance; -1 when there is none.
-  int nearest(const Eigen::Vector3f& q, double max_distance, float& squared) const {
-    squared = std::numeric_limits<float>::max();
-    if (!q.allFinite()) return -1;
-    const auto r = static_cast<float>(std::min<double>(max_distance, 0.5 * cell_));
-    const Eigen::Vector3i lo = cell_of((q.array() - r).matrix());
-    const Eigen::Vector3i hi = cell_of((q.array() + r).matrix());
-    const float limit = r * r;
-    int best = -1;
-    for (int x = lo.x(); x <= hi.x(); ++x) {
-      for (int y = lo.y(); y <= hi.y(); ++y) {
-        for (int z = lo.z(); z <= hi.z(); ++z) {
-          const auto it = ranges_.find(key(Eigen::Vector3i(x, y, z)));
-          if (it == ranges_.end()) continue;
-          for (int k = it->second.first; k < it->second.second; ++k) {
-            const float d = (points_[static_cast<std::size_t>(k)] - q).squaredNorm();
-            if (d <= limit && d < squared) {
-              squared = d;
-              best = indices_[static_cast<std::size_t>(k)];
-            }
-          }
-        }
-      }
-    }
-    return best;
-  }
-
- private:
-  Eigen::Vector3i cell_of(const Eigen::Vector3f& p) const {
-    return (p / cell_).array().floor().cast<int>();
-  }
-  static std::int64_t key(const Eigen::Vector3i& c) {
-    constexpr std::int64_t kOffset = 1 << 20;  // 21 bits a coordinate: +-2^20 cells
-    return ((c.x() + kOffset) << 42) | ((c.y() + kOffset) << 21) | (c.z() + kOffset);
-  }
-
-  float cell_;
-  std::unordered_map<std::int64_t, std::pair<int, int>> ranges_;  ///< cell -> [begin, end)
-  std::vector<Eigen::Vector3f> points_;                           ///< grouped by cell
-  std::vector<int> indices_;  ///< each grouped point's index in the cloud
-};
-
-/// PCL's correspondence estimation for ICP, answered by a RadiusGrid of the target: the nearest
+/// PCL's correspondence estimation for ICP, answered by a PointGrid of the target: the nearest
 /// target point of each source point within the maximum correspondence distance (the squared
 /// distance in `distance`, as PCL's own estimation reports it).
 template <typename PointT>
 class GridCorrespondences : public pcl::registration::CorrespondenceEstimationBase<PointT, PointT> {
  public:
   using Base = pcl::registration::CorrespondenceEstimationBase<PointT, PointT>;
-  explicit GridCorrespondences(std::shared_ptr<const RadiusGrid> grid) : grid_(std::move(grid)) {
+  explicit GridCorrespondences(std::shared_ptr<const PointGrid> grid) : grid_(std::move(grid)) {
     Base::corr_name_ = "GridCorrespondences";
   }
   void determineCorrespondences(pcl::Correspondences& out, double max_distance) override {
@@ -183,42 +98,47 @@ class GridCorrespondences : public pcl::registration::CorrespondenceEstimationBa
   typename Base::Ptr clone() const override { return std::make_shared<GridCorrespondences>(*this); }
 
  private:
-  std::shared_ptr<const RadiusGrid> grid_;
+  std::shared_ptr<const PointGrid> grid_;
 };
 
-/// A target for registration: the cloud and, when point-to-plane, its normals (from a k-d tree),
-/// built once and reused by every ICP run against it; its radius grids, built on first use per
-/// radius, answer the correspondences. The trees handed to PCL's registration stay unbuilt.
+/// A target for registration: the cloud, its point grid and, when point-to-plane, its normals,
+/// built once and reused by every ICP run against it. The grid answers the correspondences; the
+/// trees handed to PCL's registration stay unbuilt.
 struct Target {
+  static constexpr std::size_t kNormalNeighbours = 10;
+
   Cloud::Ptr points;
+  std::shared_ptr<const PointGrid> grid;  ///< the nearest neighbours of the points
   NormalCloud::Ptr with_normals;
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree{new pcl::search::KdTree<pcl::PointXYZ>};
   pcl::search::KdTree<pcl::PointNormal>::Ptr normal_tree{new pcl::search::KdTree<pcl::PointNormal>};
 
-  Target(const Cloud::Ptr& cloud, bool point_to_plane) : points(cloud) {
-    // Correspondences come from the radius grids. PCL's registration only holds the trees and
-    // never builds them (force_no_recompute), so the one tree built is the normals' search.
+  Target(const Cloud::Ptr& cloud, bool point_to_plane)
+      : points(cloud), grid(std::make_shared<const PointGrid>(*cloud)) {
+    // Correspondences come from the point grid. PCL's registration only holds the trees and
+    // never builds them (force_no_recompute).
     if (!point_to_plane) return;
-    tree->setInputCloud(points);
-    pcl::NormalEstimation<pcl::PointXYZ, pcl::PointNormal> estimation;
-    estimation.setInputCloud(points);
-    estimation.setSearchMethod(tree);
-    estimation.setKSearch(std::min<int>(10, static_cast<int>(points->size())));
-    NormalCloud normals;
-    estimation.compute(normals);
-    for (auto& n : normals) {
-      if (!std::isfinite(n.normal_x)) n.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
+    // Each normal: PCL's plane fit (as pcl::NormalEstimation) to the point's 10 nearest
+    // neighbours, found in the grid. A k-d tree built per frame for these queries was 16 % of a
+    // tracked frame (benchmarks/bench_tracker.py).
+    with_normals = as_normal_cloud(*points);
+    std::vector<int> indices;
+    std::vector<float> squared;
+    for (std::size_t i = 0; i < points->size(); ++i) {
+      const pcl::PointXYZ& p = (*points)[i];
+      pcl::PointNormal& n = (*with_normals)[i];
+      grid->nearest_k(p.getVector3fMap(), kNormalNeighbours, indices, squared);
+      Eigen::Vector4f plane;
+      float curvature = 0.0F;
+      if (!pcl::computePointNormal(*points, indices, plane, curvature) ||
+          !plane.head<3>().allFinite()) {
+        n.getNormalVector3fMap() = Eigen::Vector3f::UnitZ();
+        continue;
+      }
+      pcl::flipNormalTowardsViewpoint(p, 0.0F, 0.0F, 0.0F, plane);
+      n.getNormalVector3fMap() = plane.head<3>();
     }
-    with_normals = as_normal_cloud(*points, &normals);
   }
-
-  /// The grid of cells of size `radius` (built once per radius).
-  std::shared_ptr<const RadiusGrid> grid(double radius) const {
-    auto& g = grids[radius];
-    if (!g) g = std::make_shared<const RadiusGrid>(*points, radius);
-    return g;
-  }
-  mutable std::map<double, std::shared_ptr<const RadiusGrid>> grids;
 };
 
 /// PCL's point-to-plane linear least squares, guarded: where the correspondences leave the 6x6
@@ -293,13 +213,13 @@ Eigen::Isometry3d icp(const Cloud::Ptr& source, const Target& target, double max
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> registration;
     registration.setTransformationEstimation(std::make_shared<GuardedPointToPlane>());
     registration.setCorrespondenceEstimation(
-        std::make_shared<GridCorrespondences<pcl::PointNormal>>(target.grid(max_distance)));
+        std::make_shared<GridCorrespondences<pcl::PointNormal>>(target.grid));
     outcome = align(registration, as_normal_cloud(*source), target.with_normals, target.normal_tree,
                     max_distance, max_iterations);
   } else {
     pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> registration;
     registration.setCorrespondenceEstimation(
-        std::make_shared<GridCorrespondences<pcl::PointXYZ>>(target.grid(max_distance)));
+        std::make_shared<GridCorrespondences<pcl::PointXYZ>>(target.grid));
     outcome = align(registration, source, target.points, target.tree, max_distance, max_iterations);
   }
   const auto& [transform, converged] = outcome;
@@ -359,12 +279,12 @@ struct Tracker::Impl {
   /// Fitness and inlier RMSE of `segment` (world) against the model at `T_world_object_`.
   std::pair<double, double> fit(const Cloud& segment, const Eigen::Isometry3d& pose) const {
     const Cloud::Ptr local = transformed(segment, pose.inverse());
-    const auto grid = model->grid(params.refine_icp_max_distance);
+    const PointGrid& grid = *model->grid;
     std::size_t inliers = 0;
     double sum = 0.0;
     for (const auto& p : *local) {
       float squared = 0.0F;
-      if (grid->nearest(p.getVector3fMap(), params.refine_icp_max_distance, squared) >= 0) {
+      if (grid.nearest(p.getVector3fMap(), params.refine_icp_max_distance, squared) >= 0) {
         ++inliers;
         sum += squared;
       }
@@ -407,17 +327,25 @@ const Eigen::Isometry3d& Tracker::T_world_object() const { return impl_->T_world
 Points Tracker::segment(const Eigen::Ref<const Points>& scene_points,
                         const Eigen::Isometry3d& T_world_tool, const Points* robot_points) const {
   check_rigid_transform(T_world_tool, "T_world_tool");
-  if (!scene_points.allFinite())
-    throw std::invalid_argument("scene_points: expected finite points");
   const TrackerParams& p = impl_->params;
-  // The region of interest is a box in the tool frame: test each point there without
-  // materialising the transformed cloud (a full frame has 307,200 points).
+  // The region of interest is a box in the tool frame: each point is tested there without
+  // materialising the transformed cloud, in one pass over the frame (a full frame has 307,200
+  // points, 7 MB: reading them is most of the cost). A point outside the box's bounds in the
+  // world is rejected before its transform.
   const Eigen::Isometry3d T_tool_world = T_world_tool.inverse();
   const Eigen::Matrix3d R = T_tool_world.linear();
   const Eigen::Vector3d t = T_tool_world.translation();
+  const Eigen::Vector3d half = 0.5 * (p.roi_max - p.roi_min);
+  const Eigen::Vector3d center = T_world_tool * (0.5 * (p.roi_max + p.roi_min));
+  const Eigen::Vector3d reach = T_world_tool.linear().cwiseAbs() * half;
+  const Eigen::Vector3d lo = center - reach;
+  const Eigen::Vector3d hi = center + reach;
   std::vector<Eigen::Index> kept;
+  bool finite = true;
   for (Eigen::Index i = 0; i < scene_points.rows(); ++i) {
     const double x = scene_points(i, 0), y = scene_points(i, 1), z = scene_points(i, 2);
+    finite &= std::isfinite(x) & std::isfinite(y) & std::isfinite(z);
+    if (x < lo.x() || x > hi.x() || y < lo.y() || y > hi.y() || z < lo.z() || z > hi.z()) continue;
     const Eigen::Vector3d q(R(0, 0) * x + R(0, 1) * y + R(0, 2) * z + t.x(),
                             R(1, 0) * x + R(1, 1) * y + R(1, 2) * z + t.y(),
                             R(2, 0) * x + R(2, 1) * y + R(2, 2) * z + t.z());
@@ -425,20 +353,28 @@ Points Tracker::segment(const Eigen::Ref<const Points>& scene_points,
       kept.push_back(i);
     }
   }
+  if (!finite) throw std::invalid_argument("scene_points: expected finite points");
   if (robot_points != nullptr && robot_points->rows() > 0 && p.robot_clearance > 0.0) {
     if (!robot_points->allFinite()) {
       throw std::invalid_argument("robot_points: expected finite points");
     }
-    pcl::KdTreeFLANN<pcl::PointXYZ> robot_tree;
-    robot_tree.setInputCloud(to_cloud(*robot_points));
-    std::vector<int> index(1);
-    std::vector<float> squared(1);
-    const float clearance2 = static_cast<float>(p.robot_clearance * p.robot_clearance);
+    // Only the robot's points within the clearance of the region's bounds can remove a point.
+    const double c = p.robot_clearance;
+    Cloud near;
+    for (Eigen::Index i = 0; i < robot_points->rows(); ++i) {
+      const Eigen::Vector3d r = robot_points->row(i).transpose();
+      if ((r.array() >= lo.array() - c).all() && (r.array() <= hi.array() + c).all()) {
+        near.push_back(pcl::PointXYZ(static_cast<float>(r.x()), static_cast<float>(r.y()),
+                                     static_cast<float>(r.z())));
+      }
+    }
+    const PointGrid robot(near);
+    const auto clearance2 = static_cast<float>(c * c);
     std::vector<Eigen::Index> free;
     for (Eigen::Index i : kept) {
-      pcl::PointXYZ q;
-      q.getVector3fMap() = scene_points.row(i).transpose().cast<float>();
-      if (robot_tree.nearestKSearch(q, 1, index, squared) == 1 && squared[0] < clearance2) continue;
+      float squared = 0.0F;
+      const Eigen::Vector3f q = scene_points.row(i).transpose().cast<float>();
+      if (robot.nearest(q, c, squared) >= 0 && squared < clearance2) continue;
       free.push_back(i);
     }
     kept.swap(free);
