@@ -33,7 +33,7 @@ NODES = 1500
 RECORD_KEYS = {
     "method", "object", "opening", "seed", "outcome", "mode", "planning_time_s", "move_time_s",
     "sensing_actions", "safety_violations", "stage_seconds", "paper_outcome", "release_height_m",
-    "fall_height_m", "planned_release_height_m", "contacts",
+    "fall_height_m", "planned_release_height_m", "contacts", "checks",
 }  # fmt: skip
 MODES = {"place", "sense-place", "hoff-place", "sense-hoff-place"}
 
@@ -93,6 +93,11 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
     assert record.release_height_m >= record.planned_release_height_m - 0.01
     assert any(c["boundary"] == "floor" for c in record.contacts)
     assert record.paper_outcome in ("success", "marginal_success")
+    # The judge's view of the checks before the insertion (and any handoff): each had a fit, and
+    # the tracked S | U lay within 5 mm of the true one.
+    assert len(record.checks) == len(record.execution["decisions"]) >= 1
+    for check in record.checks:
+        assert check["tracking_error_m"] is not None and check["tracking_error_m"] < 0.005, check
     if record.mode.startswith("sense-"):
         assert record.sensing_actions >= 1
         # Sensing shrank the unobserved part.

@@ -13,9 +13,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
+
 from ..config import from_dict, to_dict
 from ..pipeline import METHODS as METHOD_DESCRIPTIONS
-from ..pipeline import Pipeline, PipelineConfig
+from ..pipeline import Pipeline, PipelineConfig, shape_displacement
 from ..sim import SimulatedRobot, World, WorldConfig
 
 Outcome = Literal[
@@ -82,6 +84,12 @@ class TrialRecord:
     # When the configured in-hand slip happened (simulated seconds; None: none configured, or the
     # carry ended before its moment).
     disturbed_at_s: float | None = None
+    # The judge's view of each adaptation check (before an insertion or a handoff), in the order
+    # of execution.decisions: `tracking_error_m`, how far the tracked S | U lay from the true one;
+    # `true_offset_m`, how far the true S | U lay from where the plan expected it (what a
+    # correction had to make up). Shape displacements (adaptation.shape_displacement) of the
+    # final S | U; None where the check had no fit.
+    checks: list[dict] = field(default_factory=list)
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -125,6 +133,49 @@ class TrialObserver:
         """The pipeline is done and the outcome judged; the world is still open."""
 
 
+class _TruthLog(TrialObserver):
+    """The true object pose at each frame the pipeline was handed (by the frame's time), chained
+    to the caller's observer. The judge's side: nothing of it reaches the pipeline."""
+
+    def __init__(self, world, observer: TrialObserver | None):
+        self.world, self.observer = world, observer
+        self.poses: dict[float, np.ndarray] = {}
+
+    def on_frame(self, frame) -> None:
+        self.poses[float(frame.time)] = self.world.judge.object_pose()
+        if self.observer is not None:
+            self.observer.on_frame(frame)
+
+
+def judge_checks(result, T_true_first: np.ndarray, truth: dict[float, np.ndarray]) -> list[dict]:
+    """The judge's view of the pipeline's adaptation checks (TrialRecord.checks): the tracked and
+    the expected pose of each against the truth at its frame. The model's frame is rigid on the
+    object, placed at the first view: T_true_model = T_true_first⁻¹ · the model's first pose."""
+    decisions = (result.execution or {}).get("decisions", [])
+    if not decisions or result.first_model is None:
+        return []
+    T_true_model = np.linalg.inv(T_true_first) @ result.first_model.T_world_object
+    snapshot = result.final_model or result.first_model
+    world_points = np.vstack([snapshot.observed, snapshot.unobserved])
+    T_object_world = np.linalg.inv(snapshot.T_world_object)
+    shape = world_points @ T_object_world[:3, :3].T + T_object_world[:3, 3]
+    shape = shape[:: max(1, len(shape) // 2000)]
+    checks = []
+    for d in decisions:
+        T_true = truth.get(d.get("time_s"))
+        check = {"before": d["before"], "kind": d["kind"], "tracking_error_m": None,
+                 "true_offset_m": None}  # fmt: skip
+        if T_true is not None and len(shape):
+            T_model = T_true @ T_true_model
+            expected = np.asarray(d["T_world_object_expected"])
+            check["true_offset_m"] = shape_displacement(expected, T_model, shape)
+            if d.get("T_world_object_tracked") is not None:
+                tracked = np.asarray(d["T_world_object_tracked"])
+                check["tracking_error_m"] = shape_displacement(tracked, T_model, shape)
+        checks.append(check)
+    return checks
+
+
 def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver | None = None):
     """Runs one trial; returns (TrialRecord, the pipeline's PipelineResult)."""
     if config is None:
@@ -140,9 +191,11 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
     with World(config.world) as world:
         if observer is not None:
             observer.on_start(world)
-        on_frame = observer.on_frame if observer is not None else None
-        result = pipeline.run(SimulatedRobot(world), on_frame=on_frame)
+        truth = _TruthLog(world, observer)
+        T_true_first = world.judge.object_pose()
+        result = pipeline.run(SimulatedRobot(world), on_frame=truth.on_frame)
         # ---- the wall: from here on, the judge's truth ----
+        checks = judge_checks(result, T_true_first, truth.poses)
         judgement = world.judge.judge_placement() if result.status == "executed" else None
         outcome = judgement.outcome if judgement else result.status
         violations = [asdict(v) for v in world.judge.violations]
@@ -178,5 +231,6 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         execution=result.execution,
         config=to_dict(config),
         disturbed_at_s=disturbed_at,
+        checks=checks,
     )
     return record, result

@@ -353,6 +353,7 @@ class Executor:
         thresholds = self.config.adaptation
         T_tool = self.tool_pose(held.arm)
         fits = []
+        frame = None
         for attempt in range(self.config.checkpoint_frames):
             if attempt > 0:
                 self.robot.wait(FRAME_PERIOD)  # the next frame of the stream, the arm still
@@ -389,6 +390,11 @@ class Executor:
                 "fits": len(fits),
                 "translation_error_m": decision.translation_error,
                 "rotation_error_deg": float(np.degrees(decision.rotation_error)),
+                # What the check saw and expected, at the time of its last frame (the benchmark's
+                # judge compares them with the truth afterwards).
+                "time_s": None if frame is None else float(frame.time),
+                "T_world_object_tracked": fits[-1].T_world_object.tolist() if fits else None,
+                "T_world_object_expected": (T_tool @ held.T_tool_object).tolist(),
             }
         )
         return decision
