@@ -38,6 +38,8 @@ void bind_tracker(py::module_& m) {
        param("refine_icp_max_distance", &P::refine_icp_max_distance,
              "step 3: strict correspondence distance of the model-to-segment refinement"),
        param("icp_max_iterations", &P::icp_max_iterations, "iteration cap of each ICP run"),
+       param("icp_damping", &P::icp_damping,
+             "point-to-plane ICP's prior on each run's motion, per correspondence (0: none)"),
        param("point_to_plane", &P::point_to_plane,
              "point-to-plane (True) or point-to-point (False) ICP"),
        param("min_segment_points", &P::min_segment_points,

@@ -7,7 +7,7 @@
 #include <pcl/point_types.h>
 #include <pcl/registration/correspondence_estimation.h>
 #include <pcl/registration/icp.h>
-#include <pcl/registration/transformation_estimation_point_to_plane_lls.h>
+#include <pcl/registration/transformation_estimation.h>
 #include <pcl/search/kdtree.h>
 
 #include <algorithm>
@@ -141,43 +141,114 @@ struct Target {
   }
 };
 
-/// PCL's point-to-plane linear least squares, guarded: where the correspondences leave the 6x6
-/// system singular (a segment that is one plane seen edge-on, a few points on a line) its solve
-/// yields NaN, which PCL's next iteration hands to the k-d tree, and the Debian build asserts on
-/// it and aborts the process. A step that is not finite is no step (identity), which ends the
-/// iterations as converged on the last finite estimate.
-class GuardedPointToPlane
+/// Point-to-plane ICP's step, the linear least squares of PCL's
+/// TransformationEstimationPointToPlaneLLS (small rotations, the residual n · (p - q) per
+/// correspondence) with a prior: the step also pays `damping` x the correspondences' count x the
+/// squared motion of the source (a rotation weighed by the source's spread about its centroid)
+/// accumulated since the run began. Directions the correspondences constrain well move as they
+/// say; the ones they leave flat (a single face seen: sliding along it; a small segment that fits
+/// anywhere on a larger face) stay where the run started, the prediction. Undamped, such a
+/// segment let the track slide 20-40 mm with a perfect fitness (issue 17's traces). A step that
+/// is not finite is no step (identity), which ends the iterations as converged: PCL's own solve
+/// yields NaN on a singular system, which the next iteration hands to a search structure.
+class DampedPointToPlane
     : public pcl::registration::TransformationEstimation<pcl::PointNormal, pcl::PointNormal> {
  public:
+  explicit DampedPointToPlane(double damping) : damping_(damping) {}
+
   void estimateRigidTransformation(const NormalCloud& src, const NormalCloud& tgt,
                                    Matrix4& T) const override {
-    lls_.estimateRigidTransformation(src, tgt, T);
-    guard(T);
+    solve(
+        src.size(), [&](std::size_t i) { return std::pair(&src[i], &tgt[i]); }, T);
   }
   void estimateRigidTransformation(const NormalCloud& src, const pcl::Indices& indices_src,
                                    const NormalCloud& tgt, Matrix4& T) const override {
-    lls_.estimateRigidTransformation(src, indices_src, tgt, T);
-    guard(T);
+    solve(
+        indices_src.size(), [&](std::size_t i) { return std::pair(&src[indices_src[i]], &tgt[i]); },
+        T);
   }
   void estimateRigidTransformation(const NormalCloud& src, const pcl::Indices& indices_src,
                                    const NormalCloud& tgt, const pcl::Indices& indices_tgt,
                                    Matrix4& T) const override {
-    lls_.estimateRigidTransformation(src, indices_src, tgt, indices_tgt, T);
-    guard(T);
+    solve(
+        indices_src.size(),
+        [&](std::size_t i) { return std::pair(&src[indices_src[i]], &tgt[indices_tgt[i]]); }, T);
   }
   void estimateRigidTransformation(const NormalCloud& src, const NormalCloud& tgt,
                                    const pcl::Correspondences& correspondences,
                                    Matrix4& T) const override {
-    lls_.estimateRigidTransformation(src, tgt, correspondences, T);
-    guard(T);
+    solve(
+        correspondences.size(),
+        [&](std::size_t i) {
+          const pcl::Correspondence& c = correspondences[i];
+          return std::pair(&src[static_cast<std::size_t>(c.index_query)],
+                           &tgt[static_cast<std::size_t>(c.index_match)]);
+        },
+        T);
   }
 
  private:
-  static void guard(Matrix4& T) {
-    if (!T.allFinite()) T.setIdentity();
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+
+  static Eigen::Vector3d xyz(const pcl::PointNormal& p) {
+    return p.getVector3fMap().cast<double>();
   }
-  pcl::registration::TransformationEstimationPointToPlaneLLS<pcl::PointNormal, pcl::PointNormal>
-      lls_;
+  static Eigen::Vector3d normal_of(const pcl::PointNormal& p) {
+    return p.getNormalVector3fMap().cast<double>();
+  }
+
+  /// The step from `n` pairs (source point, target point with its normal), about the first
+  /// call's source centroid: x = (rotation vector, translation) minimising
+  /// sum (a_i · x - b_i)^2 + λ |W (x + accumulated)|^2.
+  template <typename Pair>
+  void solve(std::size_t n, Pair&& pair, Matrix4& T) const {
+    T.setIdentity();
+    if (n < 3) return;
+    if (!centered_) {
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      for (std::size_t i = 0; i < n; ++i) sum += xyz(*pair(i).first);
+      center_ = sum / static_cast<double>(n);
+      double spread = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        spread += (xyz(*pair(i).first) - center_).squaredNorm();
+      }
+      spread_ = std::max(1e-6, spread / static_cast<double>(n));  // squared RMS radius
+      centered_ = true;
+    }
+    Matrix6 AtA = Matrix6::Zero();
+    Vector6 Atb = Vector6::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto [s, t] = pair(i);
+      const Eigen::Vector3d p = xyz(*s) - center_;
+      const Eigen::Vector3d q = xyz(*t) - center_;
+      const Eigen::Vector3d normal = normal_of(*t);
+      Vector6 a;
+      a << p.cross(normal), normal;
+      AtA.selfadjointView<Eigen::Upper>().rankUpdate(a);
+      Atb += a * normal.dot(q - p);
+    }
+    AtA = AtA.selfadjointView<Eigen::Upper>();
+    Vector6 weights;
+    weights << Eigen::Vector3d::Constant(spread_), Eigen::Vector3d::Ones();
+    const Vector6 prior = damping_ * static_cast<double>(n) * weights;
+    const Vector6 x =
+        (AtA + Matrix6(prior.asDiagonal())).ldlt().solve(Atb - prior.cwiseProduct(accumulated_));
+    if (!x.allFinite()) return;
+    accumulated_ += x;
+    const Eigen::Vector3d w = x.head<3>();
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    if (w.norm() > 0.0) R = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    // About the centre: p -> R (p - c) + c + t.
+    T.topLeftCorner<3, 3>() = R.cast<float>();
+    T.topRightCorner<3, 1>() = (center_ - R * center_ + x.tail<3>()).cast<float>();
+  }
+
+  double damping_;
+  mutable bool centered_ = false;
+  mutable Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
+  mutable double spread_ = 1.0;
+  mutable Vector6 accumulated_ = Vector6::Zero();
 };
 
 /// Runs `registration` from `source` to `target` (searched with `tree`, built once); returns the
@@ -205,13 +276,13 @@ std::pair<Eigen::Matrix4f, bool> align(Registration& registration, const Source&
 }
 
 /// The rigid transform that ICP finds from `source` to `target` (T · source ≈ target), identity
-/// when it does not converge.
+/// when it does not converge; point-to-plane steps damped by `damping` (DampedPointToPlane).
 Eigen::Isometry3d icp(const Cloud::Ptr& source, const Target& target, double max_distance,
-                      int max_iterations) {
+                      int max_iterations, double damping) {
   std::pair<Eigen::Matrix4f, bool> outcome;
   if (target.with_normals) {
     pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal> registration;
-    registration.setTransformationEstimation(std::make_shared<GuardedPointToPlane>());
+    registration.setTransformationEstimation(std::make_shared<DampedPointToPlane>(damping));
     registration.setCorrespondenceEstimation(
         std::make_shared<GridCorrespondences<pcl::PointNormal>>(target.grid));
     outcome = align(registration, as_normal_cloud(*source), target.with_normals, target.normal_tree,
@@ -254,6 +325,7 @@ void TrackerParams::validate() const {
   require(std::isfinite(refine_icp_max_distance) && refine_icp_max_distance > 0,
           "refine_icp_max_distance", "> 0");
   require(icp_max_iterations > 0, "icp_max_iterations", "> 0");
+  require(std::isfinite(icp_damping) && icp_damping >= 0, "icp_damping", ">= 0");
   require(min_segment_points >= 3, "min_segment_points", ">= 3");
   require(min_fitness >= 0 && min_fitness <= 1, "min_fitness", "a value in [0, 1]");
   require(std::isfinite(max_inlier_rmse) && max_inlier_rmse > 0, "max_inlier_rmse", "> 0");
@@ -410,8 +482,9 @@ TrackingResult Tracker::track(const Eigen::Ref<const Points>& scene_points,
   Eigen::Isometry3d pose = predicted;
   if (s.previous_segment && static_cast<int>(s.previous_segment->size()) >= p.min_segment_points) {
     const Cloud::Ptr expected = transformed(*s.previous_segment, delta_tool);
-    const Eigen::Isometry3d delta_icp = icp(expected, Target(current, p.point_to_plane),
-                                            p.frame_icp_max_distance, p.icp_max_iterations);
+    const Eigen::Isometry3d delta_icp =
+        icp(expected, Target(current, p.point_to_plane), p.frame_icp_max_distance,
+            p.icp_max_iterations, p.icp_damping);
     pose = delta_icp * predicted;
   }
 
@@ -419,7 +492,7 @@ TrackingResult Tracker::track(const Eigen::Ref<const Points>& scene_points,
   // T · P⁻¹ · s ≈ model, hence the refined pose P · T⁻¹.
   const Cloud::Ptr local = transformed(*current, pose.inverse());
   const Eigen::Isometry3d refine =
-      icp(local, *s.model, p.refine_icp_max_distance, p.icp_max_iterations);
+      icp(local, *s.model, p.refine_icp_max_distance, p.icp_max_iterations, p.icp_damping);
   pose = pose * refine.inverse();
 
   const auto [fitness, rmse] = s.fit(*current, pose);

@@ -360,6 +360,7 @@ class TrackerParams:
       frame_icp_max_distance = 0.02: step 2: correspondence distance of the frame-to-frame ICP
       refine_icp_max_distance = 0.006: step 3: strict correspondence distance of the model-to-segment refinement
       icp_max_iterations = 30: iteration cap of each ICP run
+      icp_damping = 0.02: point-to-plane ICP's prior on each run's motion, per correspondence (0: none)
       point_to_plane = True: point-to-plane (True) or point-to-point (False) ICP
       min_segment_points = 30: fewer segment points and the frame cannot be tracked
       min_fitness = 0.3: share of segment points near the model below which the object is lost
@@ -368,7 +369,7 @@ class TrackerParams:
       max_jump_rotation = 0.2617993877991494: a fit turned this far from the gripper's prediction in one frame is implausible
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('roi_min', 'roi_max', 'robot_clearance', 'downsample_leaf', 'frame_icp_max_distance', 'refine_icp_max_distance', 'icp_max_iterations', 'point_to_plane', 'min_segment_points', 'min_fitness', 'max_inlier_rmse', 'max_jump_translation', 'max_jump_rotation')
+    _fields: typing.ClassVar[tuple] = ('roi_min', 'roi_max', 'robot_clearance', 'downsample_leaf', 'frame_icp_max_distance', 'refine_icp_max_distance', 'icp_max_iterations', 'icp_damping', 'point_to_plane', 'min_segment_points', 'min_fitness', 'max_inlier_rmse', 'max_jump_translation', 'max_jump_rotation')
     def __copy__(self) -> TrackerParams:
         ...
     def __deepcopy__(self, arg0: dict) -> TrackerParams:
@@ -377,7 +378,7 @@ class TrackerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, roi_min: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., roi_max: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., robot_clearance: float = 0.008, downsample_leaf: float = 0.005, frame_icp_max_distance: float = 0.02, refine_icp_max_distance: float = 0.006, icp_max_iterations: int = 30, point_to_plane: bool = True, min_segment_points: int = 30, min_fitness: float = 0.3, max_inlier_rmse: float = 0.004, max_jump_translation: float = 0.02, max_jump_rotation: float = 0.2617993877991494) -> None:
+    def __init__(self, *, roi_min: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., roi_max: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., robot_clearance: float = 0.008, downsample_leaf: float = 0.005, frame_icp_max_distance: float = 0.02, refine_icp_max_distance: float = 0.006, icp_max_iterations: int = 30, icp_damping: float = 0.02, point_to_plane: bool = True, min_segment_points: int = 30, min_fitness: float = 0.3, max_inlier_rmse: float = 0.004, max_jump_translation: float = 0.02, max_jump_rotation: float = 0.2617993877991494) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -404,6 +405,14 @@ class TrackerParams:
         """
     @frame_icp_max_distance.setter
     def frame_icp_max_distance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def icp_damping(self) -> float:
+        """
+        point-to-plane ICP's prior on each run's motion, per correspondence (0: none)
+        """
+    @icp_damping.setter
+    def icp_damping(self, arg1: typing.Any) -> None:
         ...
     @property
     def icp_max_iterations(self) -> int:

@@ -169,6 +169,38 @@ TEST_F(TrackerTest, DegenerateSegmentsLeaveThePoseFiniteInsteadOfAborting) {
   }
 }
 
+TEST_F(TrackerTest, APatchOfOneFaceIsFollowedAlongItsNormalAndHeldAlongTheFace) {
+  // A 60 x 60 mm patch in the middle of the box's large face (158 x 210 mm), the object moved
+  // 4 mm along the face's normal: the patch fits anywhere on the face, so only the normal motion
+  // is observable. The damped step follows it and keeps the prediction along the face, frame
+  // after frame (undamped, the noise alone decides the slide).
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 0.0005);
+  const Eigen::Isometry3d tool = tool_pose(0.2);
+  const Eigen::Isometry3d start = tool * T_tool_object_;
+  const Eigen::Isometry3d truth = start * Eigen::Translation3d(0.004, 0.0, 0.0);
+  Tracker tracker(TrackerParams{}, model_, start, tool);
+  for (int frame = 0; frame < 20; ++frame) {
+    std::vector<Eigen::Vector3d> patch;
+    for (double y = -0.03; y <= 0.03; y += 0.003) {
+      for (double z = -0.03; z <= 0.03; z += 0.003) {
+        patch.push_back(truth * Eigen::Vector3d(kHalf.x(), y, z) +
+                        Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      }
+    }
+    Points segment(static_cast<Eigen::Index>(patch.size()), 3);
+    for (std::size_t i = 0; i < patch.size(); ++i) {
+      segment.row(static_cast<Eigen::Index>(i)) = patch[i].transpose();
+    }
+    const TrackingResult r = tracker.track(segment, tool);
+    // The motion in the object frame of the start: x is the face's normal.
+    const Eigen::Vector3d moved = start.inverse() * r.T_world_object.translation();
+    EXPECT_NEAR(moved.x(), 0.004, 0.001) << frame;
+    EXPECT_LT(moved.tail<2>().norm(), 0.001) << frame;
+    EXPECT_LT(angle_between(r.T_world_object, truth), 1.0 * M_PI / 180.0) << frame;
+  }
+}
+
 TEST(TrackerParams, RejectsBadValues) {
   TrackerParams p;
   p.roi_min.x() = 1.0;
@@ -178,6 +210,9 @@ TEST(TrackerParams, RejectsBadValues) {
   EXPECT_THROW(p.validate(), std::invalid_argument);
   p = TrackerParams{};
   p.refine_icp_max_distance = 0.0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = TrackerParams{};
+  p.icp_damping = -0.1;
   EXPECT_THROW(p.validate(), std::invalid_argument);
   EXPECT_THROW(Tracker(TrackerParams{}, Points(2, 3), Eigen::Isometry3d::Identity(),
                        Eigen::Isometry3d::Identity()),

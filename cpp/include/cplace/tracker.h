@@ -30,6 +30,12 @@ struct TrackerParams {
   double refine_icp_max_distance = 0.006;
   /// Iteration cap of each ICP run.
   int icp_max_iterations = 30;
+  /// Point-to-plane ICP's prior on the motion of each run (both steps): a step pays this many
+  /// times the correspondences' count times its squared motion from where the run started (a
+  /// rotation weighed by the segment's spread), so directions the segment leaves unconstrained
+  /// (sliding along a lone face) stay at the prediction; a direction that constrains with
+  /// strength e per point keeps e / (e + icp_damping) of its motion. 0: PCL's undamped step.
+  double icp_damping = 0.02;
   /// Point-to-plane (true) or point-to-point (false) error in both ICP steps. Point-to-plane is
   /// the default: in benchmarks/bench_tracker.py point-to-point lets a box slide along its faces
   /// (70 mm of drift against 2.4 mm) and is no faster.
