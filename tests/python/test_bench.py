@@ -18,7 +18,14 @@ from PIL import Image
 from cplace import _core
 from cplace.bench import BenchSpec, TrialConfig, read_records, run_bench
 from cplace.bench.record import read_recording, replay, tracking_errors
-from cplace.bench.report import OUTCOME_COLOURS, summary_markdown, table_i, table_ii, write_report
+from cplace.bench.report import (
+    OUTCOME_COLOURS,
+    checks_table,
+    summary_markdown,
+    table_i,
+    table_ii,
+    write_report,
+)
 from cplace.cli import main
 from cplace.config import from_dict
 from cplace.sim import resolved_urdf_path
@@ -197,6 +204,28 @@ def test_the_tables_follow_from_the_records(tmp_path):
         assert np.any(np.all(np.abs(picture.astype(int) - colour) <= 2, axis=-1)), outcome
     with pytest.raises(ValueError, match="records"):
         summary_markdown([])
+
+
+def test_the_checks_table_gives_the_judges_view_per_method():
+    def check(kind, tracking, offset):
+        return {"before": "insert", "kind": kind, "tracking_error_m": tracking,
+                "true_offset_m": offset}  # fmt: skip
+
+    with_checks = fake("proposed", "sugar_box", "success", "place")
+    with_checks["checks"] = [check("correct", 0.002, 0.010), check("keep", 0.004, 0.001)]
+    other = fake("proposed", "chips_can", "marginal_success", "place")
+    other["checks"] = [check("tracking_failure", None, 0.020)]
+    baseline = fake("baseline", "chips_can", "no_solution")  # no checks: a row of dashes
+    lines = checks_table([with_checks, other, baseline])
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+            for line in lines[2:]}  # fmt: skip
+    # Tracking errors 2 and 4 mm (the failure had no fit); true offsets 1, 10 and 20 mm.
+    assert rows["Proposed"] == ["3", "1 / 1 / 0 / 1", "3.0 / 4.0", "10.0 / 20.0"]
+    assert rows["Baseline (BL)"] == ["0", "0 / 0 / 0 / 0", "-", "-"]
+    assert "## Adaptation checks" in summary_markdown([with_checks, other, baseline])
+    # Records without checks (older ones, or no check made) add no section.
+    assert checks_table([baseline]) == []
+    assert "## Adaptation checks" not in summary_markdown([baseline])
 
 
 def test_records_from_before_the_phases_are_reported_as_such():

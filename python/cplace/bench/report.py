@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import collections
+import math
 import statistics
 from collections.abc import Sequence
 from pathlib import Path
@@ -153,6 +154,39 @@ def outcome_table(records: Sequence[dict]) -> list[str]:
     return lines
 
 
+def _mm(values: Sequence[float]) -> str:
+    """Median and 90th percentile of `values` (metres) in mm; "-" when there are none."""
+    if not values:
+        return "-"
+    ordered = sorted(values)
+    p90 = ordered[min(len(ordered) - 1, math.ceil(0.9 * len(ordered)) - 1)]
+    return f"{1000.0 * statistics.median(ordered):.1f} / {1000.0 * p90:.1f}"
+
+
+def checks_table(records: Sequence[dict]) -> list[str]:
+    """The judge's view of the adaptation checks per method (markdown lines; none when no record
+    has checks): how far the tracked S | U lay from the true one, and the true one from the
+    plan's expectation (what a correction had to make up)."""
+    if not any(r.get("checks") for r in records):
+        return []
+    lines = [
+        "| Method | Checks | keep / correct / replan / tracking failure | Tracking error (mm) "
+        "| True offset (mm) |",
+        "|---|---:|---|---:|---:|",
+    ]
+    for m in _methods(records):
+        checks = [c for r in records if r["method"] == m for c in r.get("checks", [])]
+        kinds = collections.Counter(c["kind"] for c in checks)
+        tracking = [c["tracking_error_m"] for c in checks if c["tracking_error_m"] is not None]
+        offsets = [c["true_offset_m"] for c in checks if c["true_offset_m"] is not None]
+        lines.append(
+            f"| {METHOD_LABELS[m]} | {len(checks)} | {kinds['keep']} / {kinds['correct']} / "
+            f"{kinds['replan']} / {kinds['tracking_failure']} | "
+            f"{_mm(tracking)} | {_mm(offsets)} |"
+        )
+    return lines
+
+
 def summary_markdown(records: Sequence[dict]) -> str:
     if not records:
         raise ValueError("records: no trial records to summarise")
@@ -186,6 +220,19 @@ def summary_markdown(records: Sequence[dict]) -> str:
         *outcome_table(records),
         "",
     ]
+    checks = checks_table(records)
+    if checks:
+        parts += [
+            "## Adaptation checks (the judge's view)",
+            "",
+            "Before each insertion and handoff the pipeline tracks the still object and decides. "
+            "Tracking error: how far the tracked S | U lay from the true one at the check; true "
+            "offset: how far the true one lay from where the plan expected it. Median / 90th "
+            "percentile.",
+            "",
+            *checks,
+            "",
+        ]
     return "\n".join(parts)
 
 
