@@ -2,6 +2,7 @@
 through a motion, the fingers lift the sugar box, a too-heavy object drops from the vacuum."""
 
 import numpy as np
+import pybullet as pb
 import pytest
 
 from cplace.config import from_dict
@@ -20,6 +21,11 @@ def upright(name, xy, mass=None, **extra):
             **extra,
         },
     )
+
+
+def rot_z(angle):
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
 def pose(R, p):
@@ -92,6 +98,45 @@ def test_the_bellows_let_a_heavy_box_held_off_centre_tilt_and_a_rigid_seal_does_
             assert max(tilts) > 3.0 and tilts[-1] > 2.5, tilts
         else:
             assert max(tilts) < 0.5, tilts
+
+
+@pytest.mark.parametrize("name, height", [("cracker_box", 0.21), ("mustard_bottle", 0.175)])
+def test_a_slip_during_a_carry_moves_the_object_in_the_cup_and_keeps_it_moving(name, height):
+    # A slip of 12 mm along the cup's face and 6 degrees about its axis in the middle of a fast
+    # carry: the object is moved in the cup and keeps the arm's motion (it is not stopped dead,
+    # which would make the seal jerk it to the arm's speed in one step), and the seal holds.
+    with World(upright(name, [0.47, 0.33])) as world:
+        body = world.scene.truth.body
+        top = world.judge.object_pose()[:3, 3] + np.array([0.0, 0.0, 0.5 * height])
+        world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.10]))))
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.002])))
+        )
+        assert world.suction(True)
+        lift = world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.15])))
+        world.move_to("left", lift)
+        before = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        far = world.solve_ik("left", pose(DOWN, top + np.array([0.05, -0.3, 0.10])))
+        speeds = []
+
+        def slip(_frame):
+            if speeds:
+                return
+            v_before = np.asarray(world.physics(pb.getBaseVelocity, body)[0])
+            if np.linalg.norm(v_before) < 0.1:
+                return  # not yet at speed
+            world.disturb_held_object(pose(rot_z(np.radians(6.0)), [0.012, 0.0, 0.0]))
+            speeds.append((v_before, np.asarray(world.physics(pb.getBaseVelocity, body)[0])))
+
+        world.execute("left", np.linspace(lift, far, 50), on_frame=slip, speed_scale=1.0)
+        assert speeds, "the carry never reached 0.1 m/s"
+        v_before, v_after = speeds[0]
+        assert np.linalg.norm(v_after - v_before) < 0.2 * np.linalg.norm(v_before)
+        assert world.vacuum_holding and world.vacuum_drops == 0
+        after = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        # Moved in the cup by about the slip (the bellows swing by a few millimetres besides).
+        slid = np.linalg.norm(after[:2, 3] - before[:2, 3])
+        assert 0.008 < slid < 0.02, slid
 
 
 def test_a_too_heavy_object_drops_from_the_vacuum():

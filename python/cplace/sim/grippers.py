@@ -234,8 +234,22 @@ class Vacuum:
             raise RuntimeError("disturb_held_object: the vacuum holds no object")
         T_world_cup = self._robot.link_pose(CUP_LINK)
         moved = T_world_cup @ T @ np.linalg.inv(T_world_cup) @ self._scene.object_pose()
+        body = self._scene.truth.body
+        # The object keeps moving with the arm: its velocity is carried over to the moved pose
+        # (a rigid motion's, about the new centre of mass), not zeroed, which would make the
+        # seal jerk it to the arm's speed in one step and break.
+        linear, angular = (np.asarray(v) for v in self._physics(pb.getBaseVelocity, body))
+        com_before = self._scene.object_inertial_pose()[:3, 3]
         self._physics(pb.removeConstraint, self._constraint)
         self._scene.set_object_pose(moved)
+        com_after = self._scene.object_inertial_pose()[:3, 3]
+        R = T_world_cup[:3, :3] @ T[:3, :3] @ T_world_cup[:3, :3].T  # the slip's turn, world
+        self._physics(
+            pb.resetBaseVelocity,
+            body,
+            list(linear + np.cross(angular, com_after - com_before)),
+            list(R @ angular),
+        )
         # Re-seal at the cup's face where the object is now (the seal itself is kept: this is a
         # slip, not a release).
         self._seal_at(self._robot.tool_pose("left")[:3, 3])
