@@ -15,19 +15,24 @@ PlaceStage::Descent PlaceStage::descent(const Eigen::Isometry3d& T_tool_object,
       raised(placement.T_world_object, search_.params.release_height) * T_tool_object.inverse();
   const double raise = search_.preplace_raise(placement, carried_);
   d.T_tool_preplace = raised(d.T_tool_release, raise - search_.params.release_height);
+  d.table_top = search_.table_top(placement.T_world_object.translation());
+  d.floor = search_.lowest_point(carried_, placement.T_world_object);
   return d;
 }
 
-double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object,
-                         const Placement& placement, const Descent& d, bool bisect,
-                         const char** why) const {
-  constexpr double kNone = std::numeric_limits<double>::infinity();
+ObjectState PlaceStage::held(int arm, const Eigen::Isometry3d& T_tool_object) const {
   ObjectState held;
   held.geometry = carried_;
   held.attached_arm = arm;
   held.pose = T_tool_object;
-  const std::size_t free =
-      search_.tip_free_prefix(arm, d.T_tool_preplace, d.T_tool_release, held, bisect);
+  return held;
+}
+
+double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object, const Descent& d,
+                         bool bisect, const char** why) const {
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const std::size_t free = search_.tip_free_prefix(arm, d.T_tool_preplace, d.T_tool_release,
+                                                   held(arm, T_tool_object), bisect);
   if (free == 0) {
     *why = "place: collision at the pre-place pose";
     return kNone;
@@ -35,18 +40,17 @@ double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object,
   const double lowest = search_.lowest_point(
       carried_, search_.line_pose(d.T_tool_preplace, d.T_tool_release, free - 1) * T_tool_object);
   const bool blocked = free <= search_.line_steps(d.T_tool_preplace, d.T_tool_release);
-  const double table_top = search_.table_top(placement.T_world_object.translation());
-  if (blocked && lowest > table_top - search_.params.insertion_depth) {
+  if (blocked && lowest > d.table_top - search_.params.insertion_depth) {
     *why = "place: insertion blocked above the opening";
     return kNone;
   }
-  return lowest - search_.lowest_point(carried_, placement.T_world_object);
+  return lowest - d.floor;
 }
 
 double PlaceStage::release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
                                  const Placement& placement) const {
   const char* why = nullptr;
-  return bound(arm, T_tool_object, placement, descent(T_tool_object, placement), true, &why);
+  return bound(arm, T_tool_object, descent(T_tool_object, placement), true, &why);
 }
 
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
@@ -54,10 +58,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
                             std::vector<Action>& out, double max_release_height,
                             double* release_height) const {
   ++search_.stats.placements_tried;
-  ObjectState held;
-  held.geometry = carried_;
-  held.attached_arm = arm;
-  held.pose = T_tool_object;
+  const ObjectState held = this->held(arm, T_tool_object);
   std::vector<Eigen::VectorXd> scene = arm == kLeft ? std::vector<Eigen::VectorXd>{q_from, q_other}
                                                     : std::vector<Eigen::VectorXd>{q_other, q_from};
   const Descent d = descent(T_tool_object, placement);
@@ -68,15 +69,15 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     search_.reject("place: the grasp cannot bear the object at the placement");
     return false;
   }
-  const double table_top = search_.table_top(placement.T_world_object.translation());
-  const double floor = search_.lowest_point(carried_, placement.T_world_object);
+  const double table_top = d.table_top;
+  const double floor = d.floor;
   // Before any inverse kinematics: the tool and the object alone (their poses follow from the
   // tool's) bound how deep the insertion goes; the rest of the arm can only stop it higher. The
   // same rejections as below, from the same line's poses: the bound changes no verdict (up to the
   // inverse kinematics' tolerance on those poses), it only spares the IK of hopeless candidates.
   {
     const char* why = nullptr;
-    const double lowest = bound(arm, T_tool_object, placement, d, false, &why);
+    const double lowest = bound(arm, T_tool_object, d, false, &why);
     if (why != nullptr) {
       search_.reject(why);
       return false;

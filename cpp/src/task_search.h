@@ -194,14 +194,18 @@ class PlaceStage {
                        const Placement& placement) const;
 
  private:
+  /// The placement's straight descent, and what its checks compare with.
   struct Descent {
     Eigen::Isometry3d T_tool_preplace, T_tool_release;
+    double table_top = 0.0;  ///< the table's top at the placement
+    double floor = 0.0;      ///< the object's lowest point at the placement (on the floor)
   };
+  ObjectState held(int arm, const Eigen::Isometry3d& T_tool_object) const;
   Descent descent(const Eigen::Isometry3d& T_tool_object, const Placement& placement) const;
   /// The tool-and-object bound of the descent: its release height, or infinity with `why` set
   /// to the rejection (the pre-place pose collides, the insertion is blocked above the opening).
-  double bound(int arm, const Eigen::Isometry3d& T_tool_object, const Placement& placement,
-               const Descent& d, bool bisect, const char** why) const;
+  double bound(int arm, const Eigen::Isometry3d& T_tool_object, const Descent& d, bool bisect,
+               const char** why) const;
 
   Search& search_;
   CollisionGeometryPtr carried_;
