@@ -1,0 +1,4 @@
+pipeline:
+  execution:
+    tracker:
+      icp_damping: 0.0
