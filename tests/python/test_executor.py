@@ -53,6 +53,15 @@ def holding():
         yield world, robot, kinematics
 
 
+def model_in_the_cup(world):
+    """The model from a view with the object in the cup: the simulator's labels give its mask
+    here (the test's set-up); the executor segments its own frames without them."""
+    frame = world.capture(rgb=False)
+    return cplace.ObjectModel.from_view(
+        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
+    )
+
+
 def test_a_guarded_descent_stops_at_the_contact_with_the_table(holding):
     world, robot, kinematics = holding
     bottom_before = world.judge.object_pose()[2, 3] - 0.105
@@ -99,12 +108,7 @@ def test_the_wrist_weighs_the_held_object_and_a_heavy_load_is_carried_slowly(hol
 
 def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_word(holding):
     world, robot, kinematics = holding
-    # The model from a view with the object in the cup: the simulator's labels give its mask
-    # here (the test's set-up); the executor segments its own frames without them.
-    frame = world.capture(rgb=False)
-    model = cplace.ObjectModel.from_view(
-        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
-    )
+    model = model_in_the_cup(world)
     executor = Executor(robot, kinematics, model, ExecutionConfig())
     slip = np.eye(4)
     slip[:3, 3] = [0.03, 0.0, 0.0]  # the plan expects the object 3 cm from where it is
@@ -146,10 +150,7 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
 
 def test_a_track_that_drifted_off_the_grasp_starts_over_from_it_and_a_slip_does_not(holding):
     world, robot, kinematics = holding
-    frame = world.capture(rgb=False)  # labels: the test's set-up of the model, as above
-    model = cplace.ObjectModel.from_view(
-        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
-    )
+    model = model_in_the_cup(world)
     executor = Executor(robot, kinematics, model, ExecutionConfig())
     T_tool = executor.tool_pose("left")
     executor.held = Held("left", None, np.linalg.inv(T_tool) @ model.T_world_object)
