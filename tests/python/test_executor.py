@@ -214,10 +214,7 @@ def test_the_rest_of_a_plan_is_checked_against_the_seal_with_the_weighed_load(ho
     the cup as a moment), while one that keeps the axis down would not."""
     world, robot, kinematics = holding
     # One reading gives the line through the centre of mass; the model's centroid the point.
-    frame = world.capture(rgb=False)
-    model = cplace.ObjectModel.from_view(
-        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
-    )
+    model = model_in_the_cup(world)
     executor = Executor(robot, kinematics, model, ExecutionConfig())
     executor.planner = SimpleNamespace(params=cplace.PlannerParams(seal={"holding_force": 10.0}))
     T_tool_object = np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
@@ -251,10 +248,7 @@ def test_a_load_is_set_down_where_it_was_picked(holding):
     """The lift-off and the approach reversed: the box stands where it stood, the cup off it and
     back at the pre-grasp pose."""
     world, robot, kinematics = holding
-    frame = world.capture(rgb=False)
-    model = cplace.ObjectModel.from_view(
-        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
-    )
+    model = model_in_the_cup(world)
     executor = Executor(robot, kinematics, model, ExecutionConfig())
     executor.held = Held(
         "left", None, np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object

@@ -38,7 +38,7 @@ struct TrackerParams {
   double icp_damping = 0.02;
   /// Point-to-plane (true) or point-to-point (false) error in both ICP steps. Point-to-plane is
   /// the default: in benchmarks/bench_tracker.py point-to-point lets a box slide along its faces
-  /// (70 mm of drift against 2.4 mm) and is no faster.
+  /// (70 mm of drift against 1.6 mm) and is no faster.
   bool point_to_plane = true;
   /// Fewer segment points than this (after filtering) and the frame cannot be tracked.
   int min_segment_points = 30;

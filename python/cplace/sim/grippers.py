@@ -243,12 +243,13 @@ class Vacuum:
         self._physics(pb.removeConstraint, self._constraint)
         self._scene.set_object_pose(moved)
         com_after = self._scene.object_inertial_pose()[:3, 3]
-        R = T_world_cup[:3, :3] @ T[:3, :3] @ T_world_cup[:3, :3].T  # the slip's turn, world
+        # The body turns as the arm does, whatever its pose in the cup: its angular velocity is
+        # the same, and its new centre of mass moves with it.
         self._physics(
             pb.resetBaseVelocity,
             body,
             list(linear + np.cross(angular, com_after - com_before)),
-            list(R @ angular),
+            list(angular),
         )
         # Re-seal at the cup's face where the object is now (the seal itself is kept: this is a
         # slip, not a release).
