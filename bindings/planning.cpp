@@ -69,11 +69,14 @@ void bind_planning(py::module_& m) {
       m, "GripCapacity",
       "What the two-finger grip bears: the pads' friction against the weight in their plane and "
       "their torsional friction against its twist about the closing axis.",
-      {param("grip_force", &G::grip_force, "each finger's squeeze, N"),
-       param("friction", &G::friction, "friction coefficient of the pads on the object"),
+      {param("grip_force", &G::grip_force,
+             "each finger's squeeze, N (the Panda hand's continuous grasping force)"),
+       param("friction", &G::friction,
+             "friction coefficient of the pads on the object (a design value for unknown "
+             "objects)"),
        param("pad_radius", &G::pad_radius,
-             "half a pad's contact patch: its torsional friction is friction x grip_force x this, "
-             "the moment its pressure bears grip_force x this, m"),
+             "half a pad's contact patch (effective): its torsional friction is friction x "
+             "grip_force x this, the moment its pressure bears grip_force x this, m"),
        param("safety_factor", &G::safety_factor,
              "the static load is multiplied by this (>= 1) before it is compared")});
   using L = ObjectLoad;

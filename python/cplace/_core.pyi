@@ -1566,9 +1566,9 @@ class GripCapacity:
     What the two-finger grip bears: the pads' friction against the weight in their plane and their torsional friction against its twist about the closing axis.
     
     Keyword arguments (defaults):
-      grip_force = 20.0: each finger's squeeze, N
-      friction = 1.0: friction coefficient of the pads on the object
-      pad_radius = 0.012: half a pad's contact patch: its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
+      grip_force = 70.0: each finger's squeeze, N (the Panda hand's continuous grasping force)
+      friction = 0.5: friction coefficient of the pads on the object (a design value for unknown objects)
+      pad_radius = 0.018: half a pad's contact patch (effective): its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
       safety_factor = 1.5: the static load is multiplied by this (>= 1) before it is compared
     """
     __hash__: typing.ClassVar[None] = None
@@ -1581,7 +1581,7 @@ class GripCapacity:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, grip_force: float = 20.0, friction: float = 1.0, pad_radius: float = 0.012, safety_factor: float = 1.5) -> None:
+    def __init__(self, *, grip_force: float = 70.0, friction: float = 0.5, pad_radius: float = 0.018, safety_factor: float = 1.5) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -1596,7 +1596,7 @@ class GripCapacity:
     @property
     def friction(self) -> float:
         """
-        friction coefficient of the pads on the object
+        friction coefficient of the pads on the object (a design value for unknown objects)
         """
     @friction.setter
     def friction(self, arg1: typing.Any) -> None:
@@ -1604,7 +1604,7 @@ class GripCapacity:
     @property
     def grip_force(self) -> float:
         """
-        each finger's squeeze, N
+        each finger's squeeze, N (the Panda hand's continuous grasping force)
         """
     @grip_force.setter
     def grip_force(self, arg1: typing.Any) -> None:
@@ -1612,7 +1612,7 @@ class GripCapacity:
     @property
     def pad_radius(self) -> float:
         """
-        half a pad's contact patch: its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
+        half a pad's contact patch (effective): its torsional friction is friction x grip_force x this, the moment its pressure bears grip_force x this, m
         """
     @pad_radius.setter
     def pad_radius(self, arg1: typing.Any) -> None:
@@ -1722,7 +1722,7 @@ class PlannerParams:
       world = CollisionWorldParams(acm_samples=1000, seed=0, sample_pairs_between_arms=False, mesh_padding=0.004): the collision world (mesh padding, allowed collisions)
       roadmap_build_resolution = 0.05: joint-space step of the edge checks while a roadmap is grown, radians
       seal = SealCapacity(holding_force=30.0, shear_coefficient=0.8, moment_capacity=1.0, safety_factor=1.5): what the suction seal bears (every carried configuration)
-      grip = GripCapacity(grip_force=20.0, friction=1.0, pad_radius=0.012, safety_factor=1.5): what the finger grip bears (every carried configuration)
+      grip = GripCapacity(grip_force=70.0, friction=0.5, pad_radius=0.018, safety_factor=1.5): what the finger grip bears (every carried configuration)
     """
     __hash__: typing.ClassVar[None] = None
     _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip')

@@ -140,10 +140,16 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     tracker.track = jumping
     decision = executor.check_pose("insert")
     assert decision.kind == "keep" and executor.log.decisions[-1]["predicted"]
-    # The hand's word never stands alone (its pads let an object slide by centimetres): the
-    # same disagreeing fits with the object taken as the hand's, which reports a hold, are a
-    # tracking failure. (The grasp is relabelled to test the rule; nothing is handed over.)
-    executor.held = replace(executor.held, arm="right")
+    # The hand's word stands only while its pads are as far apart as when they closed on the
+    # object (the grasp is relabelled as the hand's to test the rule; nothing is handed over):
+    # the same disagreeing fits are kept while the width is as made, and a tracking failure
+    # when the pads moved by a centimetre (the object turned or slid between them).
+    width = robot.finger_width()
+    executor.held = replace(executor.held, arm="right", width=width)
+    assert executor._gripper_holds()
+    decision = executor.check_pose("insert")
+    assert decision.kind == "keep" and executor.log.decisions[-1]["predicted"]
+    executor.held = replace(executor.held, width=width - 0.01)
     assert executor._gripper_holds()
     assert executor.check_pose("insert").kind == "tracking_failure"
 

@@ -104,6 +104,32 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
         assert len(result.final_model.unobserved) < len(result.first_model.unobserved)
 
 
+@pytest.mark.parametrize("seed", [0, 2])
+def test_a_lower_release_hands_the_sugar_box_off_and_the_hand_places_it(seed):
+    # With the release preference on, a handoff lets the box go lower than a sideways cup: the
+    # hand takes it (closed to contact first, then squeezed: the cup is not pulled off), the grasp
+    # is taken as still frames show it after the squeeze, and the hand places it safely. No
+    # correction that was applied made the insertion much shorter than planned (those re-plan).
+    config = trial_config("sugar_box", "wide", seed)
+    config.pipeline.planning.max_release_height = 0.03
+    record, result = run_trial(config)
+    assert record.succeeded, (record.outcome, record.detail, record.plan_calls)
+    assert record.mode == "hoff-place"
+    assert_safe(record)
+    assert any(
+        a.type == "handoff" for plan, done in result.executed_plans for a in plan.actions[:done]
+    )
+    grasp = [c for c in record.checks if c["before"] == "grasp"]
+    assert len(grasp) == 1 and grasp[0]["tracking_error_m"] < 0.005, record.checks
+    decisions = record.execution["decisions"]
+    assert [d["applied"] for d in decisions if d["before"] == "grasp"] == [True]
+    limit = config.pipeline.execution.max_insertion_loss
+    for d in decisions:
+        if d["before"] == "insert" and d.get("applied"):
+            assert d["insertion_shortened_m"] <= limit, d
+    assert record.release_height_m < 0.12
+
+
 def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkeypatch):
     # The default sensor looks down at 80 degrees: the bottle's shadow is shallow enough for the
     # box around S | U to fit the narrow opening, and the plan over it is executed as it is.

@@ -5,10 +5,13 @@ import numpy as np
 import pybullet as pb
 import pytest
 
+import cplace
 from cplace.config import from_dict
 from cplace.sim import World, WorldConfig
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
+# The hand closes across the sugar box's 38 mm side: its y (closing) axis along world x.
+ACROSS = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 
 
 def upright(name, xy, mass=None, **extra):
@@ -169,9 +172,7 @@ def test_vacuum_does_not_attach_at_a_steep_angle_or_without_contact():
 def test_fingers_lift_the_sugar_box():
     with World(upright("sugar_box", [0.45, -0.2])) as world:
         T0 = world.judge.object_pose()
-        # Close across the 38 mm side: the hand's y (closing) axis along world x.
-        R = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
-        grasp = pose(R, T0[:3, 3] + np.array([0, 0, 0.0875 - 0.03]))
+        grasp = pose(ACROSS, T0[:3, 3] + np.array([0, 0, 0.0875 - 0.03]))
         assert world.open_fingers() == pytest.approx(0.08, abs=1e-3)
         world.move_to("right", world.solve_ik("right", grasp @ pose(np.eye(3), [0, 0, -0.12])))
         world.execute("right", world.cartesian_path("right", grasp))
@@ -186,6 +187,94 @@ def test_fingers_lift_the_sugar_box():
         world.open_fingers()
         world.step(240)
         assert world.judge.object_pose()[2, 3] < T1[2, 3] - 0.05  # held by contact only
+
+
+def hand_pick(world, offset):
+    """Closes the hand on the upright sugar box 3 cm below its top, `offset` metres along the
+    box's width from its centre (a twist of the weight about the closing axis), and lifts it
+    15 cm. Returns the object in the tool frame as grasped, and the weight's share of the grip
+    model's capacity there (before the safety factor)."""
+    T0 = world.judge.object_pose()
+    grasp = pose(ACROSS, T0[:3, 3] + np.array([0.0, offset, 0.0875 - 0.03]))
+    world.open_fingers()
+    world.move_to("right", world.solve_ik("right", grasp @ pose(np.eye(3), [0, 0, -0.12])))
+    world.execute("right", world.cartesian_path("right", grasp))
+    world.close_fingers()
+    T_tool, T_object = world.tool_pose("right"), world.judge.object_pose()
+    mass = world.physics(pb.getDynamicsInfo, world.scene.truth.body, -1)[0]
+    load = cplace.grasp_load(T_tool, T_object[:3, 3], mass)
+    share = cplace.grip_utilization(load, cplace.GripCapacity(safety_factor=1.0))
+    lift = grasp.copy()
+    lift[2, 3] += 0.15
+    world.execute("right", world.cartesian_path("right", lift))
+    return np.linalg.inv(T_tool) @ T_object, share
+
+
+def moved_in_hand(world, before):
+    """How far the object moved in the hand since `before`: (millimetres, degrees)."""
+    d = np.linalg.inv(before) @ np.linalg.inv(world.tool_pose("right")) @ world.judge.object_pose()
+    turn = np.degrees(np.arccos(np.clip((np.trace(d[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)))
+    return 1000.0 * np.linalg.norm(d[:3, 3]), turn
+
+
+def test_the_coupled_fingers_carry_a_heavy_box_held_off_centre_without_letting_it_move():
+    # 1 kg held 3 cm off its centre, swung 37 cm and turned 90 degrees at full speed. The
+    # fingers are coupled (one rack, as on the Panda hand): uncoupled, the box drifted 19 mm
+    # along the closing axis, and at the URDF's 20 N it also turned 24 degrees in the pads.
+    with World(upright("sugar_box", [0.45, -0.2], mass=1.0)) as world:
+        before, _ = hand_pick(world, 0.03)
+        goal = world.tool_pose("right")
+        goal[:3, 3] += [0.0, 0.35, 0.10]
+        goal[:3, :3] = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]]) @ goal[:3, :3]
+        world.move_to("right", world.solve_ik("right", goal), speed_scale=1.0)
+        world.step(120)
+        slid, turned = moved_in_hand(world, before)
+        assert slid < 3.0 and turned < 2.0, (slid, turned)
+        assert world.finger_width() == pytest.approx(0.038, abs=0.002)
+
+
+@pytest.mark.parametrize("mass, holds", [(2.0, True), (4.0, False)])
+def test_the_grip_model_agrees_with_the_simulated_hand(mass, holds):
+    # Held 4 cm off centre across the approach: 2 kg is within the grip model's capacity before
+    # its safety factor, and the hand holds it; 4 kg is well beyond, and the box turns out of line.
+    with World(upright("sugar_box", [0.45, -0.2], mass=mass)) as world:
+        before, share = hand_pick(world, 0.04)
+        world.step(240)
+        slid, turned = moved_in_hand(world, before)
+        if holds:
+            assert share < 1.0 and slid < 2.0 and turned < 2.0, (share, slid, turned)
+        else:
+            assert share > 1.3 and turned > 10.0, (share, slid, turned)
+
+
+@pytest.mark.parametrize("gentle", [False, True])
+def test_a_handoff_off_centre_breaks_the_seal_with_the_full_squeeze_and_not_to_contact_first(
+    gentle,
+):
+    # The hand closes on a box the cup holds, its grasp 6 mm off the box's centre along the
+    # closing axis (a grasp centred on S | U, wider than the box). The coupled fingers push the
+    # box sideways with the squeeze of both: the full 70 N breaks the seal. Closed to contact
+    # gently, the seal holds; the cup lets go and the full squeeze takes the box, near centre.
+    side = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]])  # approach along +y
+    with World(upright("sugar_box", [0.47, 0.33])) as world:
+        _, _, attached = vacuum_pick(world, 0.175)
+        assert attached
+        T_box = world.judge.object_pose()
+        grasp = pose(side, T_box[:3, 3] + np.array([0.006, -0.0195, -0.04]))
+        world.open_fingers()
+        world.move_to("right", world.solve_ik("right", grasp @ pose(np.eye(3), [0, 0, -0.10])))
+        world.execute("right", world.cartesian_path("right", grasp))
+        world.close_fingers(force=4.0 if gentle else None)
+        assert world.vacuum_holding == gentle
+        world.suction(False)
+        assert world.close_fingers() == pytest.approx(0.038, abs=0.002)
+        world.step(120)
+        T = np.linalg.inv(world.tool_pose("right")) @ world.judge.object_pose()
+        if gentle:
+            assert abs(T[1, 3]) < 0.003  # along the closing axis: within 3 mm of the centre
+            assert world.judge.object_pose()[2, 3] == pytest.approx(T_box[2, 3], abs=0.002)
+    with pytest.raises(ValueError, match="force"):
+        world.fingers.close(force=100.0)
 
 
 def test_trajectory_input_is_checked():

@@ -31,15 +31,16 @@ struct SealCapacity {
 /// its twist about the closing axis against the pads' torsional friction, and its moment about
 /// the axes in the pads' plane against the squeeze's pressure, which can shift at most to a
 /// pad's edge.
-/// The defaults are the simulated Panda hand's, measured (third_party_notes.md): it slips from
-/// about 1.06–1.27 of this model's capacity, before the safety factor.
+/// The defaults are the simulated Panda hand's, measured (third_party_notes.md): every grip that
+/// slipped was at more than 1.1 of this model's capacity, before the safety factor.
 struct GripCapacity {
-  double grip_force = 20.0;  ///< each finger's squeeze, N
-  double friction = 1.0;     ///< friction coefficient of the pads on the object
-  /// Half the size of a pad's contact patch, m: one pad's torsional friction is friction ×
-  /// grip_force × this, and the moment its pressure bears about an axis in its plane grip_force ×
-  /// this.
-  double pad_radius = 0.012;
+  double grip_force = 70.0;  ///< each finger's squeeze, N (the Panda hand's continuous force)
+  /// Friction coefficient of the pads on the object (a design value for unknown objects).
+  double friction = 0.5;
+  /// Half the size of a pad's contact patch, m (effective): one pad's torsional friction is
+  /// friction × grip_force × this, and the moment its pressure bears about an axis in its plane
+  /// grip_force × this.
+  double pad_radius = 0.018;
   double safety_factor = 1.5;  ///< as SealCapacity::safety_factor
 
   void validate() const;

@@ -100,7 +100,15 @@ class ExecutionConfig:
     checkpoint_frames: int = 3  # frames tried at a check before a handoff or an insertion
     track_window_frames: int = 40  # a good fit among this many last frames vouches for the pose
     max_replans: int = 2  # re-plans after tracking saw the object move in the hand
+    # A correction that re-makes the insertion this much shorter than planned is re-planned
+    # instead while re-plans remain (the object would be released higher and fall), metres.
+    max_insertion_loss: float = 0.02
     contact_force: float = 5.0  # wrist force change that ends a guarded move, newtons
+    # At a handoff the hand first closes to contact with this squeeze a finger, newtons: its
+    # fingers are coupled, so a grasp centred off the object (S | U is wider than the object)
+    # pushes the object sideways with the squeeze of both, and the full squeeze broke the seal.
+    # The cup then lets go, and the hand squeezes fully, centring the object between its pads.
+    handoff_contact_force: float = 4.0
     guarded_speed: float = 0.04  # tool speed of guarded moves (insertion, pressing), m/s
     press_distance: float = 0.012  # the cup goes on along its axis at most this far to seal, m
     settle_time: float = 0.6  # wait after a release before the outcome is judged, seconds
@@ -127,6 +135,14 @@ class ExecutionConfig:
     def __post_init__(self) -> None:
         if not self.contact_force > 0:
             raise ValueError(f"execution.contact_force: expected > 0 N, got {self.contact_force}")
+        if not self.max_insertion_loss >= 0:
+            raise ValueError(
+                f"execution.max_insertion_loss: expected >= 0 m, got {self.max_insertion_loss}"
+            )
+        if not self.handoff_contact_force > 0:
+            raise ValueError(
+                f"execution.handoff_contact_force: expected > 0 N, got {self.handoff_contact_force}"
+            )
         if not 0 <= self.press_distance <= 0.05:
             raise ValueError(
                 f"execution.press_distance: expected 0 to 0.05 m, got {self.press_distance}"

@@ -26,6 +26,10 @@ from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
+# The hand's pads moved apart or together by more than this since they closed: the object turned
+# or slid between them (the grasp is no longer as made), metres.
+FIRM_WIDTH_CHANGE = 0.002
+CORRECTION_STEP = 0.002  # the tool's step along a correction's straight lines, metres
 FRAME_PERIOD = 0.05  # seconds between frames of the 20 Hz stream
 MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update the model
 # Frames in a row whose good fit the tracker rejected as a jump from its own estimate, while that
@@ -103,6 +107,7 @@ class Held:
     T_tool_object: np.ndarray
     tracker: InHandTracker | None = None
     load: float | None = None  # the object's weight felt by the wrist after the lift, newtons
+    width: float | None = None  # the hand's: how far apart its pads closed on the object, metres
 
 
 @dataclass
@@ -296,10 +301,8 @@ class Executor:
         handoff). The evidence that the tracker, not the object, moved: `RESEED_FRAMES` good
         fits in a row rejected only as jumps, while the tracker's estimate is farther from the
         grasp's prediction than a jump and the cup's seal holds. The tracker then starts from
-        the prediction, and its own test decides whether the next fits are believed. Only the
-        sealed cup's word counts: the hand's pads let an object slide and turn by centimetres
-        in a carry (measured after handoffs: a mustard bottle 22 mm, a sugar box 36 mm, both
-        followed by the tracker), so there a tracker off the prediction is a slip."""
+        the prediction, and its own test decides whether the next fits are believed. Only a
+        firm grasp's word counts (`_firm`)."""
         held, p = self.held, self.config.tracker
         only_jumped = (
             result.lost
@@ -313,7 +316,7 @@ class Executor:
         dt, dr = pose_error(held.tracker.T_world_object, T_grasp)
         drifted = dt > p.max_jump_translation or dr > p.max_jump_rotation
         self._rejected_fits = self._rejected_fits + 1 if drifted else 0
-        if self._rejected_fits >= RESEED_FRAMES and self._sealed():
+        if self._rejected_fits >= RESEED_FRAMES and self._firm():
             held.tracker.reset(T_grasp, T_tool)
             self.log.reseeds += 1
             self._rejected_fits = 0
@@ -341,10 +344,11 @@ class Executor:
         the object does not move between them; fits of those frames that agree with one
         another (S | U moves by at most `ignore_translation` between them) are believed,
         whatever the gripper says. Fits that disagree, or no fit at all, are not: then the
-        sealed cup's word stands ("keep", logged as predicted) while the track was good during
-        the motion here, else it is a tracking failure. The hand's word never stands alone: its
-        pads let the object slide by centimetres in a carry (see _reseed), and kept, a 36 mm
-        slip put a sugar box on the rim (2 safety violations)."""
+        gripper's word stands ("keep", logged as predicted) while the track was good during
+        the motion here, else it is a tracking failure. The gripper's word is that of a firm
+        grasp (`_firm`): the sealed cup, or the hand whose pads are as far apart as when they
+        closed (before the hand was coupled and squeezed with its full force, a 36 mm slip in
+        its pads, kept, put a sugar box on the rim: 2 safety violations)."""
         held = self.held
         if held is None or held.tracker is None:
             return None
@@ -377,7 +381,7 @@ class Executor:
             decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
         else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            if self._sealed() and any(not r.lost for r in window):
+            if self._firm() and any(not r.lost for r in window):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
@@ -430,9 +434,10 @@ class Executor:
         object, held as tracking observed it, is where the plan expects it now; the straight
         moves of that arm that follow (the insertion, the retreat after the release or the
         handoff) are re-made from the corrected configuration with the same displacement of the
-        tool. Returns (the correction's joint path, the steps from `i` on), or None when the
-        correction is out of reach or collides (then re-plan): every re-made path is checked
-        once with the planner's collision model (see _free_prefix)."""
+        tool. Returns (the correction's joint path, the steps from `i` on, how much shorter the
+        re-made insertion is than the planned one, metres), or None when the correction is out
+        of reach or collides (then re-plan): every re-made path is checked once with the
+        planner's collision model (see _free_prefix)."""
         held = self.held
         if held is None or self.planner is None or decision.T_tool_object is None:
             return None
@@ -441,7 +446,7 @@ class Executor:
         T_tool = self.tool_pose(arm)
         T_object_expected = T_tool @ held.T_tool_object
         T_goal = T_object_expected @ np.linalg.inv(decision.T_tool_object)
-        fix = self.kinematics.cartesian_path(arm, q_now, T_goal, 0.002)
+        fix = self.kinematics.cartesian_path(arm, q_now, T_goal, CORRECTION_STEP)
         if not len(fix):
             return None
         q = np.asarray(fix[-1])
@@ -450,6 +455,7 @@ class Executor:
         correction = Step("move", arm, "correction", np.asarray(fix), True, held.grasp)
         made = list(steps[i:])
         q_planned = q_now
+        shortened = 0.0
         # The straight moves of this arm that follow, up to its next roadmap move (which starts
         # from the plan's configuration: the arm rejoins the plan there).
         for k, step in enumerate(made):
@@ -461,7 +467,7 @@ class Executor:
             end = self.kinematics.tip_pose(arm, step.path[-1])
             target = self.kinematics.tip_pose(arm, q)
             target[:3, 3] += end[:3, 3] - start[:3, 3]
-            line = self.kinematics.cartesian_path(arm, q, target, 0.002)
+            line = self.kinematics.cartesian_path(arm, q, target, CORRECTION_STEP)
             if (
                 not len(line)
                 or pose_error(self.kinematics.tip_pose(arm, line[-1]), target)[0] > 0.002
@@ -471,17 +477,24 @@ class Executor:
             carried = step.label == "insert"
             if carried:
                 # As deep as the robot allows from here (the planner's rule): the insertion ends
-                # before the first waypoint that would collide.
-                line = line[: self._free_prefix(line, decision, carried)]
+                # `insertion_clearance` before the first waypoint that would collide (ended at
+                # it, a top-held cup's tool touched the table: the arm lags by millimetres).
+                free = self._free_prefix(line, decision, carried)
+                if free < len(line):
+                    back = self.planner.params.insertion_clearance / CORRECTION_STEP
+                    free = max(0, free - math.ceil(back))
+                line = line[:free]
                 if not len(line):
                     return None
+                reached = self.kinematics.tip_pose(arm, line[-1])[:3, 3] - target[:3, 3]
+                shortened = float(np.linalg.norm(reached))
             elif self._free_prefix(line, decision, carried) < len(line):
                 return None
             made[k] = replace(step, path=line)
             q_planned, q = step.path[-1], line[-1]
         if self._free_prefix(correction.path, decision, True) < len(correction.path):
             return None
-        return correction.path[1:], made
+        return correction.path[1:], made, shortened
 
     def _free_prefix(self, path: np.ndarray, decision: AdaptationDecision, carried: bool) -> int:
         """How many waypoints of the holding arm's `path` are collision-free from the start, the
@@ -552,13 +565,37 @@ class Executor:
             )  # fmt: skip
         return True
 
-    def _sealed(self) -> bool:
-        """The object is on the vacuum cup and its seal holds (the near-rigid grasp)."""
-        return (
-            self.held is not None
-            and self.held.arm == self.vacuum_arm
-            and bool(self.robot.vacuum_holding)
-        )
+    def _grasp_as_seen(self) -> None:
+        """After a handoff, the hand's grasp as still frames show it. The hand's squeeze
+        centres the object between its coupled pads, and the object, let go by the cup, turns
+        about the pads' axis under its weight: it moves in the hand from where the cup held it
+        (measured: a sugar box held at its end, 8.4 mm, the tracker 1.9 mm from the truth).
+        Where the frames agree on a pose within the correction band (`check_pose` keeps or
+        corrects, on fits, not on the gripper's word), that is the grasp as made; a larger move
+        is not the squeeze's, and the check before the next risky action decides about it."""
+        held = self.held
+        decision = self.check_pose("grasp")
+        if decision is None or decision.kind not in ("keep", "correct"):
+            return
+        entry = self.log.decisions[-1]
+        entry["applied"] = not entry["predicted"]
+        if entry["applied"]:
+            held.T_tool_object = np.asarray(decision.T_tool_object)
+
+    def _firm(self) -> bool:
+        """The grasp is as it was made, by the gripper's own sensing: the vacuum cup's seal
+        holds, or the hand's pads are as far apart as when they closed on the object. The hand
+        squeezes with its full force through coupled fingers and the planner keeps its load
+        within the grip's capacity: measured, a 1 kg box held 3 cm off centre moved under
+        1 mm and 0.3 degrees in a fast carry (at the URDF's 20 N with free fingers it slid
+        19 mm and turned 24 degrees, and the tracker, not the hand, was to be believed)."""
+        held = self.held
+        if held is None:
+            return False
+        if held.arm == self.vacuum_arm:
+            return bool(self.robot.vacuum_holding)
+        width = self.robot.finger_width()
+        return held.width is not None and abs(width - held.width) <= FIRM_WIDTH_CHANGE
 
     def _gripper_holds(self) -> bool:
         """The holding gripper's own sensing: the vacuum's seal, or the hand not closed on
@@ -622,9 +659,17 @@ class Executor:
                     return ExecutionReport("tracking_failure", i, "lost the object", decision)
                 if decision is not None and decision.kind == "correct":
                     corrected = self.correct(steps, i, decision)
+                    if corrected is not None and not accept_corrections:
+                        # A correction whose insertion stops well above the planned one (the
+                        # object or the tool turned, and meets the rim sooner) lets the object
+                        # fall further than planned: a re-plan may find a deeper one.
+                        shortened = corrected[2]
+                        self.log.decisions[-1]["insertion_shortened_m"] = shortened
+                        if shortened > self.config.max_insertion_loss:
+                            corrected = None
                     self.log.decisions[-1]["applied"] = corrected is not None
                     if corrected is not None:
-                        fix, steps[i:] = corrected
+                        fix, steps[i:], _ = corrected
                         if len(fix):
                             self.robot.execute(
                                 self.held.arm, fix, on_frame=self._stream(True),
@@ -666,16 +711,25 @@ class Executor:
                 self.weigher.clear()
                 self._start_tracking()
             elif kind == "handoff":
-                if self.robot.close_fingers() < FINGERS_EMPTY_WIDTH:
+                # To contact gently (the first pad would push the object off the cup with the
+                # hand's full squeeze), then the cup lets go and the hand squeezes.
+                touch = self.config.handoff_contact_force
+                if self.robot.close_fingers(force=touch) < FINGERS_EMPTY_WIDTH:
                     self.robot.open_fingers()
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
                 # The grasp as made: the object, still on the cup, is where the cup's grasp
                 # puts it (the plan's is where the object was expected when it was planned).
                 T_object = self.object_pose()  # a handoff follows a pick: the cup holds it
                 self.robot.suction(False)
+                width = self.robot.close_fingers()
+                if width < FINGERS_EMPTY_WIDTH:
+                    self.held = None
+                    return ExecutionReport("handoff_failure", i, "the hand let the object fall")
                 T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ T_object
-                self.held = Held(arm, action.grasp, T_tool_object, self.held.tracker)
+                self.held = Held(arm, action.grasp, T_tool_object, self.held.tracker, width=width)
                 self._start_tracking()
+                if self.config.adapt:
+                    self._grasp_as_seen()
             elif kind == "detach":
                 if arm == self.vacuum_arm:
                     self.robot.suction(False)

@@ -149,9 +149,18 @@ class DisturbanceConfig:
 class FingerConfig:
     """The Panda hand on the right arm."""
 
-    force: float = 20.0  # per finger, newtons (the Panda hand's continuous force in its URDF)
+    # The squeeze, newtons: the Panda hand's continuous grasping force (its data sheet; the
+    # URDF's finger effort limit, 20 N, let a 1 kg box turn 20 degrees in the pads in a carry).
+    force: float = 70.0
     friction: float = 1.0  # lateral friction of the pads
     speed: float = 0.1  # finger speed while opening/closing, m/s
+
+    def __post_init__(self) -> None:
+        for name in ("force", "speed"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"fingers.{name}: expected > 0, got {getattr(self, name)!r}")
+        if not self.friction >= 0:
+            raise ValueError(f"fingers.friction: expected >= 0, got {self.friction!r}")
 
 
 @dataclass(frozen=True)

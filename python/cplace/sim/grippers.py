@@ -298,7 +298,12 @@ class Vacuum:
 
 class Fingers:
     """The parallel-jaw hand of the finger grasps (paper Sec. V): two position-controlled fingers
-    that close with the configured force and stop where they meet the object."""
+    that close with the configured force and stop where they meet the object.
+
+    The fingers are coupled as the Panda hand's are (one motor drives both through a rack, the
+    URDF's mimic joint): a gear constraint keeps their openings equal. PyBullet does not enforce
+    mimic joints, and two fingers driven apart hold an object between them in neutral balance:
+    it drifted about 20 mm along the closing axis in a carry."""
 
     def __init__(
         self,
@@ -313,6 +318,7 @@ class Fingers:
         self._step = step  # one physics step of the world
         self._joints = robot.joint_indices(FINGER_JOINTS)
         self._target = 0.5 * FINGER_MAX_OPENING  # each finger's joint position, metres
+        self._force = config.force  # each finger's squeeze now, newtons
         self._closed = False
         pads = [robot.link_index(n) for n in ("right_panda_leftfinger", "right_panda_rightfinger")]
         physics(pb.setCollisionFilterPair, robot.body, robot.body, *pads, 0)
@@ -326,6 +332,12 @@ class Fingers:
             )
         for joint in self._joints:
             physics(pb.resetJointState, robot.body, joint, self._target)
+        self._coupling = physics(
+            pb.createConstraint, robot.body, pads[0], robot.body, pads[1],
+            jointType=pb.JOINT_GEAR, jointAxis=[1, 0, 0],
+            parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
+        )  # fmt: skip
+        physics(pb.changeConstraint, self._coupling, gearRatio=-1, erp=0.1, maxForce=config.force)
 
     @property
     def closed(self) -> bool:
@@ -345,7 +357,7 @@ class Fingers:
                 joint,
                 pb.POSITION_CONTROL,
                 targetPosition=self._target,
-                force=self._config.force,
+                force=self._force,
                 maxVelocity=self._config.speed,
             )
 
@@ -366,10 +378,15 @@ class Fingers:
                 break
         return self.width()
 
-    def close(self, timeout: float = 1.5) -> float:
-        """Closes the hand with the configured force until the fingers stop; returns the width
-        (0 when nothing is between them)."""
+    def close(self, timeout: float = 1.5, force: float | None = None) -> float:
+        """Closes the hand until the fingers stop, squeezing with `force` newtons (default: the
+        configured force; at most that); returns the width (0 when nothing is between them)."""
+        if force is None:
+            force = self._config.force
+        if not 0 < force <= self._config.force:
+            raise ValueError(f"force: expected (0, {self._config.force}] newtons, got {force!r}")
         self._closed = True
+        self._force = force
         return self._run(0.0, timeout)
 
     def open(self, width: float = FINGER_MAX_OPENING, timeout: float = 1.5) -> float:
@@ -377,4 +394,5 @@ class Fingers:
         if not 0 <= width <= FINGER_MAX_OPENING:
             raise ValueError(f"width: expected [0, {FINGER_MAX_OPENING}] metres, got {width!r}")
         self._closed = False
+        self._force = self._config.force
         return self._run(width, timeout)

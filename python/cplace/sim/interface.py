@@ -122,10 +122,11 @@ class SimulatedRobot:
     def vacuum_holding(self) -> bool:
         return self.__world.vacuum_holding
 
-    def close_fingers(self) -> float:
-        """Closes the hand; returns the width between the pads (about 0: nothing grasped)."""
+    def close_fingers(self, force: float | None = None) -> float:
+        """Closes the hand, squeezing with `force` newtons a finger (default: the hand's full
+        force); returns the width between the pads (about 0: nothing grasped)."""
         self.__moved = True
-        return self.__world.close_fingers()
+        return self.__world.close_fingers(force=force)
 
     def open_fingers(self) -> float:
         self.__moved = True

@@ -211,8 +211,8 @@ class World:
     def finger_width(self) -> float:
         return self.fingers.width()
 
-    def close_fingers(self, timeout: float = 1.5) -> float:
-        return self.fingers.close(timeout)
+    def close_fingers(self, timeout: float = 1.5, force: float | None = None) -> float:
+        return self.fingers.close(timeout, force)
 
     def open_fingers(self, width: float = FINGER_MAX_OPENING, timeout: float = 1.5) -> float:
         return self.fingers.open(width, timeout)
