@@ -58,8 +58,9 @@ struct PlannerParams {
   /// higher is kept only while none meets it; the search then returns the lowest it found (a
   /// handoff that lets the object go deeper is preferred over a direct placement that drops it).
   /// Infinity (the default for now): the first solution found, whatever its height. 0.03 is the
-  /// value the task asks for; in simulation it trades drops for handoffs and heavy side picks that
-  /// the executor does not yet carry out reliably (issue 15's closing note has the numbers).
+  /// value the task asks for; in simulation its handoffs now succeed, but the hand's insertions
+  /// and re-plans from the hand cost more successes than the lower release gains (README,
+  /// results/release_preference).
   double max_release_height = std::numeric_limits<double>::infinity();
   /// Once a solution that releases higher is in hand, the search goes on for a lower one for at
   /// most this many more placements tried (PlanStats::placements_tried; within `time_limit`)

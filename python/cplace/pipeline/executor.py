@@ -300,7 +300,7 @@ class Executor:
         off after a view turn, then 114 good fits rejected and a tracking failure at the
         handoff). The evidence that the tracker, not the object, moved: `RESEED_FRAMES` good
         fits in a row rejected only as jumps, while the tracker's estimate is farther from the
-        grasp's prediction than a jump and the cup's seal holds. The tracker then starts from
+        grasp's prediction than a jump and the grasp is firm. The tracker then starts from
         the prediction, and its own test decides whether the next fits are believed. Only a
         firm grasp's word counts (`_firm`)."""
         held, p = self.held, self.config.tracker
@@ -659,13 +659,13 @@ class Executor:
                     return ExecutionReport("tracking_failure", i, "lost the object", decision)
                 if decision is not None and decision.kind == "correct":
                     corrected = self.correct(steps, i, decision)
-                    if corrected is not None and not accept_corrections:
+                    if corrected is not None:
                         # A correction whose insertion stops well above the planned one (the
                         # object or the tool turned, and meets the rim sooner) lets the object
                         # fall further than planned: a re-plan may find a deeper one.
                         shortened = corrected[2]
                         self.log.decisions[-1]["insertion_shortened_m"] = shortened
-                        if shortened > self.config.max_insertion_loss:
+                        if shortened > self.config.max_insertion_loss and not accept_corrections:
                             corrected = None
                     self.log.decisions[-1]["applied"] = corrected is not None
                     if corrected is not None:
@@ -718,7 +718,8 @@ class Executor:
                     self.robot.open_fingers()
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
                 # The grasp as made: the object, still on the cup, is where the cup's grasp
-                # puts it (the plan's is where the object was expected when it was planned).
+                # puts it (the plan's is where the object was expected when it was planned);
+                # the squeeze then moves it a little (_grasp_as_seen).
                 T_object = self.object_pose()  # a handoff follows a pick: the cup holds it
                 self.robot.suction(False)
                 width = self.robot.close_fingers()

@@ -332,12 +332,12 @@ class Fingers:
             )
         for joint in self._joints:
             physics(pb.resetJointState, robot.body, joint, self._target)
-        self._coupling = physics(
+        coupling = physics(
             pb.createConstraint, robot.body, pads[0], robot.body, pads[1],
             jointType=pb.JOINT_GEAR, jointAxis=[1, 0, 0],
             parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
         )  # fmt: skip
-        physics(pb.changeConstraint, self._coupling, gearRatio=-1, erp=0.1, maxForce=config.force)
+        physics(pb.changeConstraint, coupling, gearRatio=-1, erp=0.1, maxForce=config.force)
 
     @property
     def closed(self) -> bool:
