@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace cplace {
 namespace {
@@ -70,8 +71,39 @@ struct Boundary {
   std::size_t size() const { return x.size(); }
 };
 
+/// The voxels of U on the face the object rested on in the first view, under observed ones: U's
+/// lowest layer along the table's normal (support_normal(): U ends on the table) in the columns
+/// along that normal whose top S saw. The object's resting face lay on the table there, a plane
+/// the robot knew, so a finger may close on it as on S; elsewhere (beside S, and wherever S is
+/// unseen above) U stays unknown space. Packed keys.
+std::unordered_set<std::uint64_t> resting_face(const ObjectModel& model) {
+  const Eigen::Vector3d n = model.support_normal().normalized();
+  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
+  const double res = model.resolution();
+  double low = std::numeric_limits<double>::infinity();
+  for (const VoxelSet* set : {&model.observed(), &model.unobserved()}) {
+    for (const std::uint64_t k : *set) {
+      low = std::min(low, n.dot(model.centre_of(unpack_voxel_key(k))));
+    }
+  }
+  const auto column = [&](const Eigen::Vector3d& c) {
+    return pack_voxel_key(static_cast<int>(std::floor(e1.dot(c) / res)),
+                          static_cast<int>(std::floor(e2.dot(c) / res)), 0);
+  };
+  std::unordered_set<std::uint64_t> seen, out;
+  for (const std::uint64_t k : model.observed()) {
+    seen.insert(column(model.centre_of(unpack_voxel_key(k))));
+  }
+  for (const std::uint64_t k : model.unobserved()) {
+    const Eigen::Vector3d c = model.centre_of(unpack_voxel_key(k));
+    if (n.dot(c) <= low + res && seen.count(column(c)) > 0) out.insert(k);
+  }
+  return out;
+}
+
 /// Every occupied voxel centre (and obstacle point), bucketed in coarse cubic cells, for gathering
-/// the solid around a point: what a closing finger sweeps need not be on the boundary.
+/// the solid around a point: what a closing finger sweeps need not be on the boundary. `observed`
+/// marks S and U's resting face (resting_face): the surfaces a finger may close on.
 struct Solid {
   double cell;
   std::vector<Eigen::Vector3d> points;
@@ -88,8 +120,9 @@ struct Solid {
       add(occupancy.model.centre_of(unpack_voxel_key(k)), true);
     }
     if (occupancy.conservative) {
+      const std::unordered_set<std::uint64_t> rest = resting_face(occupancy.model);
       for (const std::uint64_t k : occupancy.model.unobserved()) {
-        add(occupancy.model.centre_of(unpack_voxel_key(k)), false);
+        add(occupancy.model.centre_of(unpack_voxel_key(k)), rest.count(k) > 0);
       }
     }
     if (obstacles != nullptr) {
