@@ -101,33 +101,41 @@ std::unordered_set<std::uint64_t> resting_face(const ObjectModel& model) {
   return out;
 }
 
+/// What a voxel of the solid is to a closing finger: unknown space, observed surface (S), or the
+/// face the object rested on (resting_face), a surface only for a pad that presses on it, the
+/// closing direction along the table's normal.
+enum Surface : char { kUnknown = 0, kObserved = 1, kResting = 2 };
+/// A pad presses on the resting face when the closing direction is within 20 degrees of the
+/// table's normal.
+const double kRestingPadCos = std::cos(20.0 * M_PI / 180.0);
+
 /// Every occupied voxel centre (and obstacle point), bucketed in coarse cubic cells, for gathering
-/// the solid around a point: what a closing finger sweeps need not be on the boundary. `observed`
-/// marks S and U's resting face (resting_face): the surfaces a finger may close on.
+/// the solid around a point: what a closing finger sweeps need not be on the boundary.
 struct Solid {
   double cell;
   std::vector<Eigen::Vector3d> points;
-  std::vector<char> observed;
+  std::vector<char> surface;  // Surface of each point
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
 
   Solid(const Occupancy& occupancy, const Points* obstacles, double cell_size) : cell(cell_size) {
-    auto add = [&](const Eigen::Vector3d& p, bool is_observed) {
+    auto add = [&](const Eigen::Vector3d& p, Surface kind) {
       cells[pack_voxel_key(cell_of(p))].push_back(static_cast<std::uint32_t>(points.size()));
       points.push_back(p);
-      observed.push_back(is_observed ? 1 : 0);
+      surface.push_back(kind);
     };
     for (const std::uint64_t k : occupancy.model.observed()) {
-      add(occupancy.model.centre_of(unpack_voxel_key(k)), true);
+      add(occupancy.model.centre_of(unpack_voxel_key(k)), kObserved);
     }
     if (occupancy.conservative) {
       const std::unordered_set<std::uint64_t> rest = resting_face(occupancy.model);
       for (const std::uint64_t k : occupancy.model.unobserved()) {
-        add(occupancy.model.centre_of(unpack_voxel_key(k)), rest.count(k) > 0);
+        add(occupancy.model.centre_of(unpack_voxel_key(k)),
+            rest.count(k) > 0 ? kResting : kUnknown);
       }
     }
     if (obstacles != nullptr) {
       for (Eigen::Index i = 0; i < obstacles->rows(); ++i)
-        add(obstacles->row(i).transpose(), false);
+        add(obstacles->row(i).transpose(), kUnknown);
     }
   }
   VoxelKey cell_of(const Eigen::Vector3d& p) const {
@@ -451,6 +459,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   const Occupancy orientation{model, true};  // normals point away from S ∪ U in either mode
   const Boundary boundary(occupancy, obstacles);
   const Solid solid(occupancy, obstacles, 0.04);
+  const Eigen::Vector3d up = model.support_normal().normalized();
   const double half_open = 0.5 * p.max_opening;
   // The fingers span z in [base, tip] of the hand's frame (the TCP at z = 0); the palm lies
   // behind base.
@@ -476,7 +485,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   std::vector<std::uint32_t> nearby;   // solid voxels near the sample
   std::vector<Eigen::Vector3d> fill;   // those within the fingers' x-range, relative to the sample
   std::vector<double> fill_x;
-  std::vector<char> fill_observed;
+  std::vector<char> fill_surface;
   std::vector<double> fill_y, fill_z;
   std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
   const std::vector<VoxelKey> samples =
@@ -494,14 +503,14 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
       const Eigen::Vector3d hand_axis = axes.col(axis_choice);
       fill.clear();
       fill_x.clear();
-      fill_observed.clear();
+      fill_surface.clear();
       for (const std::uint32_t index : nearby) {
         const Eigen::Vector3d d = solid.points[index] - sample;
         const double x = hand_axis.dot(d);
         if (std::abs(x) > half_finger_x) continue;
         fill.push_back(d);
         fill_x.push_back(x);
-        fill_observed.push_back(solid.observed[index]);
+        fill_surface.push_back(solid.surface[index]);
       }
       slab.clear();
       slab_x.clear();
@@ -525,6 +534,11 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
         const Eigen::Vector3d approach =
             Eigen::AngleAxisd(angle, hand_axis) * Eigen::Vector3d(-normal);
         const Eigen::Vector3d closing = approach.cross(hand_axis).normalized();
+        // The resting face is a surface only for pads that press on it.
+        const bool on_rest = std::abs(closing.dot(up)) >= kRestingPadCos;
+        const auto is_surface = [on_rest](char kind) {
+          return kind == kObserved || (kind == kResting && on_rest);
+        };
         slab_y.resize(slab.size());
         slab_z.resize(slab.size());
         for (std::size_t j = 0; j < slab.size(); ++j) {
@@ -575,7 +589,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               y_min = std::min(y_min, qy);
               const bool strict = std::abs(fill_x[j]) <= 0.5 * p.finger_width &&
                                   z <= tip - p.min_contact_depth && z >= base;
-              if (fill_observed[j] == 0 || !strict) continue;
+              if (!is_surface(fill_surface[j]) || !strict) continue;
               s_max = std::max(s_max, qy);
               s_min = std::min(s_min, qy);
             }
@@ -598,7 +612,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
             pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
             for (std::size_t j = 0; j < fill.size(); ++j) {
-              if (fill_observed[j] == 0) continue;
+              if (!is_surface(fill_surface[j])) continue;
               const double qy = fill_y[j] - offset;
               const double z = fill_z[j] - s;
               if (std::abs(qy) >= half_open || std::abs(fill_x[j]) > 0.5 * p.finger_width ||
