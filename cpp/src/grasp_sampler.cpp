@@ -10,7 +10,6 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
-#include <unordered_set>
 
 namespace cplace {
 namespace {
@@ -71,71 +70,31 @@ struct Boundary {
   std::size_t size() const { return x.size(); }
 };
 
-/// The voxels of U on the face the object rested on in the first view, under observed ones: U's
-/// lowest layer along the table's normal (support_normal(): U ends on the table) in the columns
-/// along that normal whose top S saw. The object's resting face lay on the table there, a plane
-/// the robot knew, so a finger may close on it as on S; elsewhere (beside S, and wherever S is
-/// unseen above) U stays unknown space. Packed keys.
-std::unordered_set<std::uint64_t> resting_face(const ObjectModel& model) {
-  const Eigen::Vector3d n = model.support_normal().normalized();
-  const Eigen::Vector3d e1 = n.unitOrthogonal(), e2 = n.cross(e1);
-  const double res = model.resolution();
-  double low = std::numeric_limits<double>::infinity();
-  for (const VoxelSet* set : {&model.observed(), &model.unobserved()}) {
-    for (const std::uint64_t k : *set) {
-      low = std::min(low, n.dot(model.centre_of(unpack_voxel_key(k))));
-    }
-  }
-  const auto column = [&](const Eigen::Vector3d& c) {
-    return pack_voxel_key(static_cast<int>(std::floor(e1.dot(c) / res)),
-                          static_cast<int>(std::floor(e2.dot(c) / res)), 0);
-  };
-  std::unordered_set<std::uint64_t> seen, out;
-  for (const std::uint64_t k : model.observed()) {
-    seen.insert(column(model.centre_of(unpack_voxel_key(k))));
-  }
-  for (const std::uint64_t k : model.unobserved()) {
-    const Eigen::Vector3d c = model.centre_of(unpack_voxel_key(k));
-    if (n.dot(c) <= low + res && seen.count(column(c)) > 0) out.insert(k);
-  }
-  return out;
-}
-
-/// What a voxel of the solid is to a closing finger: unknown space, observed surface (S), or the
-/// face the object rested on (resting_face), a surface only for a pad that presses on it, the
-/// closing direction along the table's normal.
-enum Surface : char { kUnknown = 0, kObserved = 1, kResting = 2 };
-/// A pad presses on the resting face when the closing direction is within 20 degrees of the
-/// table's normal.
-const double kRestingPadCos = std::cos(20.0 * M_PI / 180.0);
-
 /// Every occupied voxel centre (and obstacle point), bucketed in coarse cubic cells, for gathering
 /// the solid around a point: what a closing finger sweeps need not be on the boundary.
 struct Solid {
   double cell;
   std::vector<Eigen::Vector3d> points;
-  std::vector<char> surface;  // Surface of each point
+  std::vector<char> observed;
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
 
   Solid(const Occupancy& occupancy, const Points* obstacles, double cell_size) : cell(cell_size) {
-    auto add = [&](const Eigen::Vector3d& p, Surface kind) {
+    auto add = [&](const Eigen::Vector3d& p, bool is_observed) {
       cells[pack_voxel_key(cell_of(p))].push_back(static_cast<std::uint32_t>(points.size()));
       points.push_back(p);
-      surface.push_back(kind);
+      observed.push_back(is_observed ? 1 : 0);
     };
     for (const std::uint64_t k : occupancy.model.observed()) {
-      add(occupancy.model.centre_of(unpack_voxel_key(k)), kObserved);
+      add(occupancy.model.centre_of(unpack_voxel_key(k)), true);
     }
     if (occupancy.conservative) {
-      const std::unordered_set<std::uint64_t> rest = resting_face(occupancy.model);
       for (const std::uint64_t k : occupancy.model.unobserved()) {
-        add(occupancy.model.centre_of(unpack_voxel_key(k)),
-            rest.count(k) > 0 ? kResting : kUnknown);
+        add(occupancy.model.centre_of(unpack_voxel_key(k)), false);
       }
     }
     if (obstacles != nullptr) {
       for (Eigen::Index i = 0; i < obstacles->rows(); ++i)
-        add(obstacles->row(i).transpose(), kUnknown);
+        add(obstacles->row(i).transpose(), false);
     }
   }
   VoxelKey cell_of(const Eigen::Vector3d& p) const {
@@ -459,7 +418,6 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   const Occupancy orientation{model, true};  // normals point away from S ∪ U in either mode
   const Boundary boundary(occupancy, obstacles);
   const Solid solid(occupancy, obstacles, 0.04);
-  const Eigen::Vector3d up = model.support_normal().normalized();
   const double half_open = 0.5 * p.max_opening;
   // The fingers span z in [base, tip] of the hand's frame (the TCP at z = 0); the palm lies
   // behind base.
@@ -485,7 +443,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   std::vector<std::uint32_t> nearby;   // solid voxels near the sample
   std::vector<Eigen::Vector3d> fill;   // those within the fingers' x-range, relative to the sample
   std::vector<double> fill_x;
-  std::vector<char> fill_surface;
+  std::vector<char> fill_observed;
   std::vector<double> fill_y, fill_z;
   std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
   const std::vector<VoxelKey> samples =
@@ -503,14 +461,14 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
       const Eigen::Vector3d hand_axis = axes.col(axis_choice);
       fill.clear();
       fill_x.clear();
-      fill_surface.clear();
+      fill_observed.clear();
       for (const std::uint32_t index : nearby) {
         const Eigen::Vector3d d = solid.points[index] - sample;
         const double x = hand_axis.dot(d);
         if (std::abs(x) > half_finger_x) continue;
         fill.push_back(d);
         fill_x.push_back(x);
-        fill_surface.push_back(solid.surface[index]);
+        fill_observed.push_back(solid.observed[index]);
       }
       slab.clear();
       slab_x.clear();
@@ -534,11 +492,6 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
         const Eigen::Vector3d approach =
             Eigen::AngleAxisd(angle, hand_axis) * Eigen::Vector3d(-normal);
         const Eigen::Vector3d closing = approach.cross(hand_axis).normalized();
-        // The resting face is a surface only for pads that press on it.
-        const bool on_rest = std::abs(closing.dot(up)) >= kRestingPadCos;
-        const auto is_surface = [on_rest](char kind) {
-          return kind == kObserved || (kind == kResting && on_rest);
-        };
         slab_y.resize(slab.size());
         slab_z.resize(slab.size());
         for (std::size_t j = 0; j < slab.size(); ++j) {
@@ -589,7 +542,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               y_min = std::min(y_min, qy);
               const bool strict = std::abs(fill_x[j]) <= 0.5 * p.finger_width &&
                                   z <= tip - p.min_contact_depth && z >= base;
-              if (!is_surface(fill_surface[j]) || !strict) continue;
+              if (fill_observed[j] == 0 || !strict) continue;
               s_max = std::max(s_max, qy);
               s_min = std::min(s_min, qy);
             }
@@ -612,7 +565,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
             pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
             for (std::size_t j = 0; j < fill.size(); ++j) {
-              if (!is_surface(fill_surface[j])) continue;
+              if (fill_observed[j] == 0) continue;
               const double qy = fill_y[j] - offset;
               const double z = fill_z[j] - s;
               if (std::abs(qy) >= half_open || std::abs(fill_x[j]) > 0.5 * p.finger_width ||

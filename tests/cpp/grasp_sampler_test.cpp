@@ -464,43 +464,6 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
   }
 }
 
-TEST(FingerGraspSamplerRestingFace, ALyingBottleIsClosedOnAcrossItsBodyWhereItLayOnTheTable) {
-  // A bottle's body (6.5 cm across, 22 cm long) lying on the table: the camera sees its upper
-  // half, never the line it rests on. That face lay on the table, a known plane: the hand may
-  // close across the body with one pad on S and one on U's lowest layer under it (without, the
-  // sampler finds 1 such grasp in these three views, with it 7). Each closes on the true body,
-  // its lower pad at the table.
-  const double diameter = 0.065;
-  const Shape body = Shape::cylinder(diameter, 0.22,
-                                     Eigen::Translation3d(0.0, 0.0, kTable + 0.5 * diameter) *
-                                         Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
-                                         Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()));
-  const Scene scene{kTable, {body}};
-  const auto k = CameraIntrinsics::from_vertical_fov(320, 240, 60.0);
-  int across = 0;
-  for (const double azimuth : {0.0, 45.0, 90.0}) {
-    const Eigen::Isometry3d camera =
-        orbit_camera(body.T_world_shape.translation(), 0.7, azimuth * kDegree, 45 * kDegree);
-    const auto image = scene.render(k, camera);
-    const ObjectModel model =
-        ObjectModel::from_view(k, image.depth, image.mask, camera, kTable, ObjectModelParams());
-    const double res = model.resolution();
-    for (const Grasp& g : FingerGraspSampler().sample(model, true, 0)) {
-      const Eigen::Vector3d closing = g.T_object_tool.linear().col(1);
-      if (std::abs(closing.dot(model.support_normal())) < std::cos(20 * kDegree)) continue;
-      ++across;
-      const Eigen::Vector3d mid = model.T_world_object() * g.contact;
-      const Eigen::Vector3d down = model.T_world_object().linear() * closing;
-      const Eigen::Vector3d lower = mid - 0.5 * g.width * down * (down.z() > 0 ? 1.0 : -1.0);
-      EXPECT_LT(body.signed_distance(mid), 0.0) << "closes beside the body";
-      EXPECT_LE(lower.z() - kTable, 1.5 * res) << "the lower pad is not at the table";
-      EXPECT_GE(g.width, diameter - res);
-      EXPECT_LE(g.width, diameter + 3 * res);
-    }
-  }
-  EXPECT_GE(across, 5);
-}
-
 TEST_F(FingerGraspSamplerTest, StatisticsCountEveryHandCandidate) {
   const ObjectModel& model = *front().model;
   const FingerGraspParams p;

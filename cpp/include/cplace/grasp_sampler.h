@@ -122,12 +122,9 @@ class VacuumGraspSampler {
 /// A candidate is kept when the closing region holds S on both sides and, closing from either
 /// side, the fingers meet S within a voxel of the first occupied voxel (they never close across
 /// unobserved space), the width fits the opening, and the fingers and palm are free of S ∪ U and
-/// of the obstacle points. The face the object rested on in the first view counts as S for this
-/// when conservative: U's lowest layer along the table's normal, under columns whose top S saw
-/// (it lay on the table, a plane the robot knew; a lying bottle's underside is never seen).
-/// Ranked by antipodal quality, the alignment between each finger and its contact region on S:
-/// the share of the pad whose observed surface is flush with the contact, the smaller of the two
-/// fingers (1: both pads lie flat on faces square to the closing).
+/// of the obstacle points. Ranked by antipodal quality, the alignment between each finger and its
+/// contact region on S: the share of the pad whose observed surface is flush with the contact,
+/// the smaller of the two fingers (1: both pads lie flat on faces square to the closing).
 class FingerGraspSampler {
  public:
   explicit FingerGraspSampler(const FingerGraspParams& params = {});
