@@ -38,34 +38,32 @@ struct Occupancy {
 /// comes from outside touches it before anything inside), as structure-of-arrays for fast scans.
 struct Boundary {
   std::vector<double> x, y, z;
-  std::vector<char> observed;
 
   Boundary(const Occupancy& occupancy, const Points* obstacles) {
     static const std::array<VoxelKey, 6> kFaces = {VoxelKey(1, 0, 0), VoxelKey(-1, 0, 0),
                                                    VoxelKey(0, 1, 0), VoxelKey(0, -1, 0),
                                                    VoxelKey(0, 0, 1), VoxelKey(0, 0, -1)};
-    auto add_set = [&](const VoxelSet& set, bool is_observed) {
+    auto add_set = [&](const VoxelSet& set) {
       for (const std::uint64_t packed : set) {
         const VoxelKey key = unpack_voxel_key(packed);
         bool inner = true;
         for (const VoxelKey& face : kFaces) inner = inner && occupancy.occupied(key + face);
         if (inner) continue;
-        add(occupancy.model.centre_of(key), is_observed);
+        add(occupancy.model.centre_of(key));
       }
     };
-    add_set(occupancy.model.observed(), true);
-    if (occupancy.conservative) add_set(occupancy.model.unobserved(), false);
+    add_set(occupancy.model.observed());
+    if (occupancy.conservative) add_set(occupancy.model.unobserved());
     if (obstacles != nullptr) {
       for (Eigen::Index i = 0; i < obstacles->rows(); ++i) {
-        add(obstacles->row(i).transpose(), false);  // obstacles block like unobserved space
+        add(obstacles->row(i).transpose());  // obstacles block like unobserved space
       }
     }
   }
-  void add(const Eigen::Vector3d& p, bool is_observed) {
+  void add(const Eigen::Vector3d& p) {
     x.push_back(p.x());
     y.push_back(p.y());
     z.push_back(p.z());
-    observed.push_back(is_observed ? 1 : 0);
   }
   std::size_t size() const { return x.size(); }
 };
@@ -437,8 +435,6 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   // Boundary points in the slab the hand sweeps (|x| within the palm), relative to the sample.
   std::vector<Eigen::Vector3d> slab;
   std::vector<double> slab_x;
-  std::vector<char> slab_observed;
-  std::vector<std::size_t> slab_index;
   std::vector<double> slab_y, slab_z;  // hand coordinates of the slab for one approach
   std::vector<std::uint32_t> nearby;   // solid voxels near the sample
   std::vector<Eigen::Vector3d> fill;   // those within the fingers' x-range, relative to the sample
@@ -472,8 +468,6 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
       }
       slab.clear();
       slab_x.clear();
-      slab_observed.clear();
-      slab_index.clear();
       for (std::size_t i = 0; i < boundary.size(); ++i) {
         const Eigen::Vector3d d(boundary.x[i] - sample.x(), boundary.y[i] - sample.y(),
                                 boundary.z[i] - sample.z());
@@ -481,8 +475,6 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
         if (std::abs(x) > half_palm_x) continue;
         slab.push_back(d);
         slab_x.push_back(x);
-        slab_observed.push_back(boundary.observed[i]);
-        slab_index.push_back(i);
       }
       for (int r = 0; r < p.num_rotations; ++r) {
         const double angle =

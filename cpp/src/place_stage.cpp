@@ -69,8 +69,6 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     search_.reject("place: the grasp cannot bear the object at the placement");
     return false;
   }
-  const double table_top = d.table_top;
-  const double floor = d.floor;
   // Before any inverse kinematics: the tool and the object alone (their poses follow from the
   // tool's) bound how deep the insertion goes; the rest of the arm can only stop it higher. The
   // same rejections as below, from the same line's poses: the bound changes no verdict (up to the
@@ -112,7 +110,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
           insert.size() >= 2 &&
           search_.lowest_point(carried_,
                                search_.robot.tip_pose(arm, insert.back()) * T_tool_object) <=
-              table_top - search_.params.insertion_depth;
+              d.table_top - search_.params.insertion_depth;
       if (!deep_enough) {
         search_.reject("place: insertion blocked above the opening");
         continue;
@@ -122,7 +120,7 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
     released.geometry = carried_;
     released.pose = search_.robot.tip_pose(arm, insert.back()) * T_tool_object;
     // The drop after the release: the object's lowest point above where it comes to rest.
-    const double height = search_.lowest_point(carried_, released.pose) - floor;
+    const double height = search_.lowest_point(carried_, released.pose) - d.floor;
     if (height > max_release_height) {
       search_.reject("place: released higher than a solution found");
       continue;

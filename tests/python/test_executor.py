@@ -154,48 +154,6 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     assert executor.check_pose("insert").kind == "tracking_failure"
 
 
-def test_a_track_that_drifted_off_the_grasp_starts_over_from_it_and_a_slip_does_not(holding):
-    world, robot, kinematics = holding
-    model = model_in_the_cup(world)
-    executor = Executor(robot, kinematics, model, ExecutionConfig())
-    T_tool = executor.tool_pose("left")
-    executor.held = Held("left", None, np.linalg.inv(T_tool) @ model.T_world_object)
-    executor._start_tracking()
-    tracker = executor.held.tracker
-    T_grasp = T_tool @ executor.held.T_tool_object
-    off = np.eye(4)
-    off[:3, 3] = [0.03, 0.0, 0.0]
-
-    def fit(fitness=0.98, rmse=0.002, lost=True):  # a frame's result, good but rejected
-        return SimpleNamespace(T_world_object=tracker.T_world_object, fitness=fitness,
-                               inlier_rmse=rmse, lost=lost)  # fmt: skip
-
-    # The tracker's estimate slid 3 cm off the grasp (a small segment): good fits rejected as
-    # jumps from it, three in a row, and it starts over from the grasp's prediction.
-    tracker.reset(T_grasp @ off, T_tool)
-    for _ in range(2):
-        executor._reseed(fit(), T_tool)
-    assert executor.log.reseeds == 0
-    executor._reseed(fit(fitness=0.1), T_tool)  # a poor fit breaks the run
-    for _ in range(2):
-        executor._reseed(fit(), T_tool)
-    assert executor.log.reseeds == 0
-    executor._reseed(fit(), T_tool)
-    assert executor.log.reseeds == 1
-    np.testing.assert_allclose(tracker.T_world_object, T_grasp, atol=1e-9)
-    # A slip: the object moved, the tracker's estimate stayed with the grasp (both stale); the
-    # rejected fits are the object's motion, and nothing starts over.
-    for _ in range(10):
-        executor._reseed(fit(), T_tool)
-    assert executor.log.reseeds == 1
-    # Without a hold the gripper has no word to start from.
-    tracker.reset(T_grasp @ off, T_tool)
-    robot.suction(False)
-    for _ in range(5):
-        executor._reseed(fit(), T_tool)
-    assert executor.log.reseeds == 1
-
-
 def test_the_shape_displacement_ignores_turns_a_symmetric_shape_cannot_show():
     from cplace.pipeline import shape_displacement
 

@@ -7,6 +7,7 @@ import pytest
 
 import cplace
 from cplace.config import from_dict
+from cplace.pipeline import pose_error
 from cplace.sim import World, WorldConfig
 
 DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
@@ -212,9 +213,9 @@ def hand_pick(world, offset):
 
 def moved_in_hand(world, before):
     """How far the object moved in the hand since `before`: (millimetres, degrees)."""
-    d = np.linalg.inv(before) @ np.linalg.inv(world.tool_pose("right")) @ world.judge.object_pose()
-    turn = np.degrees(np.arccos(np.clip((np.trace(d[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)))
-    return 1000.0 * np.linalg.norm(d[:3, 3]), turn
+    now = np.linalg.inv(world.tool_pose("right")) @ world.judge.object_pose()
+    slid, turned = pose_error(before, now)
+    return 1000.0 * slid, np.degrees(turned)
 
 
 def test_the_coupled_fingers_carry_a_heavy_box_held_off_centre_without_letting_it_move():

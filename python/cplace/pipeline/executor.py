@@ -32,10 +32,6 @@ FIRM_WIDTH_CHANGE = 0.002
 CORRECTION_STEP = 0.002  # the tool's step along a correction's straight lines, metres
 FRAME_PERIOD = 0.05  # seconds between frames of the 20 Hz stream
 MIN_VIEW_PIXELS = 100  # a frame that shows less of the object does not update the model
-# Frames in a row whose good fit the tracker rejected as a jump from its own estimate, while that
-# estimate is farther from the grasp's prediction than such a jump, before the tracker starts over
-# from the prediction (Executor._reseed).
-RESEED_FRAMES = 3
 
 
 def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002, direction=None):
@@ -144,8 +140,6 @@ class ExecutionLog:
     # The wrist's weighings: robot clock, mass, centre of mass (object frame), located or not.
     weighings: list[dict] = field(default_factory=list)
     set_downs: int = 0  # the object put back where it was picked, for a re-grasp
-    # The tracker started over from the grasp's prediction after drifting off it (_reseed).
-    reseeds: int = 0
     # Each re-check of a plan's rest against the weighed load: robot clock, the highest share of
     # a capacity (safety factor included), which gripper and on which action.
     load_checks: list[dict] = field(default_factory=list)
@@ -195,7 +189,6 @@ class Executor:
         self.load = None  # the last weighed load (cplace.ObjectLoad, object frame)
         self.picked_from: np.ndarray | None = None  # the object's pose when the cup took it
         self._last_tool: np.ndarray | None = None  # the holding tool at the last tracked frame
-        self._rejected_fits = 0  # frames in a row counted by _reseed
 
     # ------------------------------------------------------------------------------ poses
     def tool_pose(self, arm: str) -> np.ndarray:
@@ -249,7 +242,6 @@ class Executor:
             return
         self._last_update_pose = T_object
         self._last_tool = T_tool  # the tool when the tracker's estimate was last set
-        self._rejected_fits = 0
         if held.tracker is None:
             params = self.config.tracker
             # The executor, not the tracker, decides when the model grows, and at which pose
@@ -277,7 +269,6 @@ class Executor:
         self.tracked.append(
             (frame.time, np.array(result.T_world_object), result.fitness, result.lost)
         )
-        self._reseed(result, T_tool)
         if not update or self.config.update_model_every_deg <= 0:
             return
         T_predicted = T_tool @ held.T_tool_object
@@ -291,35 +282,6 @@ class Executor:
                 self.log.model_seconds += time.perf_counter() - start
                 self.log.model_updates += 1
                 self._last_update_pose = T_predicted
-
-    def _reseed(self, result, T_tool: np.ndarray) -> None:
-        """A track that drifted off the grasp starts over from it. On a small segment (the
-        object turned edge-on, mostly hidden) ICP can slide to a wrong pose with a perfect
-        fitness; every later fit, good as it is, is then rejected as a jump from that estimate,
-        and the track is lost for good (measured: a mustard bottle on the cup, 26 mm / 32 deg
-        off after a view turn, then 114 good fits rejected and a tracking failure at the
-        handoff). The evidence that the tracker, not the object, moved: `RESEED_FRAMES` good
-        fits in a row rejected only as jumps, while the tracker's estimate is farther from the
-        grasp's prediction than a jump and the grasp is firm. The tracker then starts from
-        the prediction, and its own test decides whether the next fits are believed. Only a
-        firm grasp's word counts (`_firm`)."""
-        held, p = self.held, self.config.tracker
-        only_jumped = (
-            result.lost
-            and result.fitness >= p.min_fitness
-            and 0.0 < result.inlier_rmse <= p.max_inlier_rmse
-        )
-        if not only_jumped:
-            self._rejected_fits = 0
-            return
-        T_grasp = T_tool @ held.T_tool_object
-        dt, dr = pose_error(held.tracker.T_world_object, T_grasp)
-        drifted = dt > p.max_jump_translation or dr > p.max_jump_rotation
-        self._rejected_fits = self._rejected_fits + 1 if drifted else 0
-        if self._rejected_fits >= RESEED_FRAMES and self._firm():
-            held.tracker.reset(T_grasp, T_tool)
-            self.log.reseeds += 1
-            self._rejected_fits = 0
 
     def _stream(self, carrying: bool):
         if not (carrying and self.held is not None and self.held.tracker is not None):
@@ -589,11 +551,11 @@ class Executor:
         within the grip's capacity: measured, a 1 kg box held 3 cm off centre moved under
         1 mm and 0.3 degrees in a fast carry (at the URDF's 20 N with free fingers it slid
         19 mm and turned 24 degrees, and the tracker, not the hand, was to be believed)."""
-        held = self.held
-        if held is None:
+        if not self._gripper_holds():
             return False
+        held = self.held
         if held.arm == self.vacuum_arm:
-            return bool(self.robot.vacuum_holding)
+            return True  # the seal holds
         width = self.robot.finger_width()
         return held.width is not None and abs(width - held.width) <= FIRM_WIDTH_CHANGE
 
