@@ -70,6 +70,7 @@ add_library(cplace_core ${_cplace_library_type}
   cpp/src/rasterizer.cpp
   cpp/src/roadmap.cpp
   cpp/src/robot_model.cpp
+  cpp/src/suction_seal.cpp
   cpp/src/task_search.cpp
   cpp/src/tracker.cpp
 )
@@ -171,6 +172,7 @@ if(BUILD_TESTING)
     tests/cpp/placement_generator_test.cpp
     tests/cpp/enclosing_box_test.cpp
     tests/cpp/grasp_sampler_test.cpp
+    tests/cpp/suction_seal_test.cpp
     tests/cpp/roadmap_test.cpp
   )
   # fcl: the object-model test checks its collision geometry with fcl::collide; pcl_common: the

@@ -5,6 +5,9 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <sstream>
+#include <string>
+
 #include "bindings.h"
 #include "conversions.h"
 #include "params.h"
@@ -15,19 +18,81 @@ using namespace pybind11::literals;
 namespace cplace::bindings {
 
 void bind_grasp_sampler(py::module_& m) {
+  using S = SuctionSealParams;
+  bind_params<S>(
+      m, "SuctionSealParams",
+      "What the bellows suction cup needs to seal on a surface (metres, radians): the one model "
+      "of the grasp sampler (on S) and the simulated cup (on the true surface).",
+      {param("cup_radius", &S::cup_radius, "the lip's radius"),
+       param("lip_compliance", &S::lip_compliance,
+             "largest peak-to-peak warp of the rim off a plane that the lip follows"),
+       param("cup_depth", &S::cup_depth, "largest bulge of the surface into the cup"),
+       param("max_tilt", &S::max_tilt, "surface normal against the cup's axis, radians"),
+       param("roughness", &S::roughness, "largest RMS departure from a smooth patch"),
+       param("sectors", &S::sectors, "rim sectors that must each rest on the surface")});
+  py::class_<SealAssessment>(
+      m, "SealAssessment", "A surface judged under the suction cup: the verdict and its measures.")
+      .def_property_readonly(
+          "verdict", [](const SealAssessment& a) { return std::string(to_string(a.verdict)); },
+          "'seals', or the first criterion that fails: 'unsupported', "
+          "'tilted', 'warped', 'bulging', 'rough'")
+      .def_property_readonly("seals", &SealAssessment::seals)
+      .def_readonly("supported_sectors", &SealAssessment::supported_sectors)
+      .def_readonly("tilt", &SealAssessment::tilt, "radians")
+      .def_readonly("warp", &SealAssessment::warp, "metres, peak to peak around the rim")
+      .def_readonly("bulge", &SealAssessment::bulge, "metres into the cup")
+      .def_readonly("roughness", &SealAssessment::roughness, "metres, RMS residual of the fit")
+      .def_readonly("height", &SealAssessment::height, "the surface on the axis (cup frame z)")
+      .def_readonly("normal", &SealAssessment::normal, "outward surface normal (cup frame)")
+      .def("__repr__", [](const SealAssessment& a) {
+        std::ostringstream out;
+        out << "SealAssessment(verdict='" << to_string(a.verdict)
+            << "', sectors=" << a.supported_sectors << ", tilt=" << a.tilt << ", warp=" << a.warp
+            << ", bulge=" << a.bulge << ", roughness=" << a.roughness << ")";
+        return out.str();
+      });
+  m.def(
+      "assess_seal",
+      [](const py::handle& surface, const SuctionSealParams& params, double noise, double spacing,
+         double fit_radius) {
+        const Points points = points_from_array(surface, "surface");
+        params.validate();
+        if (!(std::isfinite(noise) && noise >= 0.0)) {
+          throw py::value_error("noise: expected a finite length >= 0 metres");
+        }
+        if (!(std::isfinite(spacing) && spacing >= 0.0)) {
+          throw py::value_error("spacing: expected a finite length >= 0 metres");
+        }
+        if (!(std::isfinite(fit_radius) && fit_radius >= 0.0)) {
+          throw py::value_error("fit_radius: expected a finite length >= 0 metres");
+        }
+        return assess_seal(points, params, noise, spacing, fit_radius);
+      },
+      "surface"_a, "params"_a = SuctionSealParams{}, "noise"_a = 0.0, "spacing"_a = 0.0,
+      "fit_radius"_a = 0.0,
+      "Judges the surface sampled by `surface` (Nx3 points in the cup's frame: origin at the "
+      "face's centre, +z the axis into the surface) under the cup; `noise` is the points' RMS "
+      "error, allowed on top of the roughness; `spacing` how far apart they lie (0: dense); "
+      "`fit_radius` how far from the axis they are fitted (0: the lip's radius).");
+
   using V = VacuumGraspParams;
-  bind_params<V>(m, "VacuumGraspParams", "Settings of the vacuum grasp sampler (metres).",
-                 {param("num_samples", &V::num_samples, "contact points drawn from S"),
-                  param("cup_radius", &V::cup_radius, "radius of the disc that must lie flat on S"),
-                  param("planarity_tolerance", &V::planarity_tolerance, "flatness of that patch"),
-                  param("normal_radius", &V::normal_radius, "neighbourhood for the normal (PCA)"),
-                  param("cup_collision_radius", &V::cup_collision_radius, "cup radius"),
-                  param("cup_length", &V::cup_length, "cup length"),
-                  param("shaft_radius", &V::shaft_radius, "shaft radius"),
-                  param("shaft_length", &V::shaft_length, "shaft length"),
-                  param("flange_radius", &V::flange_radius, "flange radius"),
-                  param("flange_length", &V::flange_length, "flange length"),
-                  param("max_per_face", &V::max_per_face, "cap per face of the enclosing box")});
+  bind_params<V>(
+      m, "VacuumGraspParams", "Settings of the vacuum grasp sampler (metres).",
+      {param("num_samples", &V::num_samples, "contact points drawn from S"),
+       param("seal", &V::seal, "what the cup needs to seal, judged on S"),
+       param("surface_noise", &V::surface_noise,
+             "RMS error of S's voxel centres besides their quantization"),
+       param("seal_margin", &V::seal_margin,
+             "how far within the cup's warp and bulge tolerances S must stay"),
+       param("seal_fit_radius", &V::seal_fit_radius, "how far from the cup's axis S is fitted"),
+       param("normal_radius", &V::normal_radius, "neighbourhood for the normal (PCA)"),
+       param("cup_collision_radius", &V::cup_collision_radius, "cup radius"),
+       param("cup_length", &V::cup_length, "cup length"),
+       param("shaft_radius", &V::shaft_radius, "shaft radius"),
+       param("shaft_length", &V::shaft_length, "shaft length"),
+       param("flange_radius", &V::flange_radius, "flange radius"),
+       param("flange_length", &V::flange_length, "flange length"),
+       param("max_per_face", &V::max_per_face, "cap per face of the enclosing box")});
   using F = FingerGraspParams;
   bind_params<F>(m, "FingerGraspParams",
                  "Settings of the GPD-style finger grasp sampler (metres, radians).",

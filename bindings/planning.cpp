@@ -161,6 +161,8 @@ void bind_planning(py::module_& m) {
        param("max_finger_grasps", &P::max_finger_grasps, "finger grasps tried per handoff pose"),
        param("handoff_samples", &P::handoff_samples,
              "object poses sampled for handoffs per vacuum grasp"),
+       param("hand_picks", &P::hand_picks,
+             "with no vacuum plan over S u U, the right hand picks and places ('hand-place')"),
        param("handoff_centre", &P::handoff_centre, "centre of the box of handoff positions"),
        param("handoff_half_extent", &P::handoff_half_extent,
              "half-extents of the box of handoff positions"),

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -208,8 +209,13 @@ int face_of(const Eigen::Matrix3d& box_axes, const Eigen::Vector3d& normal) {
 
 void VacuumGraspParams::validate() const {
   require(num_samples > 0, "num_samples", "> 0");
-  require(positive(cup_radius), "cup_radius", "> 0");
-  require(positive(planarity_tolerance), "planarity_tolerance", "> 0");
+  seal.validate();
+  require(std::isfinite(surface_noise) && surface_noise >= 0, "surface_noise", ">= 0");
+  require(std::isfinite(seal_fit_radius) && seal_fit_radius >= seal.cup_radius, "seal_fit_radius",
+          ">= seal.cup_radius");
+  require(std::isfinite(seal_margin) && seal_margin >= 0 &&
+              seal_margin < std::min(seal.lip_compliance, seal.cup_depth),
+          "seal_margin", ">= 0 and below seal.lip_compliance and seal.cup_depth");
   require(positive(normal_radius), "normal_radius", "> 0");
   require(positive(cup_collision_radius), "cup_collision_radius", "> 0");
   require(positive(cup_length), "cup_length", "> 0");
@@ -306,9 +312,16 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     return r2 <= (radius + h) * (radius + h);
   };
 
+  // The voxel centres' error: their quantization (uniform over a voxel: resolution / √12) and
+  // what the fusion leaves of the sensor's noise.
+  const double noise = res / std::sqrt(12.0) + p.surface_noise;
+  SuctionSealParams on_s = p.seal;  // the cup's tolerances less the estimate's uncertainty
+  on_s.lip_compliance -= p.seal_margin;
+  on_s.cup_depth -= p.seal_margin;
   GraspSamplingStats local_stats;
   std::vector<std::pair<int, Grasp>> accepted;
   std::vector<Eigen::Vector3d> patch;  // observed voxels under the cup, relative to the contact
+  std::map<std::uint64_t, Eigen::Vector3d> outer;  // the outermost of them per column (ordered)
   const std::vector<VoxelKey> samples = draw_keys(model.observed(), p.num_samples, seed);
   local_stats.samples = samples.size();
   for (const VoxelKey& key : samples) {
@@ -318,10 +331,11 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     const Eigen::Vector3d normal = outward(orientation, key, axes.col(2));
     const Eigen::Vector3d contact = model.centre_of(key);
 
-    // The cup's disc on a flat patch of S: the observed voxels within the disc fit a plane with
-    // an RMS residual within planarity_tolerance (sensor noise scatters a face's voxels over a
-    // layer or two), and every eighth of the disc's rim is supported by one of them.
-    const int k = static_cast<int>(std::ceil((p.cup_radius + res) / res));
+    // The cup on S: the observed voxels around the contact (within a layer or two of its
+    // tangent plane) orient the cup along their best plane's normal, and the seal model judges
+    // them under the cup, with the voxels' quantization as their noise.
+    const double fit_radius = p.seal_fit_radius;
+    const int k = static_cast<int>(std::ceil((fit_radius + res) / res));
     patch.clear();
     for (int i = -k; i <= k; ++i) {
       for (int j = -k; j <= k; ++j) {
@@ -330,7 +344,7 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
           if (!occupancy.observed(neighbour)) continue;
           const Eigen::Vector3d d = model.centre_of(neighbour) - contact;
           const double along = d.dot(normal);
-          if ((d - along * normal).norm() <= p.cup_radius + h && std::abs(along) <= 2.0 * res) {
+          if ((d - along * normal).norm() <= fit_radius && std::abs(along) <= 2.0 * res) {
             patch.push_back(d);
           }
         }
@@ -345,25 +359,28 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> plane(covariance);
     Eigen::Vector3d surface = plane.eigenvectors().col(0);
     if (surface.dot(normal) < 0.0) surface = -surface;
-    const double rms = std::sqrt(plane.eigenvalues()(0) / static_cast<double>(patch.size()));
-    if (rms > p.planarity_tolerance) continue;
     const Eigen::Matrix3d R = frame_with_z(-surface);  // tool z into the surface
-    std::array<bool, 8> supported{};
     double top = -std::numeric_limits<double>::infinity();
-    for (const Eigen::Vector3d& d : patch) {
-      const Eigen::Vector3d q = R.transpose() * (d - mean);
-      top = std::max(top, -q.z());  // how far the voxel stands out of the plane, outward
-      const double radial = std::hypot(q.x(), q.y());
-      if (radial < 0.5 * p.cup_radius) continue;
-      const double angle = std::atan2(q.y(), q.x()) + M_PI;  // [0, 2π]
-      supported[static_cast<std::size_t>(std::lround(angle / (M_PI / 4))) % 8] = true;
-    }
-    if (!std::all_of(supported.begin(), supported.end(), [](bool b) { return b; })) continue;
-
+    for (const Eigen::Vector3d& d : patch) top = std::max(top, -(R.transpose() * (d - mean)).z());
     // The cup face rests on the outermost voxels of the patch (their outer faces), over the
-    // contact. The tool's volume must be free of S ∪ U (or S): scan the boundary voxels in reach.
-    // (`mean` and `top` are relative to the contact and to the fitted plane.)
+    // contact. (`mean` and `top` are relative to the contact and to the fitted plane.)
     const Eigen::Vector3d origin = contact + surface * (mean.dot(surface) + top + h);
+    // The surface the cup meets: the outermost voxel of each column along the cup's axis (S is
+    // a shell a voxel or two thick; the inner layers would flatten the fit).
+    outer.clear();
+    for (const Eigen::Vector3d& d : patch) {
+      const Eigen::Vector3d q = R.transpose() * (contact + d - origin);
+      const std::uint64_t column = pack_voxel_key(static_cast<int>(std::lround(q.x() / res)),
+                                                  static_cast<int>(std::lround(q.y() / res)), 0);
+      const auto [it, inserted] = outer.try_emplace(column, q);
+      if (!inserted && q.z() < it->second.z()) it->second = q;
+    }
+    Points under(static_cast<Eigen::Index>(outer.size()), 3);
+    Eigen::Index row = 0;
+    for (const auto& [column, q] : outer) under.row(row++) = q.transpose();
+    if (!assess_seal(under, on_s, noise, res, fit_radius).seals()) continue;
+
+    // The tool's volume must be free of S ∪ U (or S): scan the boundary voxels in reach.
     bool free = true;
     for (std::size_t i = 0; i < boundary.size() && free; ++i) {
       const double dx = boundary.x[i] - origin.x(), dy = boundary.y[i] - origin.y(),

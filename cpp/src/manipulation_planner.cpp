@@ -315,6 +315,36 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     }
     return false;
   };
+  // pick–place with the hand (mode "hand-place"): when no plan with the cup is found, the right
+  // hand picks the object from the table with a finger grasp and places it — the answer for what
+  // the cup cannot seal on.
+  const auto hand_pick_place = [&] {
+    int tried = 0;
+    for (const Grasp* f : fingers) {
+      if (search.out_of_time() || tried == params_.max_grasps) return false;
+      ++tried;
+      ++search.stats.grasps_tried;
+      const auto p = pick(*f);
+      if (!p) continue;
+      for (const auto& placement : placements) {
+        if (search.out_of_time()) return false;
+        std::vector<Action> tail;
+        double height = 0.0;
+        if (!place(kRight, p->q_lift, q_left, p->T_tool_object, placement, tail, bar(), &height)) {
+          continue;
+        }
+        Plan plan;
+        plan.mode = "hand-place";
+        plan.actions = p->actions;
+        plan.actions.insert(plan.actions.end(), tail.begin(), tail.end());
+        plan.placement = placement;
+        plan.finger_grasp = *f;
+        plan.T_right_tool_object = p->T_tool_object;
+        if (offer(std::move(plan), height)) return true;
+      }
+    }
+    return false;
+  };
   if (held != nullptr && held->gripper == GripperKind::kFingers) {
     // The right arm holds the object: it places it.
     const Eigen::Isometry3d T_tool_object =
@@ -363,6 +393,12 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // placements; handoffs, the other way to let go lower, get a budget of their own.
   if (fingers.empty() || search.time_left() <= 0.0) return conclude();
   search.renew(params_.release_search_placements);
+  if (picks.empty()) {  // no vacuum pick at all: no handoff either
+    if (!best && conservative && params_.hand_picks && hand_pick_place()) {
+      return finish(PlanStatus::kSolved);
+    }
+    return conclude();
+  }
   // The lowest release each finger grasp allows at any placement, by the hand and the object
   // alone (PlaceStage::release_bound, found once per grasp when a solution is in hand): a grasp
   // that cannot let go lower than the bar is not worth a handoff's inverse kinematics.
@@ -468,6 +504,9 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
         }
       }
     }
+  }
+  if (!best && conservative && params_.hand_picks && !search.out_of_time()) {
+    if (hand_pick_place()) return finish(PlanStatus::kSolved);
   }
   return conclude();
 }

@@ -145,14 +145,16 @@ Action event(ActionType type, int arm, const std::string& label, const Grasp& gr
 /// A pick made: its actions, the left arm's configuration after the lift and the grasp as
 /// T_tool_object.
 struct Pick {
+  int arm = kLeft;  ///< the arm that picked (the vacuum's left, the hand's right)
   std::vector<Action> actions;
   Eigen::VectorXd q_lift;
   Eigen::Isometry3d T_tool_object = Eigen::Isometry3d::Identity();
 };
 
-/// Stage pick: the left arm picks the object where it stands with a vacuum grasp — a roadmap
-/// motion to the pre-grasp, the straight approach along the tool axis, attach, a straight lift-off
-/// until the object clears its support and the straight lift, all checked over S ∪ U.
+/// Stage pick: the arm of the grasp's gripper (the left for a vacuum grasp, the right for a finger
+/// grasp) picks the object where it stands — a roadmap motion to the pre-grasp, the straight
+/// approach along the tool axis, attach (seal, or close the hand), a straight lift-off until the
+/// object clears its support and the straight lift, all checked over S ∪ U.
 class PickStage {
  public:
   PickStage(Search& search, const PlanningObject& object, const Eigen::VectorXd& q_left,

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealCapacity', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
+__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealAssessment', 'SealCapacity', 'SuctionSealParams', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'assess_seal', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
 class CameraIntrinsics:
     """
     Pinhole camera intrinsics (OpenCV convention: x right, y down, z forward; pixel (u, v) = (column, row)).
@@ -617,14 +617,145 @@ class Placement:
     @property
     def down_axis(self) -> int:
         ...
+class SuctionSealParams:
+    """
+    What the bellows suction cup needs to seal on a surface (metres, radians): the one model of the grasp sampler (on S) and the simulated cup (on the true surface).
+    
+    Keyword arguments (defaults):
+      cup_radius = 0.01: the lip's radius
+      lip_compliance = 0.002: largest peak-to-peak warp of the rim off a plane that the lip follows
+      cup_depth = 0.004: largest bulge of the surface into the cup
+      max_tilt = 0.2617993877991494: surface normal against the cup's axis, radians
+      roughness = 0.0005: largest RMS departure from a smooth patch
+      sectors = 8: rim sectors that must each rest on the surface
+    """
+    __hash__: typing.ClassVar[None] = None
+    _fields: typing.ClassVar[tuple] = ('cup_radius', 'lip_compliance', 'cup_depth', 'max_tilt', 'roughness', 'sectors')
+    def __copy__(self) -> SuctionSealParams:
+        ...
+    def __deepcopy__(self, arg0: dict) -> SuctionSealParams:
+        ...
+    def __eq__(self, arg0: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, cup_radius: float = 0.01, lip_compliance: float = 0.002, cup_depth: float = 0.004, max_tilt: float = 0.2617993877991494, roughness: float = 0.0005, sectors: int = 8) -> None:
+        """
+        Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
+        """
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def validate(self) -> None:
+        """
+        Raises ValueError naming the first field out of range.
+        """
+    @property
+    def cup_depth(self) -> float:
+        """
+        largest bulge of the surface into the cup
+        """
+    @cup_depth.setter
+    def cup_depth(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def cup_radius(self) -> float:
+        """
+        the lip's radius
+        """
+    @cup_radius.setter
+    def cup_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def lip_compliance(self) -> float:
+        """
+        largest peak-to-peak warp of the rim off a plane that the lip follows
+        """
+    @lip_compliance.setter
+    def lip_compliance(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_tilt(self) -> float:
+        """
+        surface normal against the cup's axis, radians
+        """
+    @max_tilt.setter
+    def max_tilt(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def roughness(self) -> float:
+        """
+        largest RMS departure from a smooth patch
+        """
+    @roughness.setter
+    def roughness(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def sectors(self) -> int:
+        """
+        rim sectors that must each rest on the surface
+        """
+    @sectors.setter
+    def sectors(self, arg1: typing.Any) -> None:
+        ...
+class SealAssessment:
+    """
+    A surface judged under the suction cup: the verdict and its measures.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def bulge(self) -> float:
+        """
+        metres into the cup
+        """
+    @property
+    def height(self) -> float:
+        """
+        the surface on the axis (cup frame z)
+        """
+    @property
+    def normal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        outward surface normal (cup frame)
+        """
+    @property
+    def roughness(self) -> float:
+        """
+        metres, RMS residual of the fit
+        """
+    @property
+    def seals(self) -> bool:
+        ...
+    @property
+    def supported_sectors(self) -> int:
+        ...
+    @property
+    def tilt(self) -> float:
+        """
+        radians
+        """
+    @property
+    def verdict(self) -> str:
+        """
+        'seals', or the first criterion that fails: 'unsupported', 'tilted', 'warped', 'bulging', 'rough'
+        """
+    @property
+    def warp(self) -> float:
+        """
+        metres, peak to peak around the rim
+        """
 class VacuumGraspParams:
     """
     Settings of the vacuum grasp sampler (metres).
     
     Keyword arguments (defaults):
       num_samples = 400: contact points drawn from S
-      cup_radius = 0.01: radius of the disc that must lie flat on S
-      planarity_tolerance = 0.003: flatness of that patch
+      seal = SuctionSealParams(cup_radius=0.01, lip_compliance=0.002, cup_depth=0.004, max_tilt=0.2617993877991494, roughness=0.0005, sectors=8): what the cup needs to seal, judged on S
+      surface_noise = 0.0005: RMS error of S's voxel centres besides their quantization
+      seal_margin = 0.001: how far within the cup's warp and bulge tolerances S must stay
+      seal_fit_radius = 0.015: how far from the cup's axis S is fitted
       normal_radius = 0.012: neighbourhood for the normal (PCA)
       cup_collision_radius = 0.011: cup radius
       cup_length = 0.01: cup length
@@ -635,7 +766,7 @@ class VacuumGraspParams:
       max_per_face = 80: cap per face of the enclosing box
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'cup_radius', 'planarity_tolerance', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'seal', 'surface_noise', 'seal_margin', 'seal_fit_radius', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
     def __copy__(self) -> VacuumGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> VacuumGraspParams:
@@ -644,7 +775,7 @@ class VacuumGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 400, cup_radius: float = 0.01, planarity_tolerance: float = 0.003, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
+    def __init__(self, *, num_samples: int = 400, seal: SuctionSealParams | dict = ..., surface_noise: float = 0.0005, seal_margin: float = 0.001, seal_fit_radius: float = 0.015, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -671,14 +802,6 @@ class VacuumGraspParams:
         """
     @cup_length.setter
     def cup_length(self, arg1: typing.Any) -> None:
-        ...
-    @property
-    def cup_radius(self) -> float:
-        """
-        radius of the disc that must lie flat on S
-        """
-    @cup_radius.setter
-    def cup_radius(self, arg1: typing.Any) -> None:
         ...
     @property
     def flange_length(self) -> float:
@@ -721,12 +844,28 @@ class VacuumGraspParams:
     def num_samples(self, arg1: typing.Any) -> None:
         ...
     @property
-    def planarity_tolerance(self) -> float:
+    def seal(self) -> SuctionSealParams:
         """
-        flatness of that patch
+        what the cup needs to seal, judged on S
         """
-    @planarity_tolerance.setter
-    def planarity_tolerance(self, arg1: typing.Any) -> None:
+    @seal.setter
+    def seal(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seal_fit_radius(self) -> float:
+        """
+        how far from the cup's axis S is fitted
+        """
+    @seal_fit_radius.setter
+    def seal_fit_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seal_margin(self) -> float:
+        """
+        how far within the cup's warp and bulge tolerances S must stay
+        """
+    @seal_margin.setter
+    def seal_margin(self, arg1: typing.Any) -> None:
         ...
     @property
     def shaft_length(self) -> float:
@@ -743,6 +882,14 @@ class VacuumGraspParams:
         """
     @shaft_radius.setter
     def shaft_radius(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def surface_noise(self) -> float:
+        """
+        RMS error of S's voxel centres besides their quantization
+        """
+    @surface_noise.setter
+    def surface_noise(self, arg1: typing.Any) -> None:
         ...
 class FingerGraspParams:
     """
@@ -1714,6 +1861,7 @@ class PlannerParams:
       max_grasps = 100: vacuum grasps tried, best first
       max_finger_grasps = 10: finger grasps tried per handoff pose
       handoff_samples = 12: object poses sampled for handoffs per vacuum grasp
+      hand_picks = True: with no vacuum plan over S u U, the right hand picks and places ('hand-place')
       handoff_centre = (0.45, 0.0, 1.1): centre of the box of handoff positions
       handoff_half_extent = (0.1, 0.1, 0.1): half-extents of the box of handoff positions
       cartesian_step = 0.005: step of the straight-line motions
@@ -1725,7 +1873,7 @@ class PlannerParams:
       grip = GripCapacity(grip_force=70.0, friction=0.5, pad_radius=0.018, safety_factor=1.5): what the finger grip bears (every carried configuration)
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip')
+    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'hand_picks', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip')
     def __copy__(self) -> PlannerParams:
         ...
     def __deepcopy__(self, arg0: dict) -> PlannerParams:
@@ -1734,7 +1882,7 @@ class PlannerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05, seal: SealCapacity | dict = ..., grip: GripCapacity | dict = ...) -> None:
+    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, hand_picks: bool = True, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05, seal: SealCapacity | dict = ..., grip: GripCapacity | dict = ...) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -1777,6 +1925,14 @@ class PlannerParams:
         """
     @grip.setter
     def grip(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def hand_picks(self) -> bool:
+        """
+        with no vacuum plan over S u U, the right hand picks and places ('hand-place')
+        """
+    @hand_picks.setter
+    def hand_picks(self, arg1: typing.Any) -> None:
         ...
     @property
     def handoff_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -2189,6 +2345,10 @@ class ManipulationPlanner:
     @property
     def params(self) -> PlannerParams:
         ...
+def assess_seal(surface: typing.Any, params: SuctionSealParams = ..., noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, spacing: typing.SupportsFloat | typing.SupportsIndex = 0.0, fit_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> SealAssessment:
+    """
+    Judges the surface sampled by `surface` (Nx3 points in the cup's frame: origin at the face's centre, +z the axis into the surface) under the cup; `noise` is the points' RMS error, allowed on top of the roughness; `spacing` how far apart they lie (0: dense); `fit_radius` how far from the axis they are fitted (0: the lip's radius).
+    """
 def back_project(intrinsics: CameraIntrinsics, depth: typing.Any, mask: typing.Any = None, T_world_camera: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """
     Back-projects the valid pixels of an HxW depth image (metres; 0 or NaN = no return),

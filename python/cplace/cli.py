@@ -154,12 +154,50 @@ def _names(text: str, every: list[str], allowed: list[str], argument: str) -> li
     return names
 
 
-def _cmd_bench(args: argparse.Namespace) -> int:
-    from cplace.bench import BenchSpec, run_bench
+def _bench_objects(text: str) -> tuple[list[str], list]:
+    """--objects of `cplace bench`: 'all', or a comma-separated list of built-in names, folders
+    of meshes (their objects.json, or every mesh at its own scale) and mesh files (at their own
+    scale, 0.3 kg). The names to run, and the user meshes among them."""
+    from pathlib import Path
+
     from cplace.bench.runner import PAPER_OBJECTS
     from cplace.objects import BUILTIN_OBJECTS
+    from cplace.objects.irregular import load_object_set, mesh_object
+    from cplace.objects.library import MESH_SUFFIXES
 
-    objects = _names(args.objects, list(PAPER_OBJECTS), sorted(BUILTIN_OBJECTS), "--objects")
+    if text.strip() == "all":
+        return list(PAPER_OBJECTS), []
+    names, meshes = [], []
+    for item in (i.strip() for i in text.split(",")):
+        if not item:
+            continue
+        path = Path(item)
+        try:
+            if path.is_dir():
+                found = load_object_set(path)
+            elif path.suffix.lower() in MESH_SUFFIXES:
+                found = [mesh_object(path)]
+            elif item in BUILTIN_OBJECTS:
+                names.append(item)
+                continue
+            else:
+                raise ValueError(
+                    f"expected 'all', names from {sorted(BUILTIN_OBJECTS)}, folders of meshes or "
+                    f"mesh files; got {item!r}"
+                )
+        except ValueError as error:
+            raise SystemExit(f"cplace bench: --objects: {error}") from None
+        meshes += found
+        names += [m.name for m in found]
+    if not names:
+        raise SystemExit("cplace bench: --objects: expected at least one object")
+    return names, meshes
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from cplace.bench import BenchSpec, run_bench
+
+    objects, meshes = _bench_objects(args.objects)
     spec = BenchSpec(
         methods=tuple(dict.fromkeys(args.method or ["proposed"])),
         objects=tuple(objects),
@@ -168,6 +206,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         seed=args.seed,
         base=_trial_config(args, world=False),
         record=args.record,
+        meshes=tuple(meshes),
     )
     run = run_bench(
         spec,
@@ -266,7 +305,10 @@ def _cmd_replay(args: argparse.Namespace) -> int:
 def _add_task_set_arguments(parser: argparse.ArgumentParser, out: str) -> None:
     """The tasks (objects x openings x seeds) and the run's settings of `bench` and `study`."""
     parser.add_argument(
-        "--objects", default="all", help="'all' (the paper's five) or NAME,NAME,... (default all)"
+        "--objects",
+        default="all",
+        help="'all' (the paper's five) or NAME,NAME,... (default all); for bench also folders of "
+        "meshes (with an objects.json, or each mesh at its own scale in metres) and mesh files",
     )
     parser.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
     parser.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")

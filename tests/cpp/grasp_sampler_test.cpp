@@ -176,7 +176,7 @@ TEST_F(VacuumGraspSamplerTest, ToolAxisIsTheInwardNormalOfTheFaceUnderTheCup) {
       bool inside = true;
       for (int other = 0; other < 3; ++other) {
         if (other != axis) {
-          inside = inside && half[other] - std::abs(p[other]) >= params.cup_radius + 2 * res;
+          inside = inside && half[other] - std::abs(p[other]) >= params.seal.cup_radius + 2 * res;
         }
       }
       if (!inside) continue;
@@ -498,11 +498,12 @@ TEST_F(FingerGraspSamplerTest, HandAvoidsObstaclePoints) {
       model.T_world_object().linear().transpose() * -Eigen::Vector3d::UnitZ();
   const auto vacuum_grasps = vacuum.sample(model, true, 0);
   ASSERT_FALSE(vacuum_grasps.empty());
-  const Grasp holding = *std::max_element(vacuum_grasps.begin(), vacuum_grasps.end(),
-                                          [&](const Grasp& a, const Grasp& b) {
-                                            return a.T_object_tool.linear().col(2).dot(down) <
-                                                   b.T_object_tool.linear().col(2).dot(down);
-                                          });
+  // The best-ranked (nearest the centroid) of those square to the top face.
+  const auto top = std::find_if(vacuum_grasps.begin(), vacuum_grasps.end(), [&](const Grasp& g) {
+    return g.T_object_tool.linear().col(2).dot(down) > std::cos(10 * kDegree);
+  });
+  ASSERT_NE(top, vacuum_grasps.end());
+  const Grasp holding = *top;
   const Points obstacle = vacuum.tool_points(holding, 0.004);
   const FingerGraspParams p;
   // The fingers span z in [base, tip] of the tool frame; the palm lies behind base.
@@ -536,8 +537,9 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
   const double nan = std::nan("");
   const std::vector<std::pair<std::function<void(VacuumGraspParams&)>, std::string>> vacuum = {
       {[](auto& p) { p.num_samples = 0; }, "num_samples"},
-      {[](auto& p) { p.cup_radius = -0.01; }, "cup_radius"},
-      {[&](auto& p) { p.planarity_tolerance = nan; }, "planarity_tolerance"},
+      {[](auto& p) { p.seal.cup_radius = -0.01; }, "cup_radius"},
+      {[&](auto& p) { p.seal.roughness = nan; }, "roughness"},
+      {[&](auto& p) { p.surface_noise = -1.0; }, "surface_noise"},
       {[](auto& p) { p.normal_radius = 0.0; }, "normal_radius"},
       {[](auto& p) { p.cup_collision_radius = INFINITY; }, "cup_collision_radius"},
       {[](auto& p) { p.cup_length = 0.0; }, "cup_length"},

@@ -84,5 +84,46 @@ TEST_F(PickStageTest, GivesUpAGraspThroughTheTableAndSaysWhy) {
   EXPECT_GT(rejected, 0);
 }
 
+TEST_F(PickStageTest, AFingerGraspIsTheRightHandsPickAndTheHandPlacesWhatItPicked) {
+  auto search = this->search();
+  const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+  // The hand from above (tool z down), its fingers around the top 3 cm of the box, closing
+  // across its 5 cm.
+  Grasp top;
+  top.gripper = GripperKind::kFingers;
+  top.T_object_tool = testing::translation(0.0, 0.0, kBox.z() / 2 - 0.02);
+  top.T_object_tool.linear() = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
+  top.width = kBox.y();
+  top.score = 1.0;
+  const auto picked = pick(top);
+  ASSERT_TRUE(picked.has_value()) << "the right hand could not pick the box from above";
+  EXPECT_EQ(picked->arm, kRight);
+  std::vector<std::string> labels;
+  for (const auto& a : picked->actions) {
+    labels.push_back(a.label);
+    EXPECT_EQ(a.arm, kRight) << a.label;  // the left arm does not move
+  }
+  EXPECT_EQ(labels,
+            (std::vector<std::string>{"to_pregrasp", "approach", "attach", "lift_off", "lift"}));
+  EXPECT_EQ(picked->actions[2].grasp.gripper, GripperKind::kFingers);
+  // Held as grasped: the tool at the grasp over the box where it stood, then lifted straight up.
+  const Eigen::Isometry3d T_held = picked->T_tool_object.inverse();
+  EXPECT_TRUE(T_held.isApprox(top.T_object_tool, 1e-3));
+  const Eigen::Isometry3d lifted = held_pose(kRight, picked->q_lift, picked->T_tool_object);
+  EXPECT_GT(lifted.translation().z(), box_.T_world_object.translation().z() + 0.05);
+  // And the hand places it: a placement in the opening from the lifted configuration.
+  const detail::PlaceStage place(search, box_.conservative);
+  bool placed = false;
+  for (const auto& placement : placements()) {
+    std::vector<Action> tail;
+    if (place(kRight, picked->q_lift, q_home_[kLeft], picked->T_tool_object, placement, tail)) {
+      placed = true;
+      for (const auto& a : tail) EXPECT_EQ(a.arm, kRight) << a.label;
+      break;
+    }
+  }
+  EXPECT_TRUE(placed) << "no placement of the box the hand picked";
+}
+
 }  // namespace
 }  // namespace cplace

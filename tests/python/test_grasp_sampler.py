@@ -178,9 +178,10 @@ def test_best_finger_grasps_are_antipodal_on_opposite_faces(front_view):
 def test_handoff_obstacles_exclude_grasps_near_the_vacuum_tool(front_view):
     model, _ = front_view
     vacuum = cplace.VacuumGraspSampler()
-    # The vacuum tool holds the box by its top face (tool z pointing down in the world).
+    # The vacuum tool holds the box by its top face (tool z pointing down in the world): the
+    # best-ranked (nearest the centroid) of the grasps square to it.
     down = np.linalg.inv(model.T_world_object)[:3, :3] @ [0.0, 0.0, -1.0]
-    holding = max(vacuum.sample(model), key=lambda g: g.T_object_tool[:3, 2] @ down)
+    holding = next(g for g in vacuum.sample(model) if g.T_object_tool[:3, 2] @ down > 0.985)
     obstacle = vacuum.tool_points(holding, spacing=0.004)
     p = cplace.FingerGraspParams()
     fingers = cplace.FingerGraspSampler(p)
@@ -222,9 +223,9 @@ def test_stats_count_evaluated_candidates(box_view):
 @pytest.mark.parametrize(
     ("cls", "kwargs", "match"),
     [
-        (cplace.VacuumGraspParams, dict(cup_radius=-1.0), "cup_radius"),
+        (cplace.VacuumGraspParams, dict(seal={"cup_radius": -1.0}), "cup_radius"),
         (cplace.VacuumGraspParams, dict(num_samples=0), "num_samples"),
-        (cplace.VacuumGraspParams, dict(cup_radius="big"), "cup_radius: expected"),
+        (cplace.VacuumGraspParams, dict(seal={"cup_radius": "big"}), "cup_radius: expected"),
         (cplace.FingerGraspParams, dict(max_approach_angle=2.0), "max_approach_angle"),
         (cplace.FingerGraspParams, dict(palm_width_y=0.05), "palm_width_y"),
     ],

@@ -104,7 +104,7 @@ def test_the_bellows_let_a_heavy_box_held_off_centre_tilt_and_a_rigid_seal_does_
             assert max(tilts) < 0.5, tilts
 
 
-@pytest.mark.parametrize("name, height", [("cracker_box", 0.21), ("mustard_bottle", 0.175)])
+@pytest.mark.parametrize("name, height", [("cracker_box", 0.21), ("sugar_box", 0.175)])
 def test_a_slip_during_a_carry_moves_the_object_in_the_cup_and_keeps_it_moving(name, height):
     # A slip of 12 mm along the cup's face and 6 degrees about its axis in the middle of a fast
     # carry: the object is moved in the cup and keeps the arm's motion (it is not stopped dead,

@@ -8,6 +8,7 @@
 
 #include "cplace/grasp.h"
 #include "cplace/object_model.h"
+#include "cplace/suction_seal.h"
 #include "cplace/types.h"
 
 namespace cplace {
@@ -17,10 +18,19 @@ namespace cplace {
 struct VacuumGraspParams {
   /// Contact points drawn (uniformly, without replacement) from the voxels of S.
   int num_samples = 400;
-  /// Radius of the cup's disc that must lie on a flat patch of S.
-  double cup_radius = 0.01;
-  /// Largest RMS distance of the patch's voxel centres from their best-fit plane.
-  double planarity_tolerance = 0.003;
+  /// What the cup needs to seal (suction_seal.h): judged on the voxels of S under the cup, as the
+  /// simulated cup judges the true surface.
+  SuctionSealParams seal;
+  /// The RMS error of S's voxel centres besides their quantization (resolution / √12, always
+  /// allowed): what the fusion leaves of the sensor's noise.
+  double surface_noise = 0.0005;
+  /// On S the warp and the bulge must stay this far within the cup's tolerances (seal's
+  /// lip_compliance and cup_depth): their estimate from voxels of 4 mm under a 2 cm cup is
+  /// uncertain by about a millimetre (measured against the true surface: issue 19's note).
+  double seal_margin = 0.001;
+  /// S is fitted this far from the cup's axis (at least the lip's radius): a wider fit estimates
+  /// the curvature under the lip from more voxels.
+  double seal_fit_radius = 0.015;
   /// Radius of the neighbourhood of S used to estimate the surface normal (PCA).
   double normal_radius = 0.012;
   /// The tool as three coaxial cylinders behind the contact (tool frame: +z into the surface):
@@ -95,9 +105,10 @@ struct GraspSamplingResult {
 };
 
 /// Vacuum grasps: contacts sampled uniformly over S, normals from S's neighbourhood, oriented
-/// away from the interior of S ∪ U; a grasp is kept when the cup's disc lies on a flat patch of S
-/// and the tool's volume is free of every voxel of S ∪ U (or of S when not conservative). Ranked
-/// by the distance from the contact to the centroid of S ∪ U, closer first (score = −distance).
+/// away from the interior of S ∪ U; a grasp is kept when the seal model (assess_seal) says the cup
+/// seals on the voxels of S under it and the tool's volume is free of every voxel of S ∪ U (or of S
+/// when not conservative). Ranked by the distance from the contact to the centroid of S ∪ U, closer
+/// first (score = −distance).
 class VacuumGraspSampler {
  public:
   explicit VacuumGraspSampler(const VacuumGraspParams& params = {});

@@ -74,6 +74,11 @@ struct PlannerParams {
   int max_finger_grasps = 10;
   /// Object poses sampled for handoffs per vacuum grasp.
   int handoff_samples = 12;
+  /// When no plan with a vacuum pick is found over S ∪ U, the right hand picks the object from
+  /// the table with a finger grasp (best first, at most max_grasps) and places it: mode
+  /// "hand-place", the answer for what the cup cannot seal on. Not tried over S (plan() with
+  /// conservative = false), where the pick is followed by sensing with the object in the cup.
+  bool hand_picks = true;
   /// Centre and half-extents of the box in which handoff positions are sampled (in front of the
   /// torso between the arms).
   Eigen::Vector3d handoff_centre = Eigen::Vector3d(0.45, 0.0, 1.10);
@@ -148,11 +153,11 @@ struct Action {
 };
 
 struct Plan {
-  std::string mode;  ///< "place" or "hoff-place"
+  std::string mode;  ///< "place", "hoff-place" or "hand-place" (the right hand picks and places)
   std::vector<Action> actions;
   Placement placement;
   Grasp vacuum_grasp;
-  Grasp finger_grasp;  ///< hoff-place only
+  Grasp finger_grasp;  ///< hoff-place and hand-place only
   /// T_tool_object of the carrying arm for the vacuum and finger grasps.
   Eigen::Isometry3d T_left_tool_object = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_right_tool_object = Eigen::Isometry3d::Identity();

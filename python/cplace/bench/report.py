@@ -29,7 +29,7 @@ OUTCOME_COLOURS = {
     "no_solution": "#757575",
     "not_solvable": "#bdbdbd",
 }
-MODES = ("place", "sense-place", "hoff-place", "sense-hoff-place")
+MODES = ("place", "sense-place", "hoff-place", "sense-hoff-place", "hand-place")
 METHOD_LABELS = {"baseline": "Baseline (BL)", "handoff": "(+) Handoff (HO)", "proposed": "Proposed"}
 
 

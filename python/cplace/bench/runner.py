@@ -26,6 +26,7 @@ from pathlib import Path
 
 from ..config import from_dict, to_dict
 from ..objects import BUILTIN_OBJECTS
+from ..objects.irregular import MeshObject
 from .trial import METHODS, TrialConfig, run_trial
 
 OPENINGS = ("wide", "narrow")
@@ -57,7 +58,10 @@ class TrialKey:
 
 @dataclass(frozen=True)
 class BenchSpec:
-    """What to run: every method x object x opening, `trials` seeds from `seed` on each."""
+    """What to run: every method x object x opening, `trials` seeds from `seed` on each.
+
+    `objects` names built-in objects and the objects of `meshes` (user meshes, e.g. a folder's
+    `cplace.objects.load_object_set`)."""
 
     methods: tuple[str, ...] = ("proposed",)
     objects: tuple[str, ...] = PAPER_OBJECTS
@@ -66,10 +70,19 @@ class BenchSpec:
     seed: int = 0
     base: TrialConfig = field(default_factory=TrialConfig)  # method/object/opening/seed replaced
     record: bool = False  # one HDF5 recording per trial under DIR/records (see record.py)
+    meshes: tuple[MeshObject, ...] = ()
 
     def __post_init__(self) -> None:
         _check_names("methods", self.methods, METHODS)
-        _check_names("objects", self.objects, sorted(BUILTIN_OBJECTS))
+        for mesh in self.meshes:
+            if not isinstance(mesh, MeshObject):
+                raise TypeError(f"meshes: expected MeshObject items, got {type(mesh).__name__}")
+            if mesh.name in BUILTIN_OBJECTS:
+                raise ValueError(f"meshes: {mesh.name!r} is the name of a built-in object")
+        names = [m.name for m in self.meshes]
+        if len(set(names)) != len(names):
+            raise ValueError(f"meshes: names repeat in {names}")
+        _check_names("objects", self.objects, sorted(BUILTIN_OBJECTS) + names)
         _check_names("openings", self.openings, OPENINGS)
         if not isinstance(self.trials, int) or isinstance(self.trials, bool) or self.trials < 1:
             raise ValueError(f"trials: expected an integer >= 1, got {self.trials!r}")
@@ -99,6 +112,9 @@ class BenchSpec:
         data["method"] = key.method
         data["world"]["seed"] = key.seed
         data["world"]["object"]["name"] = key.object
+        mesh = next((m for m in self.meshes if m.name == key.object), None)
+        if mesh is not None:
+            data["world"]["object"].update(mesh=str(mesh.mesh), size=mesh.size, mass=mesh.mass)
         data["world"]["scene"]["opening"] = key.opening
         if self.record:
             data["world"]["camera"]["stream_rgb"] = True  # the recording keeps RGB-D frames
@@ -109,7 +125,13 @@ class BenchSpec:
         where the roadmaps are cached (another machine resumes with its own cache)."""
         base = to_dict(self.base)
         base["pipeline"]["planning"].pop("cache_dir", None)
-        return {"base": base, "record": self.record}
+        out = {"base": base, "record": self.record}
+        if self.meshes:  # (absent without: a folder of built-in objects reads as before)
+            out["meshes"] = [
+                {"name": m.name, "mesh": str(m.mesh), "size": m.size, "mass": m.mass}
+                for m in self.meshes
+            ]
+        return out
 
 
 def _check_names(argument: str, values: Sequence[str], allowed: Sequence[str]) -> None:

@@ -30,7 +30,7 @@ Outcome = Literal[
     "no_solution",
     "not_solvable",
 ]
-Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place"]
+Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place", "hand-place"]
 METHODS = tuple(METHOD_DESCRIPTIONS)
 
 

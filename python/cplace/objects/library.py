@@ -224,13 +224,40 @@ def with_mass(shape: ObjectShape, mass: float) -> ObjectShape:
 MESH_SUFFIXES = (".obj", ".stl", ".ply")
 
 
+def obj_parts(path: str | Path) -> list[np.ndarray]:
+    """The vertices of each `o` (or `g`) group of an OBJ file, one array per group (the faces'
+    vertices; a file without groups is one group)."""
+    vertices: list[list[float]] = []
+    groups: list[set[int]] = [set()]
+    for line in Path(path).read_text(encoding="utf-8", errors="replace").splitlines():
+        fields = line.split()
+        if not fields:
+            continue
+        if fields[0] == "v" and len(fields) >= 4:
+            vertices.append([float(v) for v in fields[1:4]])
+        elif fields[0] in ("o", "g"):
+            if groups[-1]:
+                groups.append(set())
+        elif fields[0] == "f":
+            for item in fields[1:]:
+                index = int(item.split("/")[0])
+                groups[-1].add(index - 1 if index > 0 else len(vertices) + index)
+    v = np.asarray(vertices, dtype=np.float64)
+    return [v[sorted(g)] for g in groups if len(g) >= 4]
+
+
 def load_mesh_object(
     path: str | Path, size: float, mass: float = 0.3, name: str | None = None
 ) -> ObjectShape:
     """A user mesh (OBJ, STL or PLY) scaled so that its largest extent is `size` metres.
 
     The mesh is moved into its canonical frame (its minimum-volume oriented bounding box, axes
-    ordered by increasing extent); collision and mass use its convex hull.
+    ordered by increasing extent). What collides and weighs are convex parts: an OBJ file's `o`
+    or `g` groups when it has several (each group's hull, as pybullet_data's objects and
+    `write_obj` store them); else the mesh's hull when the mesh is convex, and otherwise its
+    approximate convex decomposition (V-HACD, computed once per mesh and cached, see
+    `convex_decomposition`). The surface the camera sees is the mesh itself, or the union of the
+    groups' hulls.
     """
     path = Path(path)
     if path.suffix.lower() not in MESH_SUFFIXES:
@@ -239,6 +266,8 @@ def load_mesh_object(
         raise ValueError(f"path: no such file {str(path)!r}")
     if isinstance(size, bool) or not isinstance(size, int | float) or not 0 < size <= 2.0:
         raise ValueError(f"size: expected a largest extent in (0, 2] metres, got {size!r}")
+    mass = float(mass) if mass is not None else 0.3
+    groups = obj_parts(path) if path.suffix.lower() == ".obj" else []
     try:
         mesh = trimesh.load(path, force="mesh")
     except Exception as error:
@@ -250,24 +279,97 @@ def load_mesh_object(
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     if not np.all(np.isfinite(vertices)) or np.ptp(vertices, axis=0).max() <= 0:
         raise ValueError(f"path: {str(path)!r} has degenerate or non-finite vertices")
-    to_origin, extents = trimesh.bounds.oriented_bounds(vertices)
-    vertices = vertices @ to_origin[:3, :3].T + to_origin[:3, 3]
-    order = np.argsort(extents)
-    vertices = vertices[:, order]
-    if np.linalg.det(np.eye(3)[order]) < 0:  # keep the frame right-handed
-        vertices[:, 0] = -vertices[:, 0]
-    scale = float(size) / np.ptp(vertices, axis=0).max()
-    vertices = vertices * scale
-    vertices -= 0.5 * (vertices.min(axis=0) + vertices.max(axis=0))
+    to_canonical = _canonical_transform(vertices, size)
+    name = name or path.stem
+    if len(groups) > 1:
+        parts = [_apply(to_canonical, g) for g in groups]
+        return ObjectShape.from_parts(name, parts, mass, rgba=(0.6, 0.6, 0.65, 1.0))
+    vertices = _apply(to_canonical, vertices)
     faces = np.asarray(mesh.faces, dtype=np.int64)
-    if np.linalg.det(np.eye(3)[order]) < 0:
+    if np.linalg.det(to_canonical[:3, :3]) < 0:
         faces = faces[:, ::-1]
-    hull = convex_hull_mesh(vertices)
     return ObjectShape(
-        name=name or path.stem,
-        parts=(np.asarray(hull.vertices),),
-        mass=float(mass) if mass is not None else 0.3,
+        name=name,
+        parts=tuple(convex_decomposition(vertices, faces)),
+        mass=mass,
         surface_vertices=vertices,
         surface_triangles=faces,
         rgba=(0.6, 0.6, 0.65, 1.0),
     )
+
+
+def _apply(T: np.ndarray, points: np.ndarray) -> np.ndarray:
+    return np.asarray(points, dtype=np.float64) @ T[:3, :3].T + T[:3, 3]
+
+
+def _canonical_transform(vertices: np.ndarray, size: float) -> np.ndarray:
+    """The similarity (4x4) that moves `vertices` into their canonical frame (oriented bounding
+    box, axes by increasing extent, centred) at a largest extent of `size`."""
+    to_origin, extents = trimesh.bounds.oriented_bounds(vertices)
+    order = np.argsort(extents)
+    R = np.eye(3)[order] @ to_origin[:3, :3]
+    t = np.eye(3)[order] @ to_origin[:3, 3]
+    if np.linalg.det(R) < 0:  # keep the frame right-handed where the reordering mirrored it
+        R[0], t[0] = -R[0], -t[0]
+    moved = vertices @ R.T + t
+    scale = float(size) / np.ptp(moved, axis=0).max()
+    centre = 0.5 * (moved.min(axis=0) + moved.max(axis=0))
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = scale * R, scale * (t - centre)
+    return T
+
+
+# A mesh whose volume is at least this share of its hull's is taken as convex (one part).
+CONVEX_VOLUME_SHARE = 0.97
+
+
+def convex_decomposition(vertices: np.ndarray, faces: np.ndarray) -> list[np.ndarray]:
+    """Convex parts whose union approximates the solid of a closed triangle mesh: its hull when
+    the mesh is (nearly) convex or not a closed solid, else PyBullet's V-HACD. A decomposition
+    takes up to a minute, so it is cached by the mesh's content in $CPLACE_CACHE/decompositions
+    (else ~/.cache/cplace/decompositions)."""
+    import hashlib
+    import os
+
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    hull = convex_hull_mesh(vertices)
+    if not mesh.is_watertight or abs(mesh.volume) >= CONVEX_VOLUME_SHARE * hull.volume:
+        return [np.asarray(hull.vertices)]
+    digest = hashlib.sha256(
+        np.ascontiguousarray(vertices, dtype=np.float64).tobytes()
+        + np.ascontiguousarray(faces, dtype=np.int64).tobytes()
+    ).hexdigest()[:24]
+    root = os.environ.get("CPLACE_CACHE")
+    folder = (Path(root) if root else Path.home() / ".cache" / "cplace") / "decompositions"
+    cached = folder / f"{digest}.obj"
+    if not cached.is_file():
+        folder.mkdir(parents=True, exist_ok=True)
+        _run_vhacd(mesh, cached)
+    parts = obj_parts(cached)
+    if not parts:
+        raise ValueError("mesh: its convex decomposition holds no parts")
+    return parts
+
+
+def _run_vhacd(mesh: trimesh.Trimesh, out: Path) -> None:
+    """PyBullet's V-HACD on `mesh` into the OBJ file `out` (its chatter on stdout silenced)."""
+    import os
+    import tempfile
+
+    import pybullet as pb
+
+    with tempfile.TemporaryDirectory() as scratch:
+        source, log = Path(scratch) / "in.obj", Path(scratch) / "log.txt"
+        mesh.export(source)
+        partial = Path(scratch) / "out.obj"
+        saved = os.dup(1)
+        try:
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                pb.vhacd(str(source), str(partial), str(log), resolution=200000)
+        finally:
+            os.dup2(saved, 1)
+            os.close(saved)
+        if not partial.is_file():
+            raise ValueError("mesh: V-HACD produced no decomposition")
+        os.replace(partial, out)  # atomic: a cache file is whole or absent

@@ -661,14 +661,21 @@ class Executor:
             elif kind == "insert":
                 contact = self._insert(arm, action.path)
             elif kind == "attach":
-                if not self.robot.suction(True) and not self._press(arm):
-                    self.robot.suction(False)
-                    return ExecutionReport("pick_failure", i, "the vacuum did not seal")
-                # The grasp as made: the object stood still at the model's pose while the cup
-                # sealed, so the measured tool pose gives it exactly (the plan's is the pose
+                width = None
+                if arm == self.vacuum_arm:
+                    if not self.robot.suction(True) and not self._press(arm):
+                        self.robot.suction(False)
+                        return ExecutionReport("pick_failure", i, "the vacuum did not seal")
+                else:  # a hand pick (mode "hand-place"): the hand closes on the object
+                    width = self.robot.close_fingers()
+                    if width < FINGERS_EMPTY_WIDTH:
+                        self.robot.open_fingers()
+                        return ExecutionReport("pick_failure", i, "the hand closed on nothing")
+                # The grasp as made: the object stood still at the model's pose while the
+                # gripper took it, so the measured tool pose gives it (the plan's is the pose
                 # the arm was sent to).
                 T_tool_object = np.linalg.inv(self.tool_pose(arm)) @ self.model.T_world_object
-                self.held = Held(arm, action.grasp, T_tool_object)
+                self.held = Held(arm, action.grasp, T_tool_object, width=width)
                 self.picked_from = np.array(self.model.T_world_object)
                 self.weigher.clear()
                 self._start_tracking()
@@ -702,9 +709,9 @@ class Executor:
             else:
                 raise ValueError(f"plan: unknown action type {kind!r}")
             self.log.actions[-1]["end"] = self.robot.time
-            on_vacuum = self.held is not None and self.held.arm == self.vacuum_arm
-            if kind in ("move", "attach") and on_vacuum and not self.robot.vacuum_holding:
-                return ExecutionReport("pick_failure", i + 1, "the vacuum lost the object")
+            if kind in ("move", "attach") and self.held is not None and not self._gripper_holds():
+                lost = "vacuum" if self.held.arm == self.vacuum_arm else "hand"
+                return ExecutionReport("pick_failure", i + 1, f"the {lost} lost the object")
             if stop_after is not None and action.label == stop_after:
                 return ExecutionReport("stopped", i + 1, insertion_contact=contact)
             i += 1

@@ -2,7 +2,8 @@
 
 1. The first view gives the object model: S (observed) and U (unobserved). Grasps and placements
    over S | U; a plan over S | U is safe whatever the hidden part is: execute it ("place",
-   "hoff-place").
+   "hoff-place"; "hand-place" when the right hand picks what the cup cannot, see
+   PlannerParams.hand_picks).
 2. Else plan over S (every action after the pick over S; the pick over S | U). No placement
    fits S: the task cannot be done ("not_solvable"), and nothing moves. A plan over S fixes the
    pick.
@@ -566,6 +567,7 @@ class Pipeline:
         model, executor = run.model, run.executor
         replans = 0
         handed_off = False  # a re-plan after the handoff is still a hoff-place
+        hand_picked = False  # ... and one after a pick by the hand a hand-place
         start = 0  # the action a run starts from (the rest of a plan kept after an overload)
         check_load = True  # the weighing after the lift may stop the plan (not after a re-grasp)
         while True:
@@ -576,8 +578,10 @@ class Pipeline:
             )
             start = 0
             result.executed_plans.append((plan, report.actions_done))
-            handed_off = handed_off or any(
-                a.type == "handoff" for a in plan.actions[: report.actions_done]
+            done = plan.actions[: report.actions_done]
+            handed_off = handed_off or any(a.type == "handoff" for a in done)
+            hand_picked = hand_picked or any(
+                a.type == "attach" and a.arm != executor.vacuum_arm for a in done
             )
             if report.status == "replan" and replans < self.config.execution.max_replans:
                 replans += 1
@@ -618,7 +622,7 @@ class Pipeline:
             if report.status == "replan":
                 report = ExecutionReport("tracking_failure", report.actions_done,
                                          "the object kept moving in the hand")  # fmt: skip
-            mode = "hoff-place" if handed_off else plan.mode
+            mode = "hoff-place" if handed_off else "hand-place" if hand_picked else plan.mode
             result.mode = prefix + mode if report.status == "done" else None
             if report.status == "done":
                 result.planned_release_height = float(plan.release_height)

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from .. import _core
+
 
 @dataclass(frozen=True)
 class DepthNoiseConfig:
@@ -84,7 +86,9 @@ class VacuumConfig:
     shear_coefficient: float = 0.8  # shear capacity = this x holding_force
     moment_capacity: float = 1.0  # bending/twisting moment the seal holds, N m
     attach_distance: float = 0.004  # the cup's face must be this close to a surface, metres
-    max_axis_angle_deg: float = 15.0  # tool axis vs. surface normal, degrees
+    # What the cup needs to seal on the true surface under it: the model the grasp sampler judges
+    # S with (cplace.assess_seal), with the same tolerances.
+    seal: _core.SuctionSealParams = field(default_factory=_core.SuctionSealParams)
     overload_time: float = 0.03  # overload sustained this long (seconds) breaks the seal
     seal_time: float = 0.1  # after attaching, loads are not judged for this long (seconds)
     # "bellows": the seal is a pivot at the cup's face with the bellows' springs about it, and

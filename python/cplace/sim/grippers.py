@@ -8,12 +8,63 @@ from collections.abc import Callable
 import numpy as np
 import pybullet as pb
 
+from .. import _core
 from .config import FingerConfig, VacuumConfig
 from .physics import Physics, matrix_to_pose
 from .robot import ARM_SPECS, FINGER_JOINTS, FINGER_MAX_OPENING, RobotBody
 from .scene import Scene
 
 CUP_LINK = "left_suction_cup"
+# The seal model's rays start this far behind the cup's face (a convex surface stands into the
+# cup) and reach this far along the axis, metres.
+RAY_START = 0.02
+RAY_LENGTH = 0.04
+
+
+def _ray_origins(cup_radius: float) -> np.ndarray:
+    """Origins of the rays that sample the surface under the cup, in the tool's frame: the axis
+    and 16 rays on each of five rings out to the lip, RAY_START behind the face."""
+    angles = np.linspace(0.0, 2 * np.pi, 16, endpoint=False)
+    rings = [np.zeros((1, 2))] + [
+        cup_radius * f * np.column_stack((np.cos(angles), np.sin(angles)))
+        for f in (0.25, 0.5, 0.75, 0.9, 1.0)
+    ]
+    xy = np.vstack(rings)
+    return np.column_stack((xy, np.full(len(xy), -RAY_START)))
+
+
+def surface_under(
+    vertices: np.ndarray, triangles: np.ndarray, xy: np.ndarray, z_min: float, z_max: float
+) -> np.ndarray:
+    """Where lines parallel to z through the points `xy` (Kx2) first meet a triangle mesh
+    (`vertices` Nx3 in the lines' frame) between `z_min` and `z_max`: the hits, one per line that
+    meets it (Mx3)."""
+    tri = vertices[np.asarray(triangles)]  # T x 3 x 3
+    low, high = tri.min(axis=1), tri.max(axis=1)
+    reach = np.abs(xy).max() if len(xy) else 0.0
+    keep = (
+        (high[:, 2] >= z_min) & (low[:, 2] <= z_max)
+        & np.all(high[:, :2] >= -reach, axis=1) & np.all(low[:, :2] <= reach, axis=1)
+    )  # fmt: skip
+    tri = tri[keep]
+    if len(tri) == 0 or len(xy) == 0:
+        return np.zeros((0, 3))
+    # Triangles seen edge-on along z are met by no line.
+    edge = tri[:, 1:, :2] - tri[:, :1, :2]
+    det = edge[:, 0, 0] * edge[:, 1, 1] - edge[:, 0, 1] * edge[:, 1, 0]
+    tri, det = tri[np.abs(det) > 1e-14], det[np.abs(det) > 1e-14]
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    # Barycentric coordinates of each line's point in each triangle's xy projection.
+    v0, v1 = (b - a)[:, :2], (c - a)[:, :2]
+    d = xy[:, None, :] - a[None, :, :2]  # K x T x 2
+    u = (d[..., 0] * v1[:, 1] - d[..., 1] * v1[:, 0]) / det
+    v = (v0[:, 0] * d[..., 1] - v0[:, 1] * d[..., 0]) / det
+    inside = (u >= -1e-12) & (v >= -1e-12) & (u + v <= 1 + 1e-12)
+    z = a[:, 2] + u * (b - a)[:, 2] + v * (c - a)[:, 2]  # K x T
+    z = np.where(inside & (z >= z_min) & (z <= z_max), z, np.inf)
+    first = z.min(axis=1)
+    hit = np.isfinite(first)
+    return np.column_stack((xy[hit], first[hit]))
 
 
 def _object_contact_links(robot: RobotBody, arm: str, engaged: bool) -> set[int]:
@@ -49,6 +100,8 @@ class Vacuum:
         self._robot = robot
         self._scene = scene
         self._cup = robot.link_index(CUP_LINK)
+        # The rays that sample the true surface under the cup, for the seal model.
+        self._ray_origins = _ray_origins(config.seal.cup_radius)
         self.on = False  # the vacuum is switched on
         self._constraint: int | None = None  # the seal, while it holds the object
         self._bellows = config.compliance == "bellows"
@@ -174,11 +227,6 @@ class Vacuum:
         T_tip = self._robot.tool_pose("left")
         axis = T_tip[:3, 2]
         best = min(points, key=lambda c: c[8])
-        outward = np.asarray(best[7])  # contactNormalOnB: from B (the object) towards A (the cup)
-        # The cup's axis must point into the surface: against the surface's outward normal.
-        angle = math.degrees(math.acos(np.clip(np.dot(axis, -outward), -1, 1)))
-        if angle > v.max_axis_angle_deg:
-            return
         # The face of the cup must be what touches: the contact lies near the tool axis' tip.
         contact = np.asarray(best[6])
         offset = contact - T_tip[:3, 3]
@@ -187,9 +235,25 @@ class Vacuum:
             or np.linalg.norm(offset - np.dot(offset, axis) * axis) > 0.012
         ):
             return
+        # And the surface under it must be one the cup seals on (the sampler's model).
+        if not self.assess(T_tip).seals:
+            return
         self._seal_at(contact)
         self._attached_at = self._physics.time
         self._overload = 0.0
+
+    def assess(self, T_world_tip: np.ndarray | None = None) -> _core.SealAssessment:
+        """The seal model (`cplace.assess_seal`, the grasp sampler's) on the object's true
+        surface under the cup with its face at `T_world_tip` (the left tool's frame: +z the
+        cup's axis into the surface; default: where the cup is now). The surface is sampled by
+        rays along the axis, on rings out to beyond the lip, onto the object's surface mesh."""
+        T_tip = self._robot.tool_pose("left") if T_world_tip is None else T_world_tip
+        T_tip_object = np.linalg.inv(np.asarray(T_tip)) @ self._scene.object_pose()
+        shape = self._scene.truth.shape
+        vertices = shape.surface_vertices @ T_tip_object[:3, :3].T + T_tip_object[:3, 3]
+        points = surface_under(vertices, shape.surface_triangles, self._ray_origins[:, :2],
+                               -RAY_START, RAY_LENGTH - RAY_START)  # fmt: skip
+        return _core.assess_seal(points, self._config.seal)
 
     def _seal_at(self, point) -> None:
         """Seals the object to the cup as they are now, the seal at the world `point`."""

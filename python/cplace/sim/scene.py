@@ -10,7 +10,14 @@ import numpy as np
 import pybullet as pb
 
 from cplace import Environment, Opening
-from cplace.objects import ObjectShape, StablePose, builtin_object, load_mesh_object, stable_poses
+from cplace.objects import (
+    BUILTIN_OBJECTS,
+    ObjectShape,
+    StablePose,
+    builtin_object,
+    load_mesh_object,
+    stable_poses,
+)
 from cplace.objects.library import with_mass
 
 from .config import ObjectConfig, SceneConfig, WorldConfig
@@ -42,7 +49,11 @@ def object_from_config(config: ObjectConfig) -> ObjectShape:
     if config.mesh is not None:
         if config.size is None:
             raise ValueError("object.size: required with object.mesh (largest extent, metres)")
-        return load_mesh_object(config.mesh, config.size, config.mass if config.mass else 0.3)
+        # A built-in's name (the default) does not name a user mesh: its file's name does.
+        name = None if config.name in BUILTIN_OBJECTS else config.name
+        return load_mesh_object(
+            config.mesh, config.size, config.mass if config.mass else 0.3, name=name
+        )
     shape = builtin_object(config.name)
     return with_mass(shape, config.mass) if config.mass is not None else shape
 
@@ -218,7 +229,9 @@ class Scene:
         the pick region (each fixed where the configuration says), lets it settle (`settle(n)`
         runs n physics steps) and returns the resting pose once a draw stays put."""
         scene, shape = self._config, self.truth.shape
-        poses = stable_poses(shape)
+        # A rounded object's hull is many small facets, none of which holds the centre of mass's
+        # projection by the default margin: then any that holds it (the settling judges them).
+        poses = stable_poses(shape) or stable_poses(shape, margin=0.0)
         if not poses:
             raise ValueError(f"object: {shape.name!r} has no stable resting pose")
         probabilities = np.array([p.probability for p in poses])
