@@ -118,6 +118,43 @@ TEST_F(PlaceStageTest, TheToolsBoundIsALowerBoundAndSparesTheIkOfWhatItRejects) 
   EXPECT_GT(placed, 0);
 }
 
+TEST_F(PlaceStageTest, AnInsertionWhoseToolWouldTouchTheRimStopsClearOfIt) {
+  auto search = this->search();
+  const detail::Pick p = pick_top(search);
+  const detail::PlaceStage place(search, box_.conservative);
+  // The box upright against the opening's wall (20 cm along x), 21 cm down: there the cup's
+  // 6 cm flange, 14 cm above the box's top at the release, would be in the 4 cm table top's rim.
+  Placement centred = placements().front();
+  Placement at_wall = centred;
+  const double half_gap = 0.5 * (opening_.size.x() - kBox.x()) - 0.002;
+  at_wall.T_world_object.linear() = Eigen::Matrix3d::Identity();
+  at_wall.T_world_object.translation() =
+      opening_.T_world_opening.translation() + Eigen::Vector3d(half_gap, 0.0, -0.21);
+  centred.T_world_object = at_wall.T_world_object;
+  centred.T_world_object.translation().x() -= half_gap;
+  double centre_height = 0.0, wall_height = 0.0;
+  std::vector<Action> to_centre, to_wall;
+  ASSERT_TRUE(place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, centred, to_centre,
+                    std::numeric_limits<double>::infinity(), &centre_height));
+  const bool placed = place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, at_wall, to_wall,
+                            std::numeric_limits<double>::infinity(), &wall_height);
+  if (!placed) {
+    // Rejected: the box could not go deep enough before the tool met the rim.
+    EXPECT_GE(search.stats.rejections["place: insertion blocked above the opening"], 1);
+    return;
+  }
+  // Else shortened: released higher than in the middle of the opening...
+  EXPECT_GT(wall_height, centre_height + 0.01);
+  // ... and every pose of the insertion keeps the robot clear of the cell by the planner's
+  // margin: none collides in a world whose links are grown by all but half a millimetre of it.
+  CollisionWorldParams grown = params_.world;
+  grown.mesh_padding -= 0.0005;
+  const CollisionWorld margin(*robot_, environment_, grown);
+  for (const auto& q : to_wall[1].path) {
+    EXPECT_FALSE(margin.in_collision({q, q_home_[kRight]})) << "the tool within the margin";
+  }
+}
+
 TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {
   auto search = this->search();
   const detail::Pick p = pick_top(search);

@@ -288,3 +288,23 @@ def test_trajectory_input_is_checked():
             world.execute("middle", np.zeros(7))
         with pytest.raises(ValueError, match="width"):
             world.open_fingers(0.2)
+
+
+def test_the_bellows_hold_a_light_small_object_through_the_lift_and_a_carry():
+    # A 0.14 kg box of 7 x 10 x 5 cm: about its seal its inertia is 1.7e-4 kg m^2, and the
+    # bellows' damping of 0.1 N m s applied once per 1/240 s step would overshoot and grow (the
+    # seal broke on the lift). Limited to what the step can show, the seal holds it still.
+    from cplace.objects.irregular import code_shape
+
+    shape = code_shape("box")
+    with World(upright("cracker_box", [0.47, 0.33]), shape=shape) as world:
+        _, top, attached = vacuum_pick(world, shape.extents[2])
+        assert attached
+        T_tool_object = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        world.execute(
+            "left", world.cartesian_path("left", pose(DOWN, top + np.array([0.05, -0.12, 0.15])))
+        )
+        assert world.vacuum_holding and world.vacuum_drops == 0
+        moved = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
+        error, angle = pose_error(moved, T_tool_object)
+        assert error < 0.003 and angle < np.radians(3), (error, np.degrees(angle))
