@@ -19,6 +19,15 @@ CUP_LINK = "left_suction_cup"
 # cup) and reach this far along the axis, metres.
 RAY_START = 0.02
 RAY_LENGTH = 0.04
+# The bellows' moments are applied once per physics step: their stiffness and damping are kept
+# within these shares of inertia / step² and inertia / step (about the seal), where the explicit
+# step stays stable beside the seal's constraint (at 1 and 1 a 0.14 kg box of 10 cm still
+# tipped 16 degrees and broke its seal on the lift; at 0.25 and 0.5 it holds).
+STABLE_STIFFNESS = 0.25
+STABLE_DAMPING = 0.5
+# Twisting is damped up to inertia / step: at 0.5 a sugar box the hand pushed off centre turned
+# 20 degrees on the cup (the bellows' 0.1 N m s halved), at 1 it stays square as before.
+STABLE_TWIST_DAMPING = 1.0
 
 
 def _ray_origins(cup_radius: float) -> np.ndarray:
@@ -109,7 +118,7 @@ class Vacuum:
         # the object (its centre-of-mass frame), which moves when the seal slides.
         self._R_cup_object_rest = np.eye(3)
         self._pivot_object = np.zeros(3)
-        self._inertia = (np.inf, np.inf)  # about the pivot: tilting, twisting (set when sealed)
+        self._pivot_inertias = (np.inf, np.inf)  # tilting, twisting (set when sealed)
         self.tilt = 0.0  # the bellows' tilt off the rest orientation at the last step, radians
         self._moment = np.zeros(3)  # the bellows' moment applied in the last step, N m
         self.slide = 0.0  # how far the seal has slid over the surface since it formed, metres
@@ -184,13 +193,13 @@ class Vacuum:
             R_world_object = self._scene.object_inertial_pose()[:3, :3]
             self._R_cup_object_rest = self._robot.link_pose(CUP_LINK)[:3, :3].T @ R_world_object
             self._pivot_object = np.asarray(object_point, dtype=np.float64)
-            self._inertia = self._pivot_inertia()
+            self._pivot_inertias = self._pivot_inertia()
             self.tilt = self.slide = 0.0
             self._moment = np.zeros(3)
 
     def _pivot_inertia(self) -> tuple[float, float]:
         """The object's least moment of inertia about an axis through the seal across the
-        cup's axis (tilting), and about the cup's axis through the seal (twisting), kg m^2."""
+        cup's axis (tilting on the bellows), and about the cup's axis (twisting), kg m^2."""
         shape = self._scene.truth.shape
         R_object = self._scene.object_pose()[:3, :3]  # shape.inertia is in the object's axes
         inertia = R_object @ shape.inertia @ R_object.T
@@ -225,14 +234,15 @@ class Vacuum:
         tilt = error - twist
         self.tilt = float(np.linalg.norm(tilt))
         k_tilt = v.tilt_stiffness * (10.0 if self.tilt > math.radians(v.max_tilt_deg) else 1.0)
-        # Applied once per step (explicitly), a damping above inertia / step or a stiffness above
-        # inertia / step² overshoots and grows every step: on a light, small object (a 0.14 kg
-        # box of 10 cm: 0.1 N m s against 0.04) the seal broke on the lift. Beyond those limits
-        # (about the pivot, `_seal`) the bellows are as stiff as the step can show.
-        dt, (i_tilt, i_twist) = self._physics.time_step, self._inertia
-        k_tilt, k_twist = min(k_tilt, i_tilt / dt**2), min(v.twist_stiffness, i_twist / dt**2)
-        c_tilt = min(v.angular_damping, i_tilt / dt)
-        c_twist = min(v.angular_damping, i_twist / dt)
+        # Applied once per step (explicitly), a damping near inertia / step or a stiffness near
+        # inertia / step² overshoots and grows every step: a light, small object (a 0.14 kg box
+        # of 10 cm) tipped on the bellows and broke its seal on the lift. Beyond the limits
+        # (STABLE_*, about the pivot) the bellows are as stiff as the step can show.
+        dt, (i_tilt, i_twist) = self._physics.time_step, self._pivot_inertias
+        k_tilt = min(k_tilt, STABLE_STIFFNESS * i_tilt / dt**2)
+        k_twist = min(v.twist_stiffness, STABLE_STIFFNESS * i_twist / dt**2)
+        c_tilt = min(v.angular_damping, STABLE_DAMPING * i_tilt / dt)
+        c_twist = min(v.angular_damping, STABLE_TWIST_DAMPING * i_twist / dt)
         _, w_object = self._physics(pb.getBaseVelocity, self._scene.truth.body)
         w_cup = self._physics(pb.getLinkState, self._robot.body, self._cup, 1)[7]
         relative = np.asarray(w_object) - np.asarray(w_cup)
@@ -437,21 +447,6 @@ class Fingers:
     def object_contact_links(self) -> set[int]:
         """The right arm's links that may touch the object now."""
         return _object_contact_links(self._robot, "right", self._closed)
-
-    def _pivot_inertia(self) -> tuple[float, float]:
-        """The object's least moment of inertia about an axis through the seal across the
-        cup's axis (tilting), and about the cup's axis through the seal (twisting), kg m^2."""
-        shape = self._scene.truth.shape
-        R_object = self._scene.object_pose()[:3, :3]  # shape.inertia is in the object's axes
-        inertia = R_object @ shape.inertia @ R_object.T
-        axis = self._robot.link_pose(CUP_LINK)[:3, 2]
-        # From the seal to the centre of mass, world frame (the pivot is in the inertial frame).
-        offset = self._scene.object_inertial_pose()[:3, :3] @ -self._pivot_object
-        # About the pivot: the parallel-axis term m (|d|^2 I - d d^T).
-        about = inertia + shape.mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
-        across = np.linalg.svd(np.eye(3) - np.outer(axis, axis))[0][:, :2]
-        i_tilt = float(np.linalg.eigvalsh(across.T @ about @ across).min())
-        return i_tilt, float(axis @ about @ axis)
 
     def apply_control(self) -> None:
         """Commands the fingers' joints to the target with the configured force and speed."""
