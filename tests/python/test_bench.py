@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -130,6 +131,30 @@ def test_bad_arguments_are_refused_by_name(tmp_path):
         main(["bench", "--objects", "teapot", "--out", str(tmp_path)])
     with pytest.raises(FileNotFoundError, match="path"):
         read_records(tmp_path / "nowhere")
+
+
+def test_a_folder_of_meshes_is_a_set_of_objects_for_the_benchmark(tmp_path):
+    from cplace.bench.runner import TrialKey
+    from cplace.cli import _bench_objects
+    from cplace.objects.irregular import code_shape, load_object_set, write_object_set
+
+    write_object_set([code_shape("wedge"), code_shape("torus")], tmp_path / "set")
+    names, meshes = _bench_objects(f"sugar_box,{tmp_path / 'set'}")
+    assert names == ["sugar_box", "wedge", "torus"] and len(meshes) == 2
+    s = spec(objects=tuple(names), meshes=tuple(meshes))
+    config = s.config(TrialKey("proposed", "torus", "wide", 3))["world"]["object"]
+    torus = load_object_set(tmp_path / "set")[1]
+    assert (config["name"], config["mesh"], config["size"], config["mass"]) == (
+        "torus", str(torus.mesh), torus.size, torus.mass,
+    )  # fmt: skip
+    assert s.config(TrialKey("proposed", "sugar_box", "wide", 3))["world"]["object"]["mesh"] is None
+    assert s.base_dict()["meshes"][0]["name"] == "wedge"
+    with pytest.raises(ValueError, match="objects"):
+        spec(objects=("torus",))  # not without its mesh
+    with pytest.raises(ValueError, match="built-in"):
+        spec(meshes=(replace(meshes[0], name="sugar_box"),))
+    with pytest.raises(SystemExit, match="--objects"):
+        _bench_objects(str(tmp_path / "empty.obj"))
 
 
 def test_a_malformed_line_inside_the_records_is_an_error(tmp_path):

@@ -16,6 +16,7 @@ from typing import Literal
 import numpy as np
 
 from ..config import from_dict, to_dict
+from ..objects import BUILTIN_OBJECTS
 from ..pipeline import METHODS as METHOD_DESCRIPTIONS
 from ..pipeline import Pipeline, PipelineConfig, shape_displacement
 from ..sim import SimulatedRobot, World, WorldConfig
@@ -206,8 +207,9 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
     world_cfg = config.world
     record = TrialRecord(
         method=config.method,
+        # A user mesh by its own name (a benchmark's object set names them), else by its path.
         object=world_cfg.object.name
-        if world_cfg.object.mesh is None
+        if world_cfg.object.mesh is None or world_cfg.object.name not in BUILTIN_OBJECTS
         else str(world_cfg.object.mesh),
         opening=_opening_name(world_cfg.scene),
         seed=world_cfg.seed,
