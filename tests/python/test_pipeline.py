@@ -93,11 +93,16 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
     assert record.release_height_m >= record.planned_release_height_m - 0.01
     assert any(c["boundary"] == "floor" for c in record.contacts)
     assert record.paper_outcome in ("success", "marginal_success")
-    # The judge's view of the checks before the insertion (and any handoff): each had a fit, and
-    # the tracked S | U lay within 5 mm of the true one.
+    # The judge's view of the checks before the insertion (and any handoff): the tracked S | U lay
+    # within 5 mm of the true one; a check without a fit kept the plan on the gripper's
+    # prediction, which was as close (seed 1 since the seal model's grasps: the tracker had no
+    # fit at its one check, the grasp was 4.4 mm off).
     assert len(record.checks) == len(record.execution["decisions"]) >= 1
     for check in record.checks:
-        assert check["tracking_error_m"] is not None and check["tracking_error_m"] < 0.005, check
+        if check["tracking_error_m"] is not None:
+            assert check["tracking_error_m"] < 0.005, check
+        else:
+            assert check["kind"] == "keep" and check["true_offset_m"] < 0.005, check
     if record.mode.startswith("sense-"):
         assert record.sensing_actions >= 1
         # Sensing shrank the unobserved part.

@@ -92,9 +92,10 @@ def _rotation_vector(R: np.ndarray) -> np.ndarray:
 
 
 class Vacuum:
-    """The suction cup of the vacuum grasps (paper Sec. V): it seals on a surface that its face
-    meets squarely and holds the object by that seal, and the seal breaks when the pull, shear
-    and moment on it exceed its capacity for long enough (the object drops).
+    """The suction cup of the vacuum grasps (paper Sec. V): it seals where its face is pressed on
+    a surface that the seal model (`cplace.assess_seal`, the grasp sampler's) accepts on the
+    object's true surface (`assess`), holds the object by that seal, and the seal breaks when
+    the pull, shear and moment on it exceed its capacity for long enough (the object drops).
 
     The cup complies as a bellows does (`VacuumConfig.compliance = "bellows"`): the seal is a
     pivot at the cup's face about which the object tilts and twists against the bellows'
