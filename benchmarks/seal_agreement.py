@@ -14,28 +14,15 @@ import argparse
 import collections
 from pathlib import Path
 
-from cplace import _core
+from cplace.bench.seal import judged_grasps
 from cplace.objects.irregular import development_set
 from cplace.pipeline.config import PipelineConfig
-from cplace.sim import World, WorldConfig
-from cplace.sim.interface import SimulatedRobot
 
 
 def judged(shape, seed: int, top: int, config: PipelineConfig) -> tuple[int, collections.Counter]:
     """(how many vacuum grasps the sampler returned, the cup's verdicts on the top ones)."""
-    with World(WorldConfig(seed=seed), shape=shape) as world:
-        robot = SimulatedRobot(world)
-        frame = robot.first_view()
-        model = _core.ObjectModel.from_view(
-            frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
-            robot.table_height, config.perception,
-        )  # fmt: skip
-        grasps = _core.VacuumGraspSampler(config.grasps.vacuum).sample(model, True, seed)
-        verdicts = collections.Counter(
-            world.vacuum.assess(model.T_world_object @ g.T_object_tool).verdict
-            for g in grasps[:top]
-        )
-        return len(grasps), verdicts
+    count, pairs = judged_grasps(shape, seed, top, config)
+    return count, collections.Counter(a.verdict for _, a in pairs)
 
 
 def main() -> None:

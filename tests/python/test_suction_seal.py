@@ -9,6 +9,7 @@ import trimesh
 
 import cplace
 from cplace import _core
+from cplace.bench.seal import judged_grasps
 from cplace.objects import load_mesh_object
 from cplace.objects.irregular import (
     CODE_SHAPES,
@@ -17,10 +18,7 @@ from cplace.objects.irregular import (
     load_object_set,
     write_object_set,
 )
-from cplace.pipeline.config import PipelineConfig
-from cplace.sim import World, WorldConfig
 from cplace.sim.grippers import surface_under
-from cplace.sim.interface import SimulatedRobot
 
 
 def disc(f, radius=0.012, spacing=0.001):
@@ -68,16 +66,7 @@ KNOWN = ("sphere", "cylinder", "torus", "box", "wedge")
 def _sampled_and_sealed(shape, seed: int, top: int = 20):
     """The sampler's top vacuum grasps on the first view's S, each with the simulated cup's
     judgement of the true surface at the grasp's pose."""
-    config = PipelineConfig()
-    with World(WorldConfig(seed=seed), shape=shape) as world:
-        robot = SimulatedRobot(world)
-        frame = robot.first_view()
-        model = _core.ObjectModel.from_view(
-            frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera,
-            robot.table_height, config.perception,
-        )  # fmt: skip
-        grasps = _core.VacuumGraspSampler(config.grasps.vacuum).sample(model, True, seed)[:top]
-        return [(g, world.vacuum.assess(model.T_world_object @ g.T_object_tool)) for g in grasps]
+    return judged_grasps(shape, seed, top)[1]
 
 
 @pytest.mark.parametrize("name", KNOWN)
