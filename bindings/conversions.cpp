@@ -87,6 +87,19 @@ Eigen::Isometry3d pose_from_array(const py::handle& object, const std::string& n
   }
 }
 
+Eigen::Matrix3d matrix3_from_array(const py::handle& object, const std::string& name) {
+  const char* expected = "a 3x3 rotation matrix";
+  const py::array array = as_array(object, name, expected);
+  if (array.ndim() != 2 || array.shape(0) != 3 || array.shape(1) != 3) {
+    throw py::value_error(name + ": expected " + expected + ", got shape " + shape_of(array));
+  }
+  const auto typed = as_typed<double>(array, name, expected);
+  const Eigen::Matrix3d matrix =
+      Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(typed.data());
+  if (!matrix.allFinite()) throw py::value_error(name + ": expected finite entries");
+  return matrix;
+}
+
 std::optional<Eigen::Isometry3d> optional_pose_from_array(const py::handle& object,
                                                           const std::string& name) {
   if (object.is_none()) return std::nullopt;

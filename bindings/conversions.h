@@ -23,6 +23,9 @@ MaskImage mask_from_array(const pybind11::handle& array, const std::string& name
 /// 4×4 rigid transform with finite entries.
 Eigen::Isometry3d pose_from_array(const pybind11::handle& array, const std::string& name);
 
+/// A 3x3 array of finite numbers (whether it is a rotation is the caller's to check).
+Eigen::Matrix3d matrix3_from_array(const pybind11::handle& array, const std::string& name);
+
 /// As pose_from_array, or nullopt for None.
 std::optional<Eigen::Isometry3d> optional_pose_from_array(const pybind11::handle& array,
                                                           const std::string& name);

@@ -29,6 +29,13 @@ void bind_placement_generator(py::module_& m) {
           "model"_a, "opening"_a, "conservative"_a = true,
           "Candidate placements over S u U (conservative) or S.")
       .def(
+          "generate",
+          [](const PlacementGenerator& self, const ObjectModel& model, const PlacementTask& task,
+             bool conservative) { return self.generate(model, task, conservative); },
+          "model"_a, "task"_a, "conservative"_a = true,
+          "Candidate placements for a task (an opening, a table region, a slot; with its\n"
+          "orientation constraint) over S u U (conservative) or S.")
+      .def(
           "generate_for_box",
           [](const PlacementGenerator& self, const py::object& pose, const Eigen::Vector3d& extents,
              const Opening& opening) {
@@ -39,7 +46,17 @@ void bind_placement_generator(py::module_& m) {
           },
           "pose"_a, "extents"_a, "opening"_a,
           "Candidate placements for an enclosing box given by its pose (4x4, box to object) and\n"
-          "side lengths.");
+          "side lengths.")
+      .def(
+          "generate_for_box",
+          [](const PlacementGenerator& self, const py::object& pose, const Eigen::Vector3d& extents,
+             const PlacementTask& task) {
+            OrientedBox box;
+            box.pose = pose_from_array(pose, "pose");
+            box.extents = extents;
+            return self.generate(box, task);
+          },
+          "pose"_a, "extents"_a, "task"_a);
 }
 
 }  // namespace cplace::bindings

@@ -373,8 +373,26 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     picks.emplace_back(held, p);
     if (place_directly(held, p)) return finish(PlanStatus::kSolved);
   }
+  // A grasp with which the tool or the object would collide at every pre-place pose (the tool and
+  // the object alone, step by step as the place stage checks them: PlaceStage::release_bound, no
+  // inverse kinematics) can place nothing directly — in a flip the cup ends under the object. Its
+  // pick, the expensive part, waits for the handoffs, which try the grasps in the same order.
+  const auto places_nowhere = [&](const Grasp& g) {
+    const Eigen::Isometry3d T_tool_object = g.T_object_tool.inverse();
+    return std::none_of(placements.begin(), placements.end(), [&](const Placement& placement) {
+      return std::isfinite(place.release_bound(kLeft, T_tool_object, placement, false));
+    });
+  };
+  std::vector<const Grasp*> deferred;    // in the grasps' order, each before the later picks
+  std::vector<std::size_t> deferred_at;  // how many picks preceded it
   for (const Grasp* g : vacuum) {
     if (search.out_of_time()) break;
+    if (!pick_only && places_nowhere(*g)) {
+      search.reject("place: the grasp reaches no placement (tried with handoffs)");
+      deferred.push_back(g);
+      deferred_at.push_back(picks.size());
+      continue;
+    }
     ++search.stats.grasps_tried;
     auto p = pick(*g);
     if (!p) continue;
@@ -393,7 +411,15 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // placements; handoffs, the other way to let go lower, get a budget of their own.
   if (fingers.empty() || search.time_left() <= 0.0) return conclude();
   search.renew(params_.release_search_placements);
-  if (picks.empty()) {  // no vacuum pick at all: no handoff either
+  // The picks in the grasps' order, a deferred grasp's still to be made (nullopt).
+  std::vector<std::pair<const Grasp*, std::optional<Pick>>> order;
+  for (std::size_t i = 0, next = 0; i <= picks.size(); ++i) {
+    for (; next < deferred.size() && deferred_at[next] == i; ++next) {
+      order.emplace_back(deferred[next], std::nullopt);
+    }
+    if (i < picks.size()) order.emplace_back(picks[i].first, std::move(picks[i].second));
+  }
+  if (order.empty()) {  // no vacuum pick at all: no handoff either
     if (!best && conservative && params_.hand_picks && hand_pick_place()) {
       return finish(PlanStatus::kSolved);
     }
@@ -418,7 +444,14 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   const auto no_hand_goes_lower = [&] {
     return std::all_of(fingers.begin(), fingers.end(), hand_cannot_go_lower);
   };
-  for (auto& [g, p] : picks) {
+  for (auto& [g, maybe] : order) {
+    if (!maybe) {
+      if (search.out_of_time()) return conclude();
+      ++search.stats.grasps_tried;
+      maybe = pick(*g);
+      if (!maybe) continue;
+    }
+    const Pick& p = *maybe;
     for (int h = 0; h < params_.handoff_samples; ++h) {
       if (search.out_of_time() || no_hand_goes_lower()) return conclude();
       ++search.stats.handoffs_tried;

@@ -48,9 +48,9 @@ double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object, const 
 }
 
 double PlaceStage::release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
-                                 const Placement& placement) const {
+                                 const Placement& placement, bool bisect) const {
   const char* why = nullptr;
-  return bound(arm, T_tool_object, descent(T_tool_object, placement), true, &why);
+  return bound(arm, T_tool_object, descent(T_tool_object, placement), bisect, &why);
 }
 
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,

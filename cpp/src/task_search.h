@@ -191,9 +191,11 @@ class PlaceStage {
                   double* release_height = nullptr) const;
   /// The lowest release at `placement` that the tool and the object alone allow (no inverse
   /// kinematics; the rest of the arm can only stop the insertion higher): a lower bound of the
-  /// release height operator() finds, infinity when they cannot go deep enough.
-  double release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
-                       const Placement& placement) const;
+  /// release height operator() finds, infinity when they cannot go deep enough. `bisect`: the
+  /// first collision along the insertion found by bisection (fast; exact when the collisions
+  /// along it are one interval), else step by step as operator() does (its verdict exactly).
+  double release_bound(int arm, const Eigen::Isometry3d& T_tool_object, const Placement& placement,
+                       bool bisect = true) const;
 
  private:
   /// The placement's straight descent, and what its checks compare with.

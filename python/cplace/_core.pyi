@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealAssessment', 'SealCapacity', 'SuctionSealParams', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'assess_seal', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
+__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientationConstraint', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'PlacementTask', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealAssessment', 'SealCapacity', 'SuctionSealParams', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'assess_seal', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
 class CameraIntrinsics:
     """
     Pinhole camera intrinsics (OpenCV convention: x right, y down, z forward; pixel (u, v) = (column, row)).
@@ -600,6 +600,88 @@ class Opening:
         """
         side lengths along x and y, metres
         """
+class OrientationConstraint:
+    """
+    The object's orientation at its placement: the object frame's world rotation within
+    `tolerance` (radians) of R_world_object, or with free_yaw any turn of it about the world
+    vertical (only which way of the object points up is fixed).
+    """
+    @staticmethod
+    def relative(R_world_object_initial: typing.Any, R_world_turn: typing.Any, free_yaw: bool = False, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.17453292519943295) -> OrientationConstraint:
+        """
+        R_world_turn (a world-frame turn) applied to the object's initial orientation: upside
+        down is a half turn about a horizontal axis with free_yaw.
+        """
+    def __init__(self, R_world_object: typing.Any, free_yaw: bool = False, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.17453292519943295) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def error(self, R_world_object: typing.Any) -> float:
+        """
+        Radians from this rotation to the nearest allowed one.
+        """
+    def satisfied(self, R_world_object: typing.Any) -> bool:
+        ...
+    @property
+    def R_world_object(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
+        ...
+    @property
+    def free_yaw(self) -> bool:
+        ...
+    @property
+    def tolerance(self) -> float:
+        """
+        radians
+        """
+class PlacementTask:
+    """
+    Where the object must end and how it must be turned: an opening (kind 'opening', the
+    paper's task), a region of the table top ('table') or a slot between two walls on it
+    ('slot'), each entered from above; with an optional OrientationConstraint.
+    """
+    @staticmethod
+    def in_slot(T_world_region: typing.Any, size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"], height: typing.SupportsFloat | typing.SupportsIndex) -> PlacementTask:
+        """
+        A slot on the table top between two walls `height` tall along its y sides.
+        """
+    @staticmethod
+    def into_opening(opening: Opening) -> PlacementTask:
+        ...
+    @staticmethod
+    def on_table(T_world_region: typing.Any, size: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[2, 1]"]) -> PlacementTask:
+        """
+        A rectangle of the table top: T_world_region at its centre in the table's top
+        surface (z up), size its sides (x, y) in metres.
+        """
+    def __repr__(self) -> str:
+        ...
+    def contains(self, points_world: typing.Any, tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        Per point (Nx3, world): inside the region's volume grown by tolerance.
+        """
+    def with_orientation(self, orientation: OrientationConstraint | None) -> PlacementTask:
+        """
+        A copy with this orientation constraint (None: none).
+        """
+    @property
+    def T_world_region(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        The region's frame (the opening's for an opening).
+        """
+    @property
+    def kind(self) -> str:
+        ...
+    @property
+    def opening(self) -> typing.Any:
+        ...
+    @property
+    def orientation(self) -> OrientationConstraint | None:
+        ...
+    @property
+    def region_size(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Footprint (x, y) and height (z; an opening's: its depth), metres.
+        """
 class Placement:
     """
     A candidate target pose of the object in the receptacle.
@@ -1167,15 +1249,26 @@ class PlacementGenerator:
     """
     def __init__(self, params: PlacementParams = ...) -> None:
         ...
+    @typing.overload
     def generate(self, model: ObjectModel, opening: Opening, conservative: bool = True) -> list[Placement]:
         """
         Candidate placements over S u U (conservative) or S.
         """
+    @typing.overload
+    def generate(self, model: ObjectModel, task: PlacementTask, conservative: bool = True) -> list[Placement]:
+        """
+        Candidate placements for a task (an opening, a table region, a slot; with its
+        orientation constraint) over S u U (conservative) or S.
+        """
+    @typing.overload
     def generate_for_box(self, pose: typing.Any, extents: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], opening: Opening) -> list[Placement]:
         """
         Candidate placements for an enclosing box given by its pose (4x4, box to object) and
         side lengths.
         """
+    @typing.overload
+    def generate_for_box(self, pose: typing.Any, extents: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], task: PlacementTask) -> list[Placement]:
+        ...
     @property
     def params(self) -> PlacementParams:
         ...

@@ -39,12 +39,91 @@ def _world_config(args: argparse.Namespace):
             "mass": args.object_mass,
         }
     )
+    _apply_task(data, args)
+    if getattr(args, "initial_yaw", None) is not None:
+        data["scene"]["initial_yaw_deg"] = args.initial_yaw
+    elif args.object in HIDDEN_HANDLE and args.object_mesh is None:
+        _hide_the_handle(data, args)
+    if getattr(args, "resting_face", None) is not None:
+        data["scene"]["resting_face_normal"] = _vector(args.resting_face, "--resting-face")
+    elif getattr(args, "task", None) == "flip" and data["scene"]["resting_face_normal"] is None:
+        data["scene"]["resting_face_normal"] = _flip_resting_face(from_dict(WorldConfig, data))
     _apply_sensor(data, args)
     if args.width is not None:
         data["camera"]["width"] = args.width
     if args.height is not None:
         data["camera"]["height"] = args.height
     return from_dict(WorldConfig, data)
+
+
+# The mugs of the paper's demonstration: upright, the handle (+x of the mug's frame) turned away
+# from the sensor; seen from the front-48 mount, none of it shows (from high-80, 5 % of the
+# handle's surface shows over the rim). The mug without a handle stands the same way.
+HIDDEN_HANDLE = ("mug", "mug_no_handle")
+
+
+def _hide_the_handle(world: dict, args: argparse.Namespace) -> None:
+    """The mug demonstration's scene: front-48 unless --sensor is given, the mug upright at the
+    pick region's centre (or --config's initial_xy), yawed so that its handle faces away from
+    the sensor."""
+    import math
+
+    from cplace.sim import SENSOR_PRESETS
+
+    if getattr(args, "sensor", None) is None:
+        args.sensor = "front-48"
+    camera = SENSOR_PRESETS[args.sensor]["position"]
+    scene = world["scene"]
+    x, y = scene["initial_xy"] or scene["pick_region_center"]
+    scene["initial_xy"] = [x, y]
+    scene["resting_face_normal"] = [0.0, 0.0, -1.0]
+    scene["initial_yaw_deg"] = math.degrees(math.atan2(y - camera[1], x - camera[0]))
+
+
+def _vector(text: str, argument: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not any(values):
+        raise SystemExit(f"{argument}: expected three numbers X,Y,Z, not all 0, got {text!r}")
+    return values
+
+
+def _flip_resting_face(config) -> list[float]:
+    """The face the flip demonstration starts on: the object on its side (its middle extent up).
+    Lying on its largest face, a box is flipped only with the cup or a finger under it: the top
+    face it must end on is the only pair of faces the hand spans (README, "Placement tasks")."""
+    import numpy as np
+
+    from cplace.sim.scene import object_from_config
+
+    extents = np.asarray(object_from_config(config.object).extents)
+    normal = np.zeros(3)
+    normal[int(np.argsort(extents)[1])] = -1.0
+    return normal.tolist()
+
+
+# --task: the region and the turn of cplace.sim.TaskConfig ("flip": upside down on the table).
+TASK_PRESETS = {
+    "opening": {"region": "opening"},
+    "table": {"region": "table"},
+    "slot": {"region": "slot"},
+    "flip": {"region": "table", "turn": "upside_down"},
+}
+
+
+def _apply_task(world: dict, args: argparse.Namespace) -> None:
+    """--task-file (a TaskConfig YAML), then --task and --turn over a world configuration."""
+    from cplace.config import load_yaml, to_dict
+    from cplace.sim import TaskConfig
+
+    if getattr(args, "task_file", None):
+        world["task"] = to_dict(load_yaml(TaskConfig, args.task_file))
+    if getattr(args, "task", None) is not None:
+        world["task"] = {**to_dict(TaskConfig()), **TASK_PRESETS[args.task]}
+    if getattr(args, "turn", None) is not None:
+        world["task"]["turn"] = args.turn
 
 
 def _apply_sensor(world: dict, args: argparse.Namespace) -> None:
@@ -69,7 +148,7 @@ def _render_scene(args: argparse.Namespace) -> int:
     config = _world_config(args)
     with World(config) as world:
         frame = world.capture(rgb=True)
-        path = save_scene_picture(frame, world.opening, args.out)
+        path = save_scene_picture(frame, world.task, args.out)
         # Facts about the scene. The object's shape is printed from the judge's side: the
         # pipeline would see only the frame, the table height and the opening.
         shape = world.judge.object_shape
@@ -335,6 +414,7 @@ def _add_scene_arguments(
     parser: argparse.ArgumentParser, out: str, opening: str = "wide", out_help: str = "picture"
 ) -> None:
     from cplace.objects import BUILTIN_OBJECTS
+    from cplace.sim.config import TASK_TURNS
 
     parser.add_argument(
         "--object",
@@ -349,6 +429,34 @@ def _add_scene_arguments(
     parser.add_argument("--object-mass", type=float, default=None, help="object mass, kg")
     parser.add_argument(
         "--opening", default=opening, choices=["wide", "narrow"], help=f"default: {opening}"
+    )
+    parser.add_argument(
+        "--task",
+        default=None,
+        choices=sorted(TASK_PRESETS),
+        help="the placement task: 'opening' (the default: into the receptacle), 'table' (a "
+        "region of the table top), 'slot' (between two walls on it), 'flip' (upside down on the "
+        "table)",
+    )
+    parser.add_argument(
+        "--turn",
+        default=None,
+        choices=sorted(TASK_TURNS),
+        help="the object's orientation at the end, relative to its initial pose",
+    )
+    parser.add_argument("--task-file", default=None, help="a TaskConfig YAML file")
+    parser.add_argument(
+        "--resting-face",
+        default=None,
+        help="X,Y,Z: the object's initial resting face, by its outward normal in the object's "
+        "frame (default: drawn from the seed; for --task flip, the object on its side)",
+    )
+    parser.add_argument(
+        "--initial-yaw",
+        type=float,
+        default=None,
+        help="the object's initial yaw, degrees (default: drawn from the seed; for the mugs in "
+        "`demo`, the yaw that turns the handle away from the sensor)",
     )
     parser.add_argument("--seed", type=int, default=0)
     _add_sensor_argument(parser)

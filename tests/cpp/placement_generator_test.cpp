@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
 #include <set>
 #include <stdexcept>
 
@@ -81,6 +83,112 @@ TEST(PlacementGenerator, NothingFitsATooSmallOpeningAndBadInputIsRefused) {
   PlacementParams bad;
   bad.min_clearance = -0.01;
   EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+Eigen::Isometry3d region_frame(double yaw) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(0.55, -0.2, 0.75);
+  return T;
+}
+
+// A box lying yawed by 20 degrees on the table, as the first view found it: its z side up.
+OrientedBox lying_box() {
+  OrientedBox box;
+  box.extents = Eigen::Vector3d(0.16, 0.06, 0.21);
+  box.pose.linear() = Eigen::AngleAxisd(0.35, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return box;
+}
+
+TEST(PlacementTask, OnATableRegionTheBoxRestsOnTheTopInsideTheFootprint) {
+  const OrientedBox box = lying_box();
+  const PlacementTask task = PlacementTask::on_table(region_frame(0.3), {0.25, 0.25});
+  const auto placements = PlacementGenerator().generate(box, task);
+  // Footprints that fit 25 x 25 cm: 16 x 6, 16 x 21, 6 x 21 in both turns: six faces down, two
+  // quarter turns of the footprint each that fit, times two half turns: 24 - nothing excluded.
+  EXPECT_EQ(placements.size(), 24u);
+  for (const auto& p : placements) {
+    // Every corner of the box inside the region's volume, the lowest ones on the table top.
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int corner = 0; corner < 8; ++corner) {
+      const Eigen::Vector3d local(((corner & 1) ? 0.5 : -0.5) * box.extents.x(),
+                                  ((corner & 2) ? 0.5 : -0.5) * box.extents.y(),
+                                  ((corner & 4) ? 0.5 : -0.5) * box.extents.z());
+      const Eigen::Vector3d world = p.T_world_object * box.pose * local;
+      EXPECT_TRUE(task.contains(world, 1e-9)) << world.transpose();
+      lowest = std::min(lowest, world.z());
+    }
+    EXPECT_NEAR(lowest, 0.75, 1e-9);
+    EXPECT_TRUE(std::isinf(p.clearance.z()));
+  }
+}
+
+TEST(PlacementTask, UpsideDownCandidatesTurnTheInitialUpDownAndNothingElse) {
+  const OrientedBox box = lying_box();
+  const Eigen::Matrix3d R_initial = Eigen::Matrix3d::Identity();  // the object frame at the start
+  const Eigen::Matrix3d half_turn =
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const double tolerance = 5.0 * M_PI / 180.0;
+  const auto constraint = OrientationConstraint::relative(R_initial, half_turn, true, tolerance);
+  const PlacementTask task =
+      PlacementTask::on_table(region_frame(0.3), {0.25, 0.25}).with_orientation(constraint);
+  const auto placements = PlacementGenerator().generate(box, task);
+  // The box rests on its former top face, in the four turns that align it with the region (its
+  // 16 x 6 cm footprint fits every way).
+  ASSERT_EQ(placements.size(), 4u);
+  for (const auto& p : placements) {
+    const Eigen::Vector3d up_then = R_initial.transpose() * Eigen::Vector3d::UnitZ();
+    EXPECT_NEAR((p.T_world_object.linear() * up_then).z(), -1.0, 1e-9);
+    EXPECT_TRUE(constraint.satisfied(p.T_world_object.linear()));
+    // Aligned with the region: the box's sides along the region's axes.
+    const Eigen::Matrix3d R =
+        region_frame(0.3).linear().transpose() * p.T_world_object.linear() * box.pose.linear();
+    EXPECT_NEAR(R.cwiseAbs().maxCoeff(), 1.0, 1e-9);
+    EXPECT_NEAR(R.cwiseAbs().rowwise().sum().sum(), 3.0, 1e-9);
+  }
+  // Not flipped is refused, by the error that the judge uses too.
+  EXPECT_NEAR(constraint.error(R_initial), M_PI, 1e-9);
+  EXPECT_FALSE(
+      constraint.satisfied(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix()));
+}
+
+TEST(PlacementTask, AFixedTurnAboutTheNormalGivesExactlyThatTurn) {
+  const OrientedBox box = lying_box();
+  const Eigen::Matrix3d R_initial = box.pose.linear();
+  const Eigen::Matrix3d quarter =
+      Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const auto constraint = OrientationConstraint::relative(R_initial, quarter, false, 1e-3);
+  const PlacementTask task =
+      PlacementTask::on_table(region_frame(0.0), {0.3, 0.3}).with_orientation(constraint);
+  const auto placements = PlacementGenerator().generate(box, task);
+  ASSERT_EQ(placements.size(), 1u);
+  EXPECT_TRUE(placements[0].T_world_object.linear().isApprox(quarter * R_initial, 1e-9));
+}
+
+TEST(PlacementTask, ASlotKeepsTheBoxBelowItsWallsAndBadTasksAreRefused) {
+  OrientedBox box;
+  box.extents = Eigen::Vector3d(0.20, 0.10, 0.05);
+  // 7 cm between the walls (x), 30 cm long, 12 cm tall: only the 5 cm side across the slot and the
+  // 10 cm side up (the 20 cm one along it).
+  const PlacementTask slot = PlacementTask::in_slot(region_frame(0.0), {0.07, 0.30}, 0.12);
+  const auto placements = PlacementGenerator().generate(box, slot);
+  ASSERT_EQ(placements.size(), 4u);
+  for (const auto& p : placements) {
+    const Eigen::Vector3d extent = p.T_world_object.linear().cwiseAbs() * box.extents;
+    EXPECT_NEAR(extent.x(), 0.05, 1e-9);
+    EXPECT_NEAR(extent.z(), 0.10, 1e-9);
+    EXPECT_NEAR(p.clearance.z(), 0.02, 1e-9);
+  }
+  EXPECT_THROW(PlacementTask::in_slot(region_frame(0.0), {0.07, 0.30},
+                                      std::numeric_limits<double>::infinity()),
+               std::invalid_argument);
+  EXPECT_THROW(PlacementTask::on_table(region_frame(0.0), {0.0, 0.3}), std::invalid_argument);
+  Eigen::Isometry3d tilted = region_frame(0.0);
+  tilted.linear() = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_THROW(PlacementTask::on_table(tilted, {0.3, 0.3}), std::invalid_argument);
+  EXPECT_THROW(OrientationConstraint::relative(2.0 * Eigen::Matrix3d::Identity(),
+                                               Eigen::Matrix3d::Identity(), false),
+               std::invalid_argument);
 }
 
 }  // namespace

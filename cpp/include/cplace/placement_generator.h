@@ -1,5 +1,5 @@
 #pragma once
-/// Candidate target poses of the object in the opening (Sec. V, "Placement computation").
+/// Candidate target poses of the object in the task's region (Sec. V, "Placement computation").
 
 #include <vector>
 
@@ -38,6 +38,17 @@ class PlacementGenerator {
 
   /// The same for a given enclosing box (`box.pose` maps box to object coordinates).
   std::vector<Placement> generate(const OrientedBox& box, const Opening& opening) const;
+
+  /// Candidates for any task. For an opening, those of the opening (above). For a region of the
+  /// table top or a slot, B_place is the box over the footprint up to the region's height: B_O
+  /// rests on the table at the footprint's centre, in each rotation that fits. With an orientation
+  /// constraint, only rotations that meet it, among the 24 and the constraint's own (its rotation,
+  /// or with a free yaw its turns that align the box with the region), where those stand the box
+  /// on a face; the upright box's candidates are always added then. Throws
+  /// std::invalid_argument on an invalid task or an empty model.
+  std::vector<Placement> generate(const ObjectModel& model, const PlacementTask& task,
+                                  bool conservative = true) const;
+  std::vector<Placement> generate(const OrientedBox& box, const PlacementTask& task) const;
 
  private:
   PlacementParams params_;

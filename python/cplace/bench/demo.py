@@ -2,7 +2,7 @@
 
 Writes under the output folder: summary.json (the trial record), first_view.png (the first view
 with S and U drawn over it), grasps.png (the grasps considered), plan.png (the chosen plans' key
-poses), final.png (the final state, from the sensor and from above the opening) and
+poses), final.png (the final state, from the sensor and from above the task's region) and
 execution.gif (the execution, from the sensor).
 """
 
@@ -42,8 +42,8 @@ class Recorder(TrialObserver):
 
     def on_end(self, world) -> None:
         self.final.append(world.render_rgb())
-        # From above the opening, looking down into it.
-        centre = world.opening.T_world_opening[:3, 3]
+        # From above the task's region (the opening), looking down into it.
+        centre = world.task.T_world_region[:3, 3]
         above = look_at(centre + np.array([0.30, -0.30, 0.45]), centre)
         self.final.append(world.render_rgb(above))
         if self.animate:

@@ -8,6 +8,7 @@ runs on a `SimulatedRobot` (no truth), and the judge alone says what happened to
 from __future__ import annotations
 
 import json
+import math
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -91,6 +92,11 @@ class TrialRecord:
     # correction had to make up). Shape displacements (adaptation.shape_displacement) of the
     # final S | U; None where the check had no fit.
     checks: list[dict] = field(default_factory=list)
+    # The task (TaskConfig.name: "opening", or the region and the turn, "table-upside_down") and
+    # how far the final orientation was from what its turn allows, degrees (None: no turn asked,
+    # or nothing was placed).
+    task: str = "opening"
+    orientation_error_deg: float | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -234,5 +240,9 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         config=to_dict(config),
         disturbed_at_s=disturbed_at,
         checks=checks,
+        task=world_cfg.task.name,
+        orientation_error_deg=None
+        if judgement is None or judgement.orientation_error is None
+        else math.degrees(judgement.orientation_error),
     )
     return record, result

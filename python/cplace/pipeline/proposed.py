@@ -53,11 +53,12 @@ Status = Literal[
 @dataclass
 class RunContext:
     """What one run works with: the planner over the robot's cell (roadmaps loaded or built), the
-    task's opening, the grasp samplers, the placement generator, the object model of the first
-    view and the executor that tracks it."""
+    task (its region, and its orientation constraint relative to the object's frame at the first
+    view), the grasp samplers, the placement generator, the object model of the first view and
+    the executor that tracks it."""
 
     planner: _core.ManipulationPlanner
-    opening: _core.Opening
+    task: _core.PlacementTask
     vacuum_sampler: GravityRankedVacuumSampler
     finger_sampler: _core.FingerGraspSampler
     placements: _core.PlacementGenerator
@@ -246,14 +247,15 @@ class Pipeline:
         return result
 
     def _setup(self, robot, kinematics) -> dict:
-        """The planner (roadmaps loaded or built), the opening, the samplers, the placements."""
+        """The planner (roadmaps loaded or built), the task's region, the samplers, the
+        placements."""
         if kinematics is None:
             kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
         self._kinematics = kinematics
         vacuum_sampler, finger_sampler = self._samplers()
         return {
             "planner": self.planner(robot, kinematics),
-            "opening": robot.opening,
+            "task": robot.task,
             "vacuum_sampler": vacuum_sampler,
             "finger_sampler": finger_sampler,
             "placements": _core.PlacementGenerator(self.config.placements),
@@ -280,6 +282,10 @@ class Pipeline:
         with self._stage(result, "perception"):
             model, executor = self._first_view(robot, on_frame, result)
         executor.planner = tools["planner"]  # its collision model checks local corrections
+        # A turn the task asks is relative to the initial pose: the model's frame as first seen.
+        orientation = robot.task_config.orientation(model.T_world_object)
+        if orientation is not None:
+            tools["task"] = tools["task"].with_orientation(orientation)
         return RunContext(model=model, executor=executor, **tools)
 
     def planning_object(self, model, executor: Executor | None = None):
@@ -330,7 +336,7 @@ class Pipeline:
         with self._stage(result, "grasps_and_placements"):
             vacuum = run.vacuum_sampler.sample(model, u, self.seed)
             fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
-            targets = run.placements.generate(model, run.opening, u)
+            targets = run.placements.generate(model, run.task, u)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
         with self._stage(result, "planning"):
             planned = run.planner.plan(
@@ -356,7 +362,7 @@ class Pipeline:
             return None
 
         with self._stage(result, "grasps_and_placements"):
-            targets_s = run.placements.generate(model, run.opening, False)
+            targets_s = run.placements.generate(model, run.task, False)
             fingers_s = (
                 run.finger_sampler.sample(model, False, self.seed)
                 if targets_s and m.handoffs
@@ -364,7 +370,7 @@ class Pipeline:
             )
         if not targets_s:
             result.status = "not_solvable"
-            result.detail = "no placement of the observed part S fits the opening"
+            result.detail = "no placement of the observed part S fits the task"
             return None
         with self._stage(result, "planning"):
             planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
@@ -445,7 +451,7 @@ class Pipeline:
         with self._stage(result, "grasps_and_placements"):
             fingers = run.finger_sampler.sample(model, u, self.seed, tool) if m.handoffs else []
             targets = self._for_the_load(
-                run.placements.generate(model, run.opening, u), run.executor, held_grasp
+                run.placements.generate(model, run.task, u), run.executor, held_grasp
             )
         if not result.finger_grasps:
             result.finger_grasps = list(fingers)
@@ -460,18 +466,18 @@ class Pipeline:
         if planned.solved:
             self._execute(planned.plan, run, result, "sense-")
             return True
-        if not run.placements.generate(model, run.opening, False):
+        if not run.placements.generate(model, run.task, False):
             result.status = "not_solvable"
-            result.detail = "after sensing, no placement of S fits the opening"
+            result.detail = "after sensing, no placement of S fits the task"
             self._finish(result, None, run.executor, model)
             return True
         return False
 
     def _unsolved(self, result, model, run: RunContext, detail: str) -> None:
-        """The run ends without a plan: not solvable when no placement of S fits the opening."""
-        fits = bool(run.placements.generate(model, run.opening, False))
+        """The run ends without a plan: not solvable when no placement of S fits the task."""
+        fits = bool(run.placements.generate(model, run.task, False))
         result.status = "no_solution" if fits else "not_solvable"
-        result.detail = detail if fits else "no placement of S fits the opening"
+        result.detail = detail if fits else "no placement of S fits the task"
         if run.executor.held is not None:
             self._finish(result, None, run.executor, model)
 
@@ -642,7 +648,7 @@ class Pipeline:
                 else []
             )
             targets = self._for_the_load(
-                run.placements.generate(model, run.opening, u), executor, held.grasp
+                run.placements.generate(model, run.task, u), executor, held.grasp
             )
             planned = run.planner.plan_holding(
                 self.planning_object(model, executor if weighed else None),
@@ -668,7 +674,7 @@ class Pipeline:
                 fingers = (
                     run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
                 )
-                targets = run.placements.generate(model, run.opening, u)
+                targets = run.placements.generate(model, run.task, u)
             q_pregrasp = np.asarray(approach.path)[0]  # where the arm will be once it let go
             with self._stage(result, "planning"):
                 planned = run.planner.plan(

@@ -1,4 +1,4 @@
-"""The simulated world (PyBullet): robot, grippers, RGB-D sensor, opening, outcome judge.
+"""The simulated world (PyBullet): robot, grippers, RGB-D sensor, the task's region, judge.
 
 A `World` (world.py) is made of its parts: the physics server and clock (physics.py), the robot's
 body (robot.py), the scene with the cell and the object (scene.py), the grippers (grippers.py),
@@ -15,6 +15,7 @@ from .config import (
     FingerConfig,
     ObjectConfig,
     SceneConfig,
+    TaskConfig,
     VacuumConfig,
     WorldConfig,
 )
@@ -43,6 +44,7 @@ __all__ = [
     "SceneConfig",
     "SensorFrame",
     "SimulatedRobot",
+    "TaskConfig",
     "VacuumConfig",
     "World",
     "WorldConfig",

@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+import numpy as np
+
 from .. import _core
 
 
@@ -206,6 +208,88 @@ class SceneConfig:
     initial_xy: tuple[float, float] | None = None
 
 
+# The turns a task may ask of the object, relative to its initial pose: a world-frame rotation
+# (as a rotation vector, degrees) and whether any turn about the table's normal may follow it.
+TASK_TURNS: dict[str, tuple[tuple[float, float, float], bool]] = {
+    "none": ((0.0, 0.0, 0.0), True),  # no constraint (the turn is not checked)
+    "upside_down": ((180.0, 0.0, 0.0), True),  # what was up points down, any yaw
+    "quarter_turn": ((0.0, 0.0, 90.0), False),  # turned 90 degrees about the table's normal
+}
+TASK_REGIONS = ("opening", "table", "slot")
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """The placement task: where the object must end and how it must be turned there.
+
+    region: "opening" (the paper's: into the receptacle under the scene's opening; the default
+    and the benchmark's), "table" (a rectangle of the table top) or "slot" (the table top between
+    two walls standing along the rectangle's y sides; entered from above).
+    turn: a name of TASK_TURNS (relative to the object's initial pose), within `tolerance_deg`.
+    """
+
+    region: Literal["opening", "table", "slot"] = "opening"
+    # table and slot: the footprint's centre on the table (None: the scene's opening_center), its
+    # sides (None: from the object's dimensions a <= b <= c: c + 12 cm square on the table; a + 2 cm
+    # across a slot, c + 2 cm along it) and its yaw; a slot's walls are `height` tall (None: b).
+    center: tuple[float, float] | None = None
+    size: tuple[float, float] | None = None
+    yaw_deg: float = 0.0
+    height: float | None = None
+    turn: str = "none"
+    tolerance_deg: float = 15.0
+
+    def __post_init__(self) -> None:
+        if self.region not in TASK_REGIONS:
+            raise ValueError(
+                f"task.region: expected one of {list(TASK_REGIONS)}, got {self.region!r}"
+            )
+        if self.turn not in TASK_TURNS:
+            raise ValueError(f"task.turn: expected one of {list(TASK_TURNS)}, got {self.turn!r}")
+        if not 0 < self.tolerance_deg <= 90:
+            raise ValueError(f"task.tolerance_deg: expected (0, 90], got {self.tolerance_deg!r}")
+        if self.size is not None and not (
+            len(self.size) == 2 and all(isinstance(v, (int, float)) and v > 0 for v in self.size)
+        ):
+            raise ValueError(
+                f"task.size: expected two positive lengths in metres, got {self.size!r}"
+            )
+        if self.height is not None and not self.height > 0:
+            raise ValueError(
+                f"task.height: expected a positive length in metres, got {self.height!r}"
+            )
+        if self.region == "opening" and (self.size, self.center, self.height) != (None,) * 3:
+            raise ValueError("task.size, task.center, task.height: not for the opening (see scene)")
+
+    @property
+    def constrained(self) -> bool:
+        return self.turn != "none"
+
+    def orientation(self, R_world_object_initial) -> _core.OrientationConstraint | None:
+        """The task's orientation constraint for an object that started at this rotation (the
+        judge: the true one; the pipeline: its model's frame at the first view). None: none."""
+        if not self.constrained:
+            return None
+        vector, free_yaw = TASK_TURNS[self.turn]
+        angle = np.radians(np.linalg.norm(vector))
+        axis = np.asarray(vector) / max(np.linalg.norm(vector), 1e-12)
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        R_turn = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        return _core.OrientationConstraint.relative(
+            np.asarray(R_world_object_initial, dtype=np.float64)[:3, :3],
+            R_turn,
+            free_yaw,
+            np.radians(self.tolerance_deg),
+        )
+
+    @property
+    def name(self) -> str:
+        """ "opening", or the region and the turn ("table-upside_down")."""
+        if self.region == "opening" and not self.constrained:
+            return "opening"
+        return self.region + ("" if not self.constrained else f"-{self.turn}")
+
+
 @dataclass(frozen=True)
 class WorldConfig:
     seed: int = 0  # every random choice of the world (initial configuration, noise) comes from it
@@ -219,6 +303,7 @@ class WorldConfig:
     vacuum: VacuumConfig = field(default_factory=VacuumConfig)
     disturbance: DisturbanceConfig = field(default_factory=DisturbanceConfig)
     fingers: FingerConfig = field(default_factory=FingerConfig)
+    task: TaskConfig = field(default_factory=TaskConfig)
 
     def __post_init__(self) -> None:
         if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:

@@ -19,6 +19,7 @@ import numpy as np
 
 from .. import _core
 from .camera import FirstView, SensorFrame
+from .config import TaskConfig
 from .motion import ExecutionResult
 from .robot import resolved_urdf_path
 from .scene import cell_environment
@@ -40,17 +41,32 @@ class SimulatedRobot:
         return self.__world.table_height
 
     @property
-    def opening(self) -> _core.Opening:
-        """The placement region: the opening's pose, (length, width) and depth."""
+    def opening(self) -> _core.Opening | None:
+        """The task's opening: its pose, (length, width) and depth (None when the task's region
+        is not an opening)."""
         o = self.__world.opening
-        return _core.Opening(o.T_world_opening, o.size, o.depth)
+        return None if o is None else _core.Opening(o.T_world_opening, o.size, o.depth)
+
+    @property
+    def task(self) -> _core.PlacementTask:
+        """The task's region (the opening, a rectangle of the table, a slot), without the
+        orientation constraint: that one is stated relative to the object's initial pose
+        (`task_config.orientation(R_initial)` with the pipeline's own estimate of it)."""
+        return self.__world.task
+
+    @property
+    def task_config(self) -> TaskConfig:
+        """The task as the operator states it: the region and the turn asked of the object."""
+        return self.__world.config.task
 
     def environment(self, with_opening: bool = True) -> _core.Environment:
         """The cell's static geometry as the robot knows it: the table with the task's opening
-        and the receptacle below, and the wall behind the robot. `with_opening=False`: the cell
-        without the task (a solid table), which is the same for every opening. The simulator
-        builds its cell from the same function."""
-        return cell_environment(self.__world.config.scene, self.opening if with_opening else None)
+        and the receptacle below (or a slot's walls), and the wall behind the robot.
+        `with_opening=False`: the cell without the task (a solid table), which is the same for
+        every task. The simulator builds its cell from the same function."""
+        if not with_opening:
+            return cell_environment(self.__world.config.scene, None)
+        return cell_environment(self.__world.config.scene, self.opening, self.task)
 
     def urdf_path(self) -> str:
         """The robot's own description (the URDF the simulator loaded)."""

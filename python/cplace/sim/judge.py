@@ -1,19 +1,22 @@
 """The outcome judge: the only part of the system besides the simulator that knows the object.
 
 It watches every physics step's contacts and records each contact of the object with a boundary
-of the constrained space (the opening's rim, the receptacle's walls, its floor) with the phase it
-happened in:
+of the constrained space (the opening's rim, the receptacle's walls, its floor; for a task on the
+table top, the table is the floor and a slot's walls are the walls) with the phase it happened
+in:
 
 - `lowering`: the object is held (the vacuum's seal, or the closed hand touching it);
-- `fall`: released, and not yet on the receptacle's floor;
+- `fall`: released, and not yet on the floor;
 - `settle`: on the floor since the release (tipping over, sliding to rest; also the object's
   state before it is first picked).
 
 At the release it measures the object's true lowest point above the receptacle's floor (the
 release height) and, at its first touch of the floor, how far it fell. After an insertion it
-decides the outcome: `success` (inside the receptacle, and no rim or wall contact while it was
-lowered or while it fell), `marginal_success` (inside, but it grazed one), `placement_failure`
-(not inside). The paper's narrower S, no contact while lowered, is kept beside it
+decides the outcome: `success` (inside the region, resting, turned as the task asks, and no rim
+or wall contact while it was lowered or while it fell), `marginal_success` (inside and turned
+right, but it grazed one), `placement_failure` (not inside, not resting on the table for a task
+on it, or turned wrong: `Judgement.orientation_error` against the task's constraint, relative to
+the true initial pose). The paper's narrower S, no contact while lowered, is kept beside it
 (`Judgement.paper_outcome`). It also records safety violations during execution: a robot link
 touching the object other than the active gripper's, and a robot link touching the environment
 or the other arm.
@@ -26,7 +29,7 @@ from typing import Literal
 
 import numpy as np
 
-from cplace import Opening
+from cplace import Opening, OrientationConstraint
 
 OutcomeLabel = Literal["success", "marginal_success", "placement_failure"]
 Boundary = Literal["rim", "walls", "floor"]
@@ -75,6 +78,8 @@ class Judgement:
     release_height: float | None = None
     fall_height: float | None = None
     violations: tuple[SafetyViolation, ...] = field(default=())
+    # Radians from the final orientation to the nearest the task allows (None: no constraint).
+    orientation_error: float | None = None
 
     def touched(self, boundaries=SIDES, phases=GRAZING_PHASES) -> bool:
         """Whether the object touched any of `boundaries` in any of `phases`."""
@@ -100,7 +105,18 @@ class Judge:
         # The farthest a point of the object can be from any other (its box's diagonal).
         self._reach = float(np.linalg.norm(truth.shape.extents))
         self._violations: dict[tuple[str, str, str], list] = {}
+        self._orientation: OrientationConstraint | None = None
         self.reset_insertion()
+
+    def record_initial_pose(self) -> None:
+        """Takes the true initial pose (call once the initial configuration has settled): the task's
+        orientation constraint is relative to it."""
+        self._orientation = self._world.config.task.orientation(self.object_pose()[:3, :3])
+
+    @property
+    def orientation(self) -> OrientationConstraint | None:
+        """The task's orientation constraint on the true object (None: none)."""
+        return self._orientation
 
     @property
     def object_shape(self):
@@ -132,6 +148,8 @@ class Judge:
 
     def _floor_height(self) -> float:
         opening = self._world.scene.opening
+        if opening is None:  # a task on the table top
+            return float(self._world.scene.task.T_world_region[2, 3])
         return float(opening.T_world_opening[2, 3] - opening.depth)
 
     def _lowest(self) -> float:
@@ -167,7 +185,9 @@ class Judge:
         held = vacuum.holding or any(
             body == robot.body and link in hand for body, link, _ in contacts_of_object
         )
-        floor = scene.bodies["receptacle_floor"]
+        opening = scene.opening
+        floor = scene.bodies["receptacle_floor" if opening is not None else "table"]
+        walls = scene.bodies.get("receptacle_walls" if opening is not None else "slot_walls")
         if held:
             self._phase = "lowering"
         elif self._phase == "lowering":  # released
@@ -183,22 +203,22 @@ class Judge:
             if body == robot.body:
                 if link not in allowed:
                     self._record("robot_object", robot.link_name(link), "object", time)
+            elif body == floor:
+                touched.add("floor")
+            elif body == walls:
+                touched.add("walls")
             elif body == scene.bodies["table"]:
                 # The rim: the table near the hole, or anywhere while the object reaches over the
                 # hole (a box straddling the edge is reported at its far corners).
                 # (The hull is looked at only for a contact within the object's reach of the
                 # hole: it rests on the table far from it for most of a trial's steps.)
-                near = self._near_hole(scene.opening, position, self._rim_margin)
+                near = self._near_hole(opening, position, self._rim_margin)
                 if not near and over_hole is None:
-                    over_hole = self._near_hole(
-                        scene.opening, position, self._reach
-                    ) and self._over_hole(scene.opening)
+                    over_hole = self._near_hole(opening, position, self._reach) and self._over_hole(
+                        opening
+                    )
                 if near or over_hole:
                     touched.add("rim")
-            elif body == scene.bodies["receptacle_walls"]:
-                touched.add("walls")
-            elif body == floor:
-                touched.add("floor")
         for boundary in sorted(touched):
             self._touch(boundary, time)
         for link, body, other_link in contacts_of_robot:
@@ -229,12 +249,18 @@ class Judge:
 
     def judge_placement(self, tolerance: float = 0.003) -> Judgement:
         """The outcome of the insertion, from the object's true pose now and the contacts seen."""
-        points = self._truth.shape.hull_points_world(self.object_pose())
-        inside = bool(np.all(self._world.opening.contains(points, tolerance)))
+        pose = self.object_pose()
+        points = self._truth.shape.hull_points_world(pose)
+        inside = bool(np.all(self._world.scene.task.contains(points, tolerance)))
+        if self._world.scene.opening is None:
+            # On the table top: resting on it, not stuck to a gripper above it.
+            inside = inside and float(np.min(points[:, 2])) <= self._floor_height() + 0.005
         contacts = self.contacts
+        error = None if self._orientation is None else self._orientation.error(pose[:3, :3])
+        turned = error is None or error <= self._orientation.tolerance
 
         def label(phases) -> OutcomeLabel:
-            if not inside:
+            if not (inside and turned):
                 return "placement_failure"
             grazed = any(c.boundary in SIDES and c.phase in phases for c in contacts)
             return "marginal_success" if grazed else "success"
@@ -244,5 +270,5 @@ class Judge:
         )
         return Judgement(
             label(GRAZING_PHASES), label(("lowering",)), inside, contacts, release,
-            self._fall_height, self.violations,
+            self._fall_height, self.violations, error,
         )  # fmt: skip

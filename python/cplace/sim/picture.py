@@ -25,14 +25,31 @@ def colourise_depth(depth: np.ndarray, near: float | None = None, far: float | N
     return (rgb * 255).astype(np.uint8)
 
 
-def opening_outline(frame: CameraFrame, opening: cplace.Opening) -> list[tuple[float, float]]:
-    corners = opening.corners_world()
+def region_corners(region: cplace.Opening | cplace.PlacementTask) -> np.ndarray:
+    """The four corners (4x3, world) of an opening or of a task's footprint on the table top."""
+    if isinstance(region, cplace.Opening):
+        return region.corners_world()
+    if region.opening is not None:
+        return region.opening.corners_world()
+    half = 0.5 * np.asarray(region.region_size[:2])
+    local = np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0], [1, -1, 0]]) * np.append(half, 0.0)
+    T = region.T_world_region
+    return local @ T[:3, :3].T + T[:3, 3]
+
+
+def opening_outline(
+    frame: CameraFrame, opening: cplace.Opening | cplace.PlacementTask
+) -> list[tuple[float, float]]:
+    """The outline in the frame's pixels of an opening or of a task's region on the table."""
+    corners = region_corners(opening)
     pixels, z = cplace.project_points(frame.intrinsics, corners, frame.T_world_camera)
     return [(float(u), float(v)) for (u, v), d in zip(pixels, z, strict=True) if d > 0]
 
 
-def scene_picture(frame: CameraFrame, opening: cplace.Opening) -> Image.Image:
-    """RGB (left) and depth (right), the opening's outline on both."""
+def scene_picture(
+    frame: CameraFrame, opening: cplace.Opening | cplace.PlacementTask
+) -> Image.Image:
+    """RGB (left) and depth (right), the opening's (or the task region's) outline on both."""
     if frame.rgb is None:
         raise ValueError("frame: expected a frame with RGB (capture(rgb=True))")
     left = Image.fromarray(frame.rgb)
@@ -62,7 +79,9 @@ def scene_picture(frame: CameraFrame, opening: cplace.Opening) -> Image.Image:
     return picture
 
 
-def save_scene_picture(frame: CameraFrame, opening: cplace.Opening, path: str | Path) -> Path:
+def save_scene_picture(
+    frame: CameraFrame, opening: cplace.Opening | cplace.PlacementTask, path: str | Path
+) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     scene_picture(frame, opening).save(path)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
-from cplace import Environment, Opening
+from cplace import Environment, Opening, PlacementTask
 from cplace.objects import (
     BUILTIN_OBJECTS,
     ObjectShape,
@@ -20,7 +20,7 @@ from cplace.objects import (
 )
 from cplace.objects.library import with_mass
 
-from .config import ObjectConfig, SceneConfig, WorldConfig
+from .config import ObjectConfig, SceneConfig, TaskConfig, WorldConfig
 from .judge import GroundTruth
 from .openings import opening_size, receptacle_depth
 from .physics import Physics, matrix_to_pose, pose_matrix, rotation_z
@@ -30,17 +30,20 @@ TABLE_THICKNESS = 0.04
 # The simulator's bodies of the cell, each made of these boxes of the cell's `Environment`, in
 # this order (the order of a body's boxes changes PyBullet's contacts in their last digits).
 CELL_BODIES = {
-    "table": ("table_back", "table_front", "table_left", "table_right"),
+    "table": ("table", "table_back", "table_front", "table_left", "table_right"),
     "receptacle_walls": ("receptacle_nx", "receptacle_px", "receptacle_ny", "receptacle_py"),
     "receptacle_floor": ("receptacle_floor",),
     "backdrop": ("wall_0",),
+    "slot_walls": ("slot_wall_nx", "slot_wall_px"),
 }
+SLOT_WALL_THICKNESS = 0.02
 COLOURS = {
     "floor": (0.55, 0.55, 0.5, 1),
     "table": (0.62, 0.47, 0.33, 1),
     "receptacle_walls": (0.35, 0.5, 0.35, 1),
     "receptacle_floor": (0.3, 0.45, 0.3, 1),
     "backdrop": (0.85, 0.85, 0.82, 1),
+    "slot_walls": (0.35, 0.5, 0.35, 1),
 }
 
 
@@ -75,10 +78,40 @@ def task_opening(scene: SceneConfig, dimensions) -> Opening:
     return Opening(T, (length, width), receptacle_depth(dimensions, scene.receptacle_margin))
 
 
-def cell_environment(scene: SceneConfig, opening: Opening | None) -> Environment:
+def task_region(task: TaskConfig, scene: SceneConfig, dimensions) -> PlacementTask:
+    """The task's region (no orientation constraint: that one is relative to the initial pose)
+    for an object of these canonical dimensions: the scene's opening, or a rectangle of the table
+    top, or a slot between two walls on it (see TaskConfig for the defaults)."""
+    if task.region == "opening":
+        return PlacementTask.into_opening(task_opening(scene, dimensions))
+    a, b, c = sorted(float(d) for d in dimensions)
+    if task.region == "table":
+        size = task.size or (c + 0.12, c + 0.12)
+    else:
+        size = task.size or (a + scene.opening_tolerance, c + scene.opening_tolerance)
+    centre = task.center or scene.opening_center
+    T = rotation_z(math.radians(task.yaw_deg))
+    T[:3, 3] = (centre[0], centre[1], TABLE_HEIGHT)
+    (x0, x1), (y0, y1) = scene.table_x, scene.table_y
+    corners = (
+        T[:2, :2] @ (np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]]) * 0.5 * np.asarray(size)).T
+    ).T
+    corners += T[:2, 3]
+    if not (np.all(corners[:, 0] > x0) and np.all(corners[:, 0] < x1)
+            and np.all(corners[:, 1] > y0) and np.all(corners[:, 1] < y1)):  # fmt: skip
+        raise ValueError("task.center, task.size: the region must lie on the table")
+    if task.region == "table":
+        return PlacementTask.on_table(T, size)
+    return PlacementTask.in_slot(T, size, task.height or b)
+
+
+def cell_environment(
+    scene: SceneConfig, opening: Opening | None, task: PlacementTask | None = None
+) -> Environment:
     """The cell's static geometry, for the planner and the simulator alike: the table with the
-    opening cut out and the receptacle below it (a solid table when `opening` is None), and the
-    lab's wall behind the robot (`wall_0`) when the scene has one."""
+    opening cut out and the receptacle below it (a solid table when `opening` is None), a slot's
+    two walls when `task` is a slot, and the lab's wall behind the robot (`wall_0`) when the
+    scene has one."""
     (x0, x1), (y0, y1) = scene.table_x, scene.table_y
     T_top = _translation(0.5 * (x0 + x1), 0.5 * (y0 + y1), TABLE_HEIGHT)
     size = (x1 - x0, y1 - y0)
@@ -92,6 +125,11 @@ def cell_environment(scene: SceneConfig, opening: Opening | None) -> Environment
         if not (x0 + 0.05 < hx0 and hx1 < x1 - 0.05 and y0 + 0.05 < hy0 and hy1 < y1 - 0.05):
             raise ValueError("scene.opening_center: the opening must lie inside the table")
         env = Environment.table_with_opening(T_top, size, TABLE_THICKNESS, opening)
+    if task is not None and task.kind == "slot":
+        T_region, (sx, sy, height) = task.T_world_region, task.region_size
+        for name, side in (("slot_wall_nx", -1.0), ("slot_wall_px", 1.0)):
+            T = T_region @ _translation(side * 0.5 * (sx + SLOT_WALL_THICKNESS), 0.0, 0.5 * height)
+            env.add_box(name, T, (SLOT_WALL_THICKNESS, sy, height))
     if scene.backdrop_x is not None:
         if scene.backdrop_x > -0.3:
             raise ValueError(
@@ -131,8 +169,10 @@ class Scene:
     ) -> None:
         self._physics = physics
         self._config = config.scene
-        self.opening = task_opening(config.scene, shape.canonical_dimensions)
-        self.environment = cell_environment(config.scene, self.opening)  # the robot's cell
+        self.task = task_region(config.task, config.scene, shape.canonical_dimensions)
+        self.opening = self.task.opening  # None unless the task is the opening
+        # The robot's cell.
+        self.environment = cell_environment(config.scene, self.opening, self.task)
         # The ground (6 m x 6 m) is the simulator's alone: it is no part of the robot's cell.
         ground = Environment()
         ground.add_box("floor", _translation(0.5, 0.0, -0.01), (6.0, 6.0, 0.02))

@@ -38,6 +38,7 @@ BODY_LABELS = {
     "receptacle_walls": LABEL_RECEPTACLE,
     "receptacle_floor": LABEL_RECEPTACLE,
     "backdrop": LABEL_WALL,
+    "slot_walls": LABEL_RECEPTACLE,  # the task's own boundary, as the receptacle is
 }
 
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pybullet as pb
 
-from cplace import CameraIntrinsics, Opening
+from cplace import CameraIntrinsics, Opening, PlacementTask
 from cplace.objects import ObjectShape
 
 from .camera import CameraFrame
@@ -83,6 +83,7 @@ class World:
         self.initial_stable_pose = self.scene.place_initial_configuration(self._rng, self.step)
         physics.time = 0.0
         self.motion.move_time = 0.0
+        self.judge.record_initial_pose()
         self.judge.reset_insertion()
         self.judge.reset_violations()
 
@@ -139,8 +140,15 @@ class World:
         return self.motion.move_time
 
     @property
-    def opening(self) -> Opening:
+    def opening(self) -> Opening | None:
+        """The task's opening (None when the task is another region)."""
         return self.scene.opening
+
+    @property
+    def task(self) -> PlacementTask:
+        """The task's region (its orientation constraint is relative to the initial pose: the
+        judge's `orientation`)."""
+        return self.scene.task
 
     @property
     def table_height(self) -> float:
