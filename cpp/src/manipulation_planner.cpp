@@ -373,22 +373,27 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     picks.emplace_back(held, p);
     if (place_directly(held, p)) return finish(PlanStatus::kSolved);
   }
-  // A grasp with which the tool or the object would collide at every pre-place pose (the tool and
-  // the object alone, step by step as the place stage checks them: PlaceStage::release_bound, no
-  // inverse kinematics) can place nothing directly — in a flip the cup ends under the object. Its
-  // pick, the expensive part, waits for the handoffs, which try the grasps in the same order.
+  // A grasp that reaches no placement before any inverse kinematics (at each, the place stage's
+  // first checks fail: the grasp cannot bear the object there, or the tool or the object collide
+  // on the insertion's line) can place nothing directly: in a flip the cup ends under the object.
+  // Its pick, the expensive part, waits for the handoffs, which try the grasps in the same order;
+  // the rejections are the ones the place stage would have counted.
   const auto places_nowhere = [&](const Grasp& g) {
     const Eigen::Isometry3d T_tool_object = g.T_object_tool.inverse();
-    return std::none_of(placements.begin(), placements.end(), [&](const Placement& placement) {
-      return std::isfinite(place.release_bound(kLeft, T_tool_object, placement, false));
-    });
+    std::vector<const char*> why;
+    for (const auto& placement : placements) {
+      const char* reason = place.unreachable(kLeft, T_tool_object, placement);
+      if (reason == nullptr) return false;
+      why.push_back(reason);
+    }
+    for (const char* reason : why) search.reject(reason);
+    return true;
   };
   std::vector<const Grasp*> deferred;    // in the grasps' order, each before the later picks
   std::vector<std::size_t> deferred_at;  // how many picks preceded it
   for (const Grasp* g : vacuum) {
     if (search.out_of_time()) break;
     if (!pick_only && places_nowhere(*g)) {
-      search.reject("place: the grasp reaches no placement (tried with handoffs)");
       deferred.push_back(g);
       deferred_at.push_back(picks.size());
       continue;

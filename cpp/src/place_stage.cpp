@@ -48,9 +48,20 @@ double PlaceStage::bound(int arm, const Eigen::Isometry3d& T_tool_object, const 
 }
 
 double PlaceStage::release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
-                                 const Placement& placement, bool bisect) const {
+                                 const Placement& placement) const {
   const char* why = nullptr;
-  return bound(arm, T_tool_object, descent(T_tool_object, placement), bisect, &why);
+  return bound(arm, T_tool_object, descent(T_tool_object, placement), true, &why);
+}
+
+const char* PlaceStage::unreachable(int arm, const Eigen::Isometry3d& T_tool_object,
+                                    const Placement& placement) const {
+  const Descent d = descent(T_tool_object, placement);
+  if (!search_.bears(arm, d.T_tool_preplace, T_tool_object)) {
+    return "place: the grasp cannot bear the object at the placement";
+  }
+  const char* why = nullptr;
+  bound(arm, T_tool_object, d, false, &why);
+  return why;
 }
 
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,

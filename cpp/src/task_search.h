@@ -191,11 +191,14 @@ class PlaceStage {
                   double* release_height = nullptr) const;
   /// The lowest release at `placement` that the tool and the object alone allow (no inverse
   /// kinematics; the rest of the arm can only stop the insertion higher): a lower bound of the
-  /// release height operator() finds, infinity when they cannot go deep enough. `bisect`: the
-  /// first collision along the insertion found by bisection (fast; exact when the collisions
-  /// along it are one interval), else step by step as operator() does (its verdict exactly).
-  double release_bound(int arm, const Eigen::Isometry3d& T_tool_object, const Placement& placement,
-                       bool bisect = true) const;
+  /// release height operator() finds, infinity when they cannot go deep enough.
+  double release_bound(int arm, const Eigen::Isometry3d& T_tool_object,
+                       const Placement& placement) const;
+  /// Why operator() would reject `placement` before any inverse kinematics (the grasp cannot
+  /// bear the object there, or the tool or the object collide on the insertion's line), with the
+  /// same checks in the same order; nullptr when it would go on.
+  const char* unreachable(int arm, const Eigen::Isometry3d& T_tool_object,
+                          const Placement& placement) const;
 
  private:
   /// The placement's straight descent, and what its checks compare with.

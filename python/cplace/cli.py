@@ -57,15 +57,18 @@ def _world_config(args: argparse.Namespace):
 
 
 # The mugs of the paper's demonstration: upright, the handle (+x of the mug's frame) turned away
-# from the sensor; seen from the front-48 mount, none of it shows (from high-80, 5 % of the
-# handle's surface shows over the rim). The mug without a handle stands the same way.
+# from the sensor, seen from the front-48 mount, from which none of the handle shows (from the
+# overhead high-80 mount its top does, over the rim). The mug stands 7 cm nearer the robot than
+# the pick region's centre: the side that sensor sees faces away from the robot, and there the
+# left arm still reaches it. The mug without a handle stands the same way.
 HIDDEN_HANDLE = ("mug", "mug_no_handle")
+HIDDEN_HANDLE_XY = (0.40, 0.30)
 
 
 def _hide_the_handle(world: dict, args: argparse.Namespace) -> None:
-    """The mug demonstration's scene: front-48 unless --sensor is given, the mug upright at the
-    pick region's centre (or --config's initial_xy), yawed so that its handle faces away from
-    the sensor."""
+    """The mug demonstration's scene: front-48 unless --sensor is given; the mug upright at
+    HIDDEN_HANDLE_XY (or --config's initial_xy), yawed so that its handle faces away from the
+    sensor."""
     import math
 
     from cplace.sim import SENSOR_PRESETS
@@ -74,7 +77,7 @@ def _hide_the_handle(world: dict, args: argparse.Namespace) -> None:
         args.sensor = "front-48"
     camera = SENSOR_PRESETS[args.sensor]["position"]
     scene = world["scene"]
-    x, y = scene["initial_xy"] or scene["pick_region_center"]
+    x, y = scene["initial_xy"] or HIDDEN_HANDLE_XY
     scene["initial_xy"] = [x, y]
     scene["resting_face_normal"] = [0.0, 0.0, -1.0]
     scene["initial_yaw_deg"] = math.degrees(math.atan2(y - camera[1], x - camera[0]))

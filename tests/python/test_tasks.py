@@ -116,9 +116,9 @@ def test_a_slot_has_walls_the_planner_and_the_simulator_share():
         assert "slot_walls" in world.scene.bodies
         robot_env = {b.name for b in SimulatedRobot(world).environment().boxes}
         assert {"slot_wall_nx", "slot_wall_px"} <= robot_env
-        a, b, _ = sorted(world.judge.object_shape.canonical_dimensions)
+        a, _, c = sorted(world.judge.object_shape.canonical_dimensions)
         sx, _, height = world.task.region_size
-        assert sx == pytest.approx(a + 0.02) and height == pytest.approx(b)
+        assert sx == pytest.approx(a + 0.02) and height == pytest.approx(c + 0.02)
         # The walls stand just outside the footprint: its centre line is free between them.
         T = world.task.T_world_region
         inside = T[:3, 3] + np.array([0.0, 0.0, 0.5 * height])
@@ -170,3 +170,35 @@ def test_the_command_line_states_the_flip_and_the_hidden_handle():
     assert np.dot([np.cos(yaw), np.sin(yaw)], away / np.linalg.norm(away)) == pytest.approx(1.0)
     with pytest.raises(SystemExit):
         _world_config(build_parser().parse_args(["demo", "--resting-face", "0,0"]))
+
+
+@pytest.mark.parametrize(
+    ("obj", "seed"), [("mug", 0), ("mug", 1), ("mug_no_handle", 0), ("mug_no_handle", 1)]
+)
+def test_a_mug_whose_handle_is_hidden_is_touched_by_no_link_but_the_active_gripper(obj, seed):
+    """The demonstration's scene (the handle turned away from the sensor; the mug without one
+    stands the same way): whatever the outcome, no robot link but the active gripper's touches
+    the mug, and nothing touches the cell or the other arm; the true surface the first view
+    missed (the handle) lies in S | U. (Five seeds of each: benchmarks/task_demos.py.)"""
+    from test_pipeline import NODES, ROADMAP_CACHE
+
+    from cplace.bench import TrialConfig, run_trial
+    from cplace.bench.demo import Recorder
+    from cplace.bench.pictures import hidden_truth
+    from cplace.cli import _world_config
+    from cplace.config import to_dict
+
+    args = build_parser().parse_args(["demo", "--object", obj, "--seed", str(seed)])
+    data = to_dict(TrialConfig())
+    data["world"] = to_dict(_world_config(args))
+    data["pipeline"]["planning"].update(roadmap_nodes=NODES, cache_dir=str(ROADMAP_CACHE))
+    config = from_dict(TrialConfig, data)
+    recorder = Recorder(animate=False)
+    record, result = run_trial(config, observer=recorder)
+    assert record.violations == [], record.violations
+    hidden, covered = hidden_truth(
+        result.first_frame, result.first_model, recorder.truth_points,
+        config.pipeline.perception.resolution,
+    )  # fmt: skip
+    assert hidden.sum() > 0.3 * len(hidden)  # the back of the mug, and its handle
+    assert covered.sum() >= 0.95 * hidden.sum()

@@ -1,9 +1,10 @@
 """`cplace demo`: one trial of the proposed pipeline with everything a person wants to see.
 
 Writes under the output folder: summary.json (the trial record), first_view.png (the first view
-with S and U drawn over it), grasps.png (the grasps considered), plan.png (the chosen plans' key
-poses), final.png (the final state, from the sensor and from above the task's region) and
-execution.gif (the execution, from the sensor).
+with S and U drawn over it), hidden.png (the same with the true object's surface that the first
+view did not see: where a mug's hidden handle was, and whether S | U covered it), grasps.png
+(the grasps considered), plan.png (the chosen plans' key poses), final.png (the final state, from
+the sensor and from above the task's region) and execution.gif (the execution, from the sensor).
 """
 
 from __future__ import annotations
@@ -27,11 +28,18 @@ class Recorder(TrialObserver):
         self.animate = animate
         self.frames: list[np.ndarray] = []
         self.final: list[np.ndarray] = []
+        # The true object's surface points at the start (the judge's side: for the pictures).
+        self.truth_points: np.ndarray | None = None
         self._world = None
         self._count = 0
 
     def on_start(self, world) -> None:
         self._world = world
+        shape, T = world.judge.object_shape, world.judge.object_pose()
+        points = np.vstack(
+            (shape.surface_vertices, shape.surface_vertices[shape.surface_triangles].mean(axis=1))
+        )
+        self.truth_points = points @ T[:3, :3].T + T[:3, 3]
         if self.animate:
             self.frames.append(world.render_rgb())
 
@@ -62,6 +70,12 @@ def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
     if frame is not None and frame.rgb is not None:
         paths["first_view"] = out / "first_view.png"
         pictures.model_overlay(frame, first).save(paths["first_view"])
+        if recorder.truth_points is not None:
+            paths["hidden"] = out / "hidden.png"
+            voxel = config.pipeline.perception.resolution
+            pictures.hidden_picture(frame, first, recorder.truth_points, voxel).save(
+                paths["hidden"]
+            )
         paths["grasps"] = out / "grasps.png"
         pictures.grasps_picture(frame, first, result.vacuum_grasps, result.finger_grasps).save(
             paths["grasps"]

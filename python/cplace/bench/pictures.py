@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 from PIL import Image, ImageDraw
+from scipy.spatial import cKDTree
 
 from .. import _core
 
@@ -44,6 +45,59 @@ def model_overlay(frame, snapshot, alpha: float = 0.45) -> Image.Image:
     draw = ImageDraw.Draw(picture)
     draw.text((8, 8), f"S: {len(snapshot.observed)} voxels (green)", fill=S_COLOUR)
     draw.text((8, 22), f"U: {len(snapshot.unobserved)} voxels (red)", fill=U_COLOUR)
+    return picture
+
+
+HIDDEN_COLOUR = (255, 0, 255)
+MISSED_COLOUR = (255, 230, 0)
+
+
+def hidden_truth(frame, snapshot, truth_points: np.ndarray, voxel: float, margin: float = 0.005):
+    """Which of the true object's surface points (world, the judge's) the first view did not see
+    (behind what the sensor measured by more than `margin`, or outside its returns), and which of
+    those the model covered: within a voxel's half-diagonal of a voxel of S | U (the unseen side
+    of a seen wall lies in S's voxels). (hidden, covered) masks."""
+    pixels, z = _core.project_points(
+        frame.intrinsics, np.asarray(truth_points), frame.T_world_camera
+    )
+    k = frame.intrinsics
+    u = np.clip(np.rint(pixels[:, 0]).astype(int), 0, k.width - 1)
+    v = np.clip(np.rint(pixels[:, 1]).astype(int), 0, k.height - 1)
+    measured = frame.depth[v, u]
+    hidden = (measured <= 0) | (z > measured + margin)
+    covered = np.zeros(len(truth_points), dtype=bool)
+    voxels = np.vstack((snapshot.observed, snapshot.unobserved))
+    if len(voxels):
+        distance, _ = cKDTree(voxels).query(truth_points)
+        covered = distance <= 0.87 * voxel
+    return hidden, covered & hidden
+
+
+def hidden_picture(frame, snapshot, truth_points: np.ndarray, voxel: float) -> Image.Image:
+    """The first view with S and U, and the true object's surface points it did not see drawn
+    over them (where a hidden part, a mug's handle, was): magenta where S | U covered them,
+    yellow where it did not. Cropped to the object and enlarged three times, the legend beside."""
+    hidden, in_u = hidden_truth(frame, snapshot, truth_points, voxel)
+    image = np.asarray(model_overlay(frame, snapshot, alpha=0.3)).copy()
+    for mask, colour in ((hidden & ~in_u, MISSED_COLOUR), (in_u, HIDDEN_COLOUR)):
+        pixels, inside = _project(frame, truth_points[mask])
+        p = np.rint(pixels[inside]).astype(int)
+        image[p[:, 1], p[:, 0]] = colour
+    pixels, inside = _project(frame, truth_points)
+    if inside.any():
+        (u0, v0), (u1, v1) = pixels[inside].min(axis=0) - 25, pixels[inside].max(axis=0) + 25
+        u0, v0 = max(0, int(u0)), max(0, int(v0))
+        u1, v1 = min(image.shape[1], int(u1) + 1), min(image.shape[0], int(v1) + 1)
+        image = image[v0:v1, u0:u1]
+    crop = Image.fromarray(image).resize((3 * image.shape[1], 3 * image.shape[0]), Image.NEAREST)
+    picture = Image.new("RGB", (crop.width + 300, max(crop.height, 70)), (30, 30, 30))
+    picture.paste(crop, (0, 0))
+    draw = ImageDraw.Draw(picture)
+    x = crop.width + 8
+    draw.text((x, 8), f"S: {len(snapshot.observed)} voxels (green)", fill=S_COLOUR)
+    draw.text((x, 22), f"U: {len(snapshot.unobserved)} voxels (red)", fill=U_COLOUR)
+    draw.text((x, 36), f"unseen true surface in S|U: {int(in_u.sum())}", fill=HIDDEN_COLOUR)
+    draw.text((x, 50), f"unseen, outside S|U: {int((hidden & ~in_u).sum())}", fill=MISSED_COLOUR)
     return picture
 
 

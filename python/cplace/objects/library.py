@@ -121,7 +121,7 @@ def bleach_cleanser() -> ObjectShape:
 def _mug_cup(
     radius: float = 0.040, height: float = 0.082, wall: float = 0.005, bottom: float = 0.006
 ) -> list[np.ndarray]:
-    segments = 16
+    segments = 32  # a 16-gon's 22.5-degree creases are more than the cup's lip takes
     angles = np.linspace(0.0, 2 * np.pi, segments + 1)
     rim = np.column_stack((radius * np.cos(angles[:-1]), radius * np.sin(angles[:-1])))
     parts = [np.vstack([np.column_stack((rim, np.full(segments, z))) for z in (0.0, bottom)])]

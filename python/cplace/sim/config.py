@@ -230,8 +230,9 @@ class TaskConfig:
 
     region: Literal["opening", "table", "slot"] = "opening"
     # table and slot: the footprint's centre on the table (None: the scene's opening_center), its
-    # sides (None: from the object's dimensions a <= b <= c: c + 12 cm square on the table; a + 2 cm
-    # across a slot, c + 2 cm along it) and its yaw; a slot's walls are `height` tall (None: b).
+    # sides (None: from the object's dimensions a <= b <= c: c + 12 cm square on the table;
+    # a + 2 cm across a slot, c + 2 cm along it) and its yaw; a slot's walls are `height` tall
+    # (None: c + 2 cm), and the object must stay below their top.
     center: tuple[float, float] | None = None
     size: tuple[float, float] | None = None
     yaw_deg: float = 0.0

@@ -20,9 +20,13 @@ CUP_LINK = "left_suction_cup"
 RAY_START = 0.02
 RAY_LENGTH = 0.04
 # The bellows' moments are applied once per physics step: their stiffness and damping are kept
-# within these shares of inertia / step² and inertia / step (about the seal), where the explicit
-# step stays stable beside the seal's constraint (at 1 and 1 a 0.14 kg box of 10 cm still
-# tipped 16 degrees and broke its seal on the lift; at 0.25 and 0.5 it holds).
+# within these shares of inertia / step² and inertia / step, where the explicit step stays stable
+# beside the seal's constraint (at 1 and 1 a 0.14 kg box of 10 cm still tipped 16 degrees and
+# broke its seal on the lift; at 0.25 and 0.5 it holds). The inertia is the object's own, about
+# its centre of mass: within a step the moment turns the body about it, and the seal's pivot
+# constraint answers only in the solver's next pass. (About the pivot, with its parallel-axis
+# term, the limits let a 0.118 kg mug held on its side spin up to 10 rad/s in a carry and break
+# its seal at 1.15 times its capacity.)
 STABLE_STIFFNESS = 0.25
 STABLE_DAMPING = 0.5
 # Twisting is damped up to inertia / step: at 0.5 a sugar box the hand pushed off centre turned
@@ -119,7 +123,7 @@ class Vacuum:
         # the object (its centre-of-mass frame), which moves when the seal slides.
         self._R_cup_object_rest = np.eye(3)
         self._pivot_object = np.zeros(3)
-        self._pivot_inertias = (np.inf, np.inf)  # tilting, twisting (set when sealed)
+        self._limit_inertias = (np.inf, np.inf)  # tilting, twisting (set when sealed)
         self.tilt = 0.0  # the bellows' tilt off the rest orientation at the last step, radians
         self._moment = np.zeros(3)  # the bellows' moment applied in the last step, N m
         self.slide = 0.0  # how far the seal has slid over the surface since it formed, metres
@@ -194,24 +198,20 @@ class Vacuum:
             R_world_object = self._scene.object_inertial_pose()[:3, :3]
             self._R_cup_object_rest = self._robot.link_pose(CUP_LINK)[:3, :3].T @ R_world_object
             self._pivot_object = np.asarray(object_point, dtype=np.float64)
-            self._pivot_inertias = self._pivot_inertia()
+            self._limit_inertias = self._step_inertias()
             self.tilt = self.slide = 0.0
             self._moment = np.zeros(3)
 
-    def _pivot_inertia(self) -> tuple[float, float]:
-        """The object's least moment of inertia about an axis through the seal across the
-        cup's axis (tilting on the bellows), and about the cup's axis (twisting), kg m^2."""
+    def _step_inertias(self) -> tuple[float, float]:
+        """The object's least moment of inertia about its centre of mass across the cup's axis
+        (tilting on the bellows), and about the cup's axis (twisting), kg m^2."""
         shape = self._scene.truth.shape
         R_object = self._scene.object_pose()[:3, :3]  # shape.inertia is in the object's axes
         inertia = R_object @ shape.inertia @ R_object.T
         axis = self._robot.link_pose(CUP_LINK)[:3, 2]
-        # From the seal to the centre of mass, world frame (the pivot is in the inertial frame).
-        offset = self._scene.object_inertial_pose()[:3, :3] @ -self._pivot_object
-        # About the pivot: the parallel-axis term m (|d|^2 I - d d^T).
-        about = inertia + shape.mass * (offset @ offset * np.eye(3) - np.outer(offset, offset))
         across = np.linalg.svd(np.eye(3) - np.outer(axis, axis))[0][:, :2]
-        i_tilt = float(np.linalg.eigvalsh(across.T @ about @ across).min())
-        return i_tilt, float(axis @ about @ axis)
+        i_tilt = float(np.linalg.eigvalsh(across.T @ inertia @ across).min())
+        return i_tilt, float(axis @ inertia @ axis)
 
     def apply_control(self) -> None:
         """Before a physics step: the bellows' spring and damping moments between the cup and
@@ -238,8 +238,8 @@ class Vacuum:
         # Applied once per step (explicitly), a damping near inertia / step or a stiffness near
         # inertia / step² overshoots and grows every step: a light, small object (a 0.14 kg box
         # of 10 cm) tipped on the bellows and broke its seal on the lift. Beyond the limits
-        # (STABLE_*, about the pivot) the bellows are as stiff as the step can show.
-        dt, (i_tilt, i_twist) = self._physics.time_step, self._pivot_inertias
+        # (STABLE_*) the bellows are as stiff as the step can show.
+        dt, (i_tilt, i_twist) = self._physics.time_step, self._limit_inertias
         k_tilt = min(k_tilt, STABLE_STIFFNESS * i_tilt / dt**2)
         k_twist = min(v.twist_stiffness, STABLE_STIFFNESS * i_twist / dt**2)
         c_tilt = min(v.angular_damping, STABLE_DAMPING * i_tilt / dt)

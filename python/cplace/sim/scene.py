@@ -84,7 +84,7 @@ def task_region(task: TaskConfig, scene: SceneConfig, dimensions) -> PlacementTa
     top, or a slot between two walls on it (see TaskConfig for the defaults)."""
     if task.region == "opening":
         return PlacementTask.into_opening(task_opening(scene, dimensions))
-    a, b, c = sorted(float(d) for d in dimensions)
+    a, _, c = sorted(float(d) for d in dimensions)
     if task.region == "table":
         size = task.size or (c + 0.12, c + 0.12)
     else:
@@ -102,7 +102,7 @@ def task_region(task: TaskConfig, scene: SceneConfig, dimensions) -> PlacementTa
         raise ValueError("task.center, task.size: the region must lie on the table")
     if task.region == "table":
         return PlacementTask.on_table(T, size)
-    return PlacementTask.in_slot(T, size, task.height or b)
+    return PlacementTask.in_slot(T, size, task.height or c + scene.opening_tolerance)
 
 
 def cell_environment(
