@@ -16,6 +16,24 @@ using namespace pybind11::literals;
 
 namespace cplace::bindings {
 
+namespace {
+
+/// Per point of `points_world` (Nx3): whether `region` contains it, grown by `tolerance`.
+template <typename Region>
+Eigen::Array<bool, Eigen::Dynamic, 1> contains_each(const Region& region,
+                                                    const py::object& points_world,
+                                                    double tolerance) {
+  if (!std::isfinite(tolerance)) throw py::value_error("tolerance: expected a number");
+  const Points p = points_from_array(points_world, "points_world");
+  Eigen::Array<bool, Eigen::Dynamic, 1> inside(p.rows());
+  for (Eigen::Index i = 0; i < p.rows(); ++i) {
+    inside(i) = region.contains(p.row(i).transpose(), tolerance);
+  }
+  return inside;
+}
+
+}  // namespace
+
 void bind_placement(py::module_& m) {
   py::class_<Opening>(m, "Opening",
                       "The opening in the table: origin at its centre in the table's top "
@@ -43,20 +61,9 @@ void bind_placement(py::module_& m) {
             return out;
           },
           "The four corners on the table top (4x3, world), counter-clockwise from +x+y.")
-      .def(
-          "contains",
-          [](const Opening& o, const py::object& points_world, double tolerance) {
-            if (!std::isfinite(tolerance)) throw py::value_error("tolerance: expected a number");
-            const Points p = points_from_array(points_world, "points_world");
-            Eigen::Array<bool, Eigen::Dynamic, 1> inside(p.rows());
-            for (Eigen::Index i = 0; i < p.rows(); ++i) {
-              inside(i) = o.contains(p.row(i).transpose(), tolerance);
-            }
-            return inside;
-          },
-          "points_world"_a, "tolerance"_a = 0.0,
-          "Per point (Nx3, world): inside the receptacle's volume (footprint, table top down to "
-          "the floor), grown by tolerance.")
+      .def("contains", &contains_each<Opening>, "points_world"_a, "tolerance"_a = 0.0,
+           "Per point (Nx3, world): inside the receptacle's volume (footprint, table top down to "
+           "the floor), grown by tolerance.")
       .def("__repr__", [](const Opening& o) {
         std::ostringstream t;
         t << "Opening(size=(" << o.size.x() << ", " << o.size.y() << "), depth=" << o.depth << ")";
@@ -163,19 +170,8 @@ void bind_placement(py::module_& m) {
           },
           "Footprint (x, y) and height (z; an opening's: its depth), metres.")
       .def_readonly("orientation", &PlacementTask::orientation)
-      .def(
-          "contains",
-          [](const PlacementTask& t, const py::object& points_world, double tolerance) {
-            if (!std::isfinite(tolerance)) throw py::value_error("tolerance: expected a number");
-            const Points p = points_from_array(points_world, "points_world");
-            Eigen::Array<bool, Eigen::Dynamic, 1> inside(p.rows());
-            for (Eigen::Index i = 0; i < p.rows(); ++i) {
-              inside(i) = t.contains(p.row(i).transpose(), tolerance);
-            }
-            return inside;
-          },
-          "points_world"_a, "tolerance"_a = 0.0,
-          "Per point (Nx3, world): inside the region's volume grown by tolerance.")
+      .def("contains", &contains_each<PlacementTask>, "points_world"_a, "tolerance"_a = 0.0,
+           "Per point (Nx3, world): inside the region's volume grown by tolerance.")
       .def("__repr__", [](const PlacementTask& t) {
         std::ostringstream s;
         s << "PlacementTask(kind='" << to_string(t.kind) << "'"
