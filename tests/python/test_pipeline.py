@@ -109,7 +109,10 @@ def test_the_sugar_box_goes_into_the_wide_opening(seed):
         assert len(result.final_model.unobserved) < len(result.first_model.unobserved)
 
 
-@pytest.mark.parametrize("seed", [0, 2])
+# Seed 2 no longer needs the hand: since the planner defers the picks of grasps that reach no
+# placement (issue 20), its direct phase gets further down the grasps and finds the cup letting
+# go 1 cm above the floor (whose carry then loses the box: the wrist weighed 0.40 of its 0.51 kg).
+@pytest.mark.parametrize("seed", [0])
 def test_a_lower_release_hands_the_sugar_box_off_and_the_hand_places_it(seed):
     # With the release preference on, a handoff lets the box go lower than a sideways cup: the
     # hand takes it (closed to contact first, then squeezed: the cup is not pulled off), the grasp
