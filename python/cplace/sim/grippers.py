@@ -26,9 +26,10 @@ RAY_LENGTH = 0.04
 # solver's next pass. Damping at inertia / step takes out the relative spin in one step, the most
 # an explicit step can without overshooting (at twice that it grows). (Limits on the inertia about
 # the pivot, with its parallel-axis term, let a 0.118 kg mug held on its side spin up to 10 rad/s
-# in a carry and break its seal at 1.15 times its capacity; at half of inertia / step a sugar box
-# swung off the cup in a carry. At a stiffness of inertia / step² a 0.14 kg box of 10 cm tipped
-# 16 degrees and broke its seal on the lift; at a quarter of it it holds.)
+# in a carry and break its seal at 1.15 times its capacity. At inertia / step a sugar box keeps
+# about the bellows' own 0.1 N m s, as it had about the pivot. At a stiffness of inertia / step²
+# a 0.14 kg box of 10 cm tipped 16 degrees and broke its seal on the lift; at a quarter of it it
+# holds.)
 STABLE_STIFFNESS = 0.25
 STABLE_DAMPING = 1.0
 
