@@ -23,15 +23,16 @@ RAY_LENGTH = 0.04
 # within these shares of inertia / step² and inertia / step, where the explicit step stays stable
 # beside the seal's constraint. The inertia is the object's own, about its centre of mass: within
 # a step the moment turns the body about it, and the seal's pivot constraint answers only in the
-# solver's next pass. Damping at inertia / step takes out the relative spin in one step, the most
-# an explicit step can without overshooting (at twice that it grows). (Limits on the inertia about
-# the pivot, with its parallel-axis term, let a 0.118 kg mug held on its side spin up to 10 rad/s
-# in a carry and break its seal at 1.15 times its capacity. At inertia / step a sugar box keeps
-# about the bellows' own 0.1 N m s, as it had about the pivot. At a stiffness of inertia / step²
-# a 0.14 kg box of 10 cm tipped 16 degrees and broke its seal on the lift; at a quarter of it it
-# holds.)
+# solver's next pass. (Limits on the inertia about the pivot, with its parallel-axis term, let a
+# 0.118 kg mug held on its side spin up to 10 rad/s in a carry and break its seal at 1.15 times
+# its capacity. At a stiffness of inertia / step² a 0.14 kg box of 10 cm tipped 16 degrees and
+# broke its seal on the lift; at a quarter of it it holds. Tilt damped up to inertia / step let
+# the mug's cup touch the rim in an insertion that half of it does not.)
 STABLE_STIFFNESS = 0.25
-STABLE_DAMPING = 1.0
+STABLE_DAMPING = 0.5
+# Twisting is damped up to inertia / step: at 0.5 a sugar box the hand pushed off centre turned
+# 20 degrees on the cup (the bellows' 0.1 N m s halved), at 1 it stays square as before.
+STABLE_TWIST_DAMPING = 1.0
 
 
 def _ray_origins(cup_radius: float) -> np.ndarray:
@@ -243,7 +244,7 @@ class Vacuum:
         k_tilt = min(k_tilt, STABLE_STIFFNESS * i_tilt / dt**2)
         k_twist = min(v.twist_stiffness, STABLE_STIFFNESS * i_twist / dt**2)
         c_tilt = min(v.angular_damping, STABLE_DAMPING * i_tilt / dt)
-        c_twist = min(v.angular_damping, STABLE_DAMPING * i_twist / dt)
+        c_twist = min(v.angular_damping, STABLE_TWIST_DAMPING * i_twist / dt)
         _, w_object = self._physics(pb.getBaseVelocity, self._scene.truth.body)
         w_cup = self._physics(pb.getLinkState, self._robot.body, self._cup, 1)[7]
         relative = np.asarray(w_object) - np.asarray(w_cup)
