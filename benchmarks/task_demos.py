@@ -16,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cplace.bench import TrialConfig, TrialObserver
+from cplace.bench import TrialConfig
+from cplace.bench.demo import Recorder
 from cplace.bench.pictures import hidden_truth
 from cplace.bench.trial import run_trial
 from cplace.cli import _world_config, build_parser
@@ -30,25 +31,18 @@ DEMOS = {
 }
 
 
-class TruthAtStart(TrialObserver):
-    """The true object's surface points at the start (the judge's side)."""
-
-    def on_start(self, world) -> None:
-        shape, T = world.judge.object_shape, world.judge.object_pose()
-        tri = shape.surface_vertices[shape.surface_triangles].mean(axis=1)
-        points = np.vstack((shape.surface_vertices, tri))
-        self.points = points @ T[:3, :3].T + T[:3, 3]
-
-
 def trial(arguments: list[str], seed: int) -> dict:
     args = build_parser().parse_args(["demo", *arguments, "--seed", str(seed)])
     data = to_dict(TrialConfig())
     data["world"] = to_dict(_world_config(args))
     config = from_dict(TrialConfig, data)
-    truth = TruthAtStart()
+    truth = Recorder(animate=False)  # keeps the true surface at the start
     record, result = run_trial(config, observer=truth)
     hidden, in_u = hidden_truth(
-        result.first_frame, result.first_model, truth.points, config.pipeline.perception.resolution
+        result.first_frame,
+        result.first_model,
+        truth.truth_points,
+        config.pipeline.perception.resolution,
     )
     row = {
         "seed": seed,

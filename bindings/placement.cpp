@@ -32,6 +32,15 @@ Eigen::Array<bool, Eigen::Dynamic, 1> contains_each(const Region& region,
   return inside;
 }
 
+/// `region`'s four corners on the table top as a 4x3 array (world).
+template <typename Region>
+Points corners_of(const Region& region) {
+  Points out(4, 3);
+  const auto corners = region.corners_world();
+  for (int i = 0; i < 4; ++i) out.row(i) = corners[i].transpose();
+  return out;
+}
+
 }  // namespace
 
 void bind_placement(py::module_& m) {
@@ -52,15 +61,8 @@ void bind_placement(py::module_& m) {
                              [](const Opening& o) { return pose_to_array(o.T_world_opening); })
       .def_readonly("size", &Opening::size, "side lengths along x and y, metres")
       .def_readonly("depth", &Opening::depth, "receptacle depth below the table top, metres")
-      .def(
-          "corners_world",
-          [](const Opening& o) {
-            Points out(4, 3);
-            const auto corners = o.corners_world();
-            for (int i = 0; i < 4; ++i) out.row(i) = corners[i].transpose();
-            return out;
-          },
-          "The four corners on the table top (4x3, world), counter-clockwise from +x+y.")
+      .def("corners_world", &corners_of<Opening>,
+           "The four corners on the table top (4x3, world), counter-clockwise from +x+y.")
       .def("contains", &contains_each<Opening>, "points_world"_a, "tolerance"_a = 0.0,
            "Per point (Nx3, world): inside the receptacle's volume (footprint, table top down to "
            "the floor), grown by tolerance.")
@@ -170,6 +172,9 @@ void bind_placement(py::module_& m) {
           },
           "Footprint (x, y) and height (z; an opening's: its depth), metres.")
       .def_readonly("orientation", &PlacementTask::orientation)
+      .def("corners_world", &corners_of<PlacementTask>,
+           "The footprint's four corners on the table top (4x3, world), counter-clockwise from "
+           "+x+y (an opening's: its own).")
       .def("contains", &contains_each<PlacementTask>, "points_world"_a, "tolerance"_a = 0.0,
            "Per point (Nx3, world): inside the region's volume grown by tolerance.")
       .def("__repr__", [](const PlacementTask& t) {

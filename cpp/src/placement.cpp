@@ -37,15 +37,6 @@ bool Opening::contains(const Eigen::Vector3d& point_world, double tolerance) con
 
 namespace cplace {
 
-namespace {
-
-bool is_rotation(const Eigen::Matrix3d& R) {
-  return R.allFinite() && (R.transpose() * R - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
-         R.determinant() > 0.0;
-}
-
-}  // namespace
-
 OrientationConstraint OrientationConstraint::relative(const Eigen::Matrix3d& R_world_object_initial,
                                                       const Eigen::Matrix3d& R_world_turn,
                                                       bool free_yaw, double tolerance) {
@@ -154,6 +145,14 @@ void PlacementTask::validate() const {
     }
   }
   if (orientation) orientation->validate();
+}
+
+std::array<Eigen::Vector3d, 4> PlacementTask::corners_world() const {
+  if (kind == RegionKind::kOpening) return opening.corners_world();
+  const double hx = 0.5 * region_size.x(), hy = 0.5 * region_size.y();
+  return {T_world_region * Eigen::Vector3d(hx, hy, 0), T_world_region * Eigen::Vector3d(-hx, hy, 0),
+          T_world_region * Eigen::Vector3d(-hx, -hy, 0),
+          T_world_region * Eigen::Vector3d(hx, -hy, 0)};
 }
 
 const Eigen::Isometry3d& PlacementTask::T_world_frame() const {

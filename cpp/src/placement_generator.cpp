@@ -44,13 +44,11 @@ PlacementGenerator::PlacementGenerator(const PlacementParams& params) : params_(
 std::vector<Placement> PlacementGenerator::generate(const ObjectModel& model,
                                                     const Opening& opening,
                                                     bool conservative) const {
-  opening.validate();
   return generate(model, PlacementTask::into_opening(opening), conservative);
 }
 
 std::vector<Placement> PlacementGenerator::generate(const OrientedBox& box,
                                                     const Opening& opening) const {
-  opening.validate();
   return generate(box, PlacementTask::into_opening(opening));
 }
 

@@ -1,8 +1,16 @@
 #include "cplace/pose.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace cplace {
+
+bool is_rotation(const Eigen::Matrix3d& rotation, double tolerance) {
+  if (!rotation.allFinite()) return false;
+  const double orthogonality =
+      (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  return orthogonality <= tolerance && std::abs(rotation.determinant() - 1.0) <= tolerance;
+}
 
 Eigen::Isometry3d rigid_transform_from_matrix(const Eigen::Matrix4d& matrix,
                                               const std::string& name, double tolerance) {
@@ -16,9 +24,7 @@ Eigen::Isometry3d rigid_transform_from_matrix(const Eigen::Matrix4d& matrix,
         name + ": expected the last row of a 4x4 rigid transform to be (0, 0, 0, 1)");
   }
   const Eigen::Matrix3d rotation = matrix.topLeftCorner<3, 3>();
-  const double orthogonality =
-      (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (orthogonality > tolerance || std::abs(rotation.determinant() - 1.0) > tolerance) {
+  if (!is_rotation(rotation, tolerance)) {
     throw std::invalid_argument(name +
                                 ": expected the upper-left 3x3 block to be a rotation matrix "
                                 "(orthonormal, determinant +1)");

@@ -659,6 +659,10 @@ class PlacementTask:
         """
         Per point (Nx3, world): inside the region's volume grown by tolerance.
         """
+    def corners_world(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        The footprint's four corners on the table top (4x3, world), counter-clockwise from +x+y (an opening's: its own).
+        """
     def with_orientation(self, orientation: OrientationConstraint | None) -> PlacementTask:
         """
         A copy with this orientation constraint (None: none).

@@ -40,15 +40,21 @@ def _world_config(args: argparse.Namespace):
         }
     )
     _apply_task(data, args)
+    sensor = getattr(args, "sensor", None)
+    hide_the_handle = (
+        getattr(args, "initial_yaw", None) is None
+        and args.object in HIDDEN_HANDLE
+        and args.object_mesh is None
+    )
+    _apply_sensor(data, sensor or ("front-48" if hide_the_handle else None))
     if getattr(args, "initial_yaw", None) is not None:
         data["scene"]["initial_yaw_deg"] = args.initial_yaw
-    elif args.object in HIDDEN_HANDLE and args.object_mesh is None:
-        _hide_the_handle(data, args)
+    elif hide_the_handle:
+        _hide_the_handle(data)
     if getattr(args, "resting_face", None) is not None:
         data["scene"]["resting_face_normal"] = _vector(args.resting_face, "--resting-face")
     elif getattr(args, "task", None) == "flip" and data["scene"]["resting_face_normal"] is None:
         data["scene"]["resting_face_normal"] = _flip_resting_face(from_dict(WorldConfig, data))
-    _apply_sensor(data, args)
     if args.width is not None:
         data["camera"]["width"] = args.width
     if args.height is not None:
@@ -65,17 +71,13 @@ HIDDEN_HANDLE = ("mug", "mug_no_handle")
 HIDDEN_HANDLE_XY = (0.40, 0.30)
 
 
-def _hide_the_handle(world: dict, args: argparse.Namespace) -> None:
-    """The mug demonstration's scene: front-48 unless --sensor is given; the mug upright at
+def _hide_the_handle(world: dict) -> None:
+    """The mug demonstration's scene (front-48 unless --sensor is given): the mug upright at
     HIDDEN_HANDLE_XY (or --config's initial_xy), yawed so that its handle faces away from the
-    sensor."""
+    world configuration's sensor."""
     import math
 
-    from cplace.sim import SENSOR_PRESETS
-
-    if getattr(args, "sensor", None) is None:
-        args.sensor = "front-48"
-    camera = SENSOR_PRESETS[args.sensor]["position"]
+    camera = world["camera"]["position"]
     scene = world["scene"]
     x, y = scene["initial_xy"] or HIDDEN_HANDLE_XY
     scene["initial_xy"] = [x, y]
@@ -129,16 +131,14 @@ def _apply_task(world: dict, args: argparse.Namespace) -> None:
         world["task"]["turn"] = args.turn
 
 
-def _apply_sensor(world: dict, args: argparse.Namespace) -> None:
-    """The named sensor mount (--sensor) over a world configuration's camera, as a mapping."""
+def _apply_sensor(world: dict, sensor: str | None) -> None:
+    """The named sensor mount (--sensor; None: the configuration's) over a world configuration's
+    camera, as a mapping."""
     from cplace.sim import SENSOR_PRESETS
 
-    if getattr(args, "sensor", None) is not None:
+    if sensor is not None:
         world["camera"].update(
-            {
-                k: list(v) if isinstance(v, tuple) else v
-                for k, v in SENSOR_PRESETS[args.sensor].items()
-            }
+            {k: list(v) if isinstance(v, tuple) else v for k, v in SENSOR_PRESETS[sensor].items()}
         )
 
 
@@ -153,12 +153,10 @@ def _render_scene(args: argparse.Namespace) -> int:
         frame = world.capture(rgb=True)
         path = save_scene_picture(frame, world.task, args.out)
         # Facts about the scene. The object's shape is printed from the judge's side: the
-        # pipeline would see only the frame, the table height and the opening.
+        # pipeline would see only the frame, the table height and the task.
         shape = world.judge.object_shape
         a, b, c = shape.canonical_dimensions
         opening = world.opening
-        length, width = opening.size
-        directions = admitted_approach_directions((a, b, c), width, length)
         valid = frame.depth > 0
         print(
             f"scene: {shape.name} ({a * 1000:.0f} x {b * 1000:.0f} x {c * 1000:.0f} mm, "
@@ -169,12 +167,23 @@ def _render_scene(args: argparse.Namespace) -> int:
             f"(probability {world.initial_stable_pose.probability:.2f}), centre at "
             f"{np.round(world.judge.object_pose()[:3, 3], 3)} m"
         )
-        print(
-            f"  opening ({config.scene.opening}): {width * 1000:.0f} x "
-            f"{length * 1000:.0f} mm, {opening.depth * 1000:.0f} mm deep, centre "
-            f"{np.round(opening.T_world_opening[:3, 3], 3)}; admits {len(directions)} of 6 "
-            "approach directions"
-        )
+        if opening is not None:
+            length, width = opening.size
+            directions = admitted_approach_directions((a, b, c), width, length)
+            print(
+                f"  opening ({config.scene.opening}): {width * 1000:.0f} x "
+                f"{length * 1000:.0f} mm, {opening.depth * 1000:.0f} mm deep, centre "
+                f"{np.round(opening.T_world_opening[:3, 3], 3)}; admits {len(directions)} of 6 "
+                "approach directions"
+            )
+        else:
+            sx, sy, height = world.task.region_size
+            print(
+                f"  task: {config.task.name}, {world.task.kind} region {sx * 1000:.0f} x "
+                f"{sy * 1000:.0f} mm"
+                + (f", walls {height * 1000:.0f} mm" if np.isfinite(height) else "")
+                + f", centre {np.round(world.task.T_world_region[:3, 3], 3)}"
+            )
         print(
             f"  camera {frame.intrinsics.width}x{frame.intrinsics.height}: "
             f"{valid.mean() * 100:.1f} % of pixels return depth "
@@ -200,7 +209,7 @@ def _trial_config(args: argparse.Namespace, world: bool = True):
     if world:
         data["world"] = to_dict(_world_config(args))
     else:
-        _apply_sensor(data["world"], args)
+        _apply_sensor(data["world"], getattr(args, "sensor", None))
     slip_mm, slip_deg = getattr(args, "slip_mm", 0.0), getattr(args, "slip_deg", 0.0)
     if slip_mm or slip_deg:
         if not (0 <= slip_mm <= 50 and 0 <= slip_deg <= 45):

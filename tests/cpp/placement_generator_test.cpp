@@ -121,6 +121,16 @@ TEST(PlacementTask, OnATableRegionTheBoxRestsOnTheTopInsideTheFootprint) {
     EXPECT_NEAR(lowest, 0.75, 1e-9);
     EXPECT_TRUE(std::isinf(p.clearance.z()));
   }
+  // The footprint's corners: on the table top, 25 cm apart along the region's axes.
+  const auto corners = task.corners_world();
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_TRUE(task.contains(corners[i], 1e-9));
+    EXPECT_NEAR(corners[i].z(), 0.75, 1e-12);
+    EXPECT_NEAR((corners[i] - corners[(i + 1) % 4]).norm(), 0.25, 1e-12);
+  }
+  const Opening hole = opening(0.12, 0.22, 0.30);
+  EXPECT_TRUE(
+      PlacementTask::into_opening(hole).corners_world()[2].isApprox(hole.corners_world()[2]));
 }
 
 TEST(PlacementTask, UpsideDownCandidatesTurnTheInitialUpDownAndNothingElse) {

@@ -202,3 +202,19 @@ def test_a_mug_whose_handle_is_hidden_is_touched_by_no_link_but_the_active_gripp
     )  # fmt: skip
     assert hidden.sum() > 0.3 * len(hidden)  # the back of the mug, and its handle
     assert covered.sum() >= 0.95 * hidden.sum()
+
+
+@pytest.mark.parametrize("task", ["slot", "flip"])
+def test_the_scene_command_outlines_a_task_region_on_the_table(task, tmp_path, capsys):
+    from PIL import Image
+
+    from cplace.cli import main
+
+    out = tmp_path / "scene.png"
+    args = ["scene", "--task", task, "--object", "sugar_box", "--width", "160", "--height", "120"]
+    assert main([*args, "--out", str(out)]) == 0
+    picture = np.asarray(Image.open(out))
+    assert np.any(np.all(picture == (255, 0, 255), axis=-1))  # the region's outline
+    text = capsys.readouterr().out
+    assert {"slot": "task: slot, slot region 58 x 195 mm, walls 195 mm",
+            "flip": "task: table-upside_down, table region 295 x 295 mm"}[task] in text  # fmt: skip

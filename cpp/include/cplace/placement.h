@@ -99,6 +99,10 @@ struct PlacementTask {
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 
+  /// The footprint's four corners on the table top, world frame, counter-clockwise seen from
+  /// above (+x+y first): the opening's for kOpening.
+  std::array<Eigen::Vector3d, 4> corners_world() const;
+
   /// The frame of the region: the opening's for kOpening, else T_world_region.
   const Eigen::Isometry3d& T_world_frame() const;
 

@@ -15,6 +15,9 @@ namespace cplace {
 Eigen::Isometry3d rigid_transform_from_matrix(const Eigen::Matrix4d& matrix,
                                               const std::string& name, double tolerance = 1e-6);
 
+/// Whether `rotation` is a proper rotation within `tolerance` (finite, RᵀR = I, det R = 1).
+bool is_rotation(const Eigen::Matrix3d& rotation, double tolerance = 1e-6);
+
 /// Throws std::invalid_argument naming `name` when `transform` is not a rigid transform (see
 /// rigid_transform_from_matrix).
 void check_rigid_transform(const Eigen::Isometry3d& transform, const std::string& name,

@@ -35,11 +35,7 @@ class Recorder(TrialObserver):
 
     def on_start(self, world) -> None:
         self._world = world
-        shape, T = world.judge.object_shape, world.judge.object_pose()
-        points = np.vstack(
-            (shape.surface_vertices, shape.surface_vertices[shape.surface_triangles].mean(axis=1))
-        )
-        self.truth_points = points @ T[:3, :3].T + T[:3, 3]
+        self.truth_points = pictures.true_surface_points(world.judge)
         if self.animate:
             self.frames.append(world.render_rgb())
 

@@ -52,6 +52,15 @@ HIDDEN_COLOUR = (255, 0, 255)
 MISSED_COLOUR = (255, 230, 0)
 
 
+def true_surface_points(judge) -> np.ndarray:
+    """The true object's surface samples (its mesh's vertices and triangle centres), world frame,
+    at its pose now: the judge's knowledge, for pictures and measures on the simulator's side."""
+    shape, T = judge.object_shape, judge.object_pose()
+    vertices = shape.surface_vertices
+    points = np.vstack((vertices, vertices[shape.surface_triangles].mean(axis=1)))
+    return points @ T[:3, :3].T + T[:3, 3]
+
+
 def hidden_truth(frame, snapshot, truth_points: np.ndarray, voxel: float, margin: float = 0.005):
     """Which of the true object's surface points (world, the judge's) the first view did not see
     (behind what the sensor measured by more than `margin`, or outside its returns), and which of

@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from .. import _core
 
@@ -272,10 +273,7 @@ class TaskConfig:
         if not self.constrained:
             return None
         vector, free_yaw = TASK_TURNS[self.turn]
-        angle = np.radians(np.linalg.norm(vector))
-        axis = np.asarray(vector) / max(np.linalg.norm(vector), 1e-12)
-        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
-        R_turn = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+        R_turn = Rotation.from_rotvec(vector, degrees=True).as_matrix()
         return _core.OrientationConstraint.relative(
             np.asarray(R_world_object_initial, dtype=np.float64)[:3, :3],
             R_turn,

@@ -64,9 +64,7 @@ class SimulatedRobot:
         and the receptacle below (or a slot's walls), and the wall behind the robot.
         `with_opening=False`: the cell without the task (a solid table), which is the same for
         every task. The simulator builds its cell from the same function."""
-        if not with_opening:
-            return cell_environment(self.__world.config.scene, None)
-        return cell_environment(self.__world.config.scene, self.opening, self.task)
+        return cell_environment(self.__world.config.scene, self.task if with_opening else None)
 
     def urdf_path(self) -> str:
         """The robot's own description (the URDF the simulator loaded)."""

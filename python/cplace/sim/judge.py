@@ -106,6 +106,11 @@ class Judge:
         self._reach = float(np.linalg.norm(truth.shape.extents))
         self._violations: dict[tuple[str, str, str], list] = {}
         self._orientation: OrientationConstraint | None = None
+        # The bodies the object lands on and grazes: the receptacle's, or for a task on the table
+        # top the table and a slot's walls (None: none).
+        bodies, opening = world.scene.bodies, world.scene.opening
+        self._floor = bodies["receptacle_floor" if opening is not None else "table"]
+        self._walls = bodies.get("receptacle_walls" if opening is not None else "slot_walls")
         self.reset_insertion()
 
     def record_initial_pose(self) -> None:
@@ -185,9 +190,7 @@ class Judge:
         held = vacuum.holding or any(
             body == robot.body and link in hand for body, link, _ in contacts_of_object
         )
-        opening = scene.opening
-        floor = scene.bodies["receptacle_floor" if opening is not None else "table"]
-        walls = scene.bodies.get("receptacle_walls" if opening is not None else "slot_walls")
+        opening, floor = scene.opening, self._floor
         if held:
             self._phase = "lowering"
         elif self._phase == "lowering":  # released
@@ -205,7 +208,7 @@ class Judge:
                     self._record("robot_object", robot.link_name(link), "object", time)
             elif body == floor:
                 touched.add("floor")
-            elif body == walls:
+            elif body == self._walls:
                 touched.add("walls")
             elif body == scene.bodies["table"]:
                 # The rim: the table near the hole, or anywhere while the object reaches over the
@@ -256,8 +259,9 @@ class Judge:
             # On the table top: resting on it, not stuck to a gripper above it.
             inside = inside and float(np.min(points[:, 2])) <= self._floor_height() + 0.005
         contacts = self.contacts
-        error = None if self._orientation is None else self._orientation.error(pose[:3, :3])
-        turned = error is None or error <= self._orientation.tolerance
+        turn = self._orientation
+        error = None if turn is None else turn.error(pose[:3, :3])
+        turned = turn is None or turn.satisfied(pose[:3, :3])
 
         def label(phases) -> OutcomeLabel:
             if not (inside and turned):

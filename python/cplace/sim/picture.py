@@ -25,23 +25,11 @@ def colourise_depth(depth: np.ndarray, near: float | None = None, far: float | N
     return (rgb * 255).astype(np.uint8)
 
 
-def region_corners(region: cplace.Opening | cplace.PlacementTask) -> np.ndarray:
-    """The four corners (4x3, world) of an opening or of a task's footprint on the table top."""
-    if isinstance(region, cplace.Opening):
-        return region.corners_world()
-    if region.opening is not None:
-        return region.opening.corners_world()
-    half = 0.5 * np.asarray(region.region_size[:2])
-    local = np.array([[1, 1, 0], [-1, 1, 0], [-1, -1, 0], [1, -1, 0]]) * np.append(half, 0.0)
-    T = region.T_world_region
-    return local @ T[:3, :3].T + T[:3, 3]
-
-
 def opening_outline(
     frame: CameraFrame, opening: cplace.Opening | cplace.PlacementTask
 ) -> list[tuple[float, float]]:
     """The outline in the frame's pixels of an opening or of a task's region on the table."""
-    corners = region_corners(opening)
+    corners = opening.corners_world()
     pixels, z = cplace.project_points(frame.intrinsics, corners, frame.T_world_camera)
     return [(float(u), float(v)) for (u, v), d in zip(pixels, z, strict=True) if d > 0]
 

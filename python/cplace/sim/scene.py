@@ -92,26 +92,24 @@ def task_region(task: TaskConfig, scene: SceneConfig, dimensions) -> PlacementTa
     centre = task.center or scene.opening_center
     T = rotation_z(math.radians(task.yaw_deg))
     T[:3, 3] = (centre[0], centre[1], TABLE_HEIGHT)
-    (x0, x1), (y0, y1) = scene.table_x, scene.table_y
-    corners = (
-        T[:2, :2] @ (np.array([[1, 1], [1, -1], [-1, 1], [-1, -1]]) * 0.5 * np.asarray(size)).T
-    ).T
-    corners += T[:2, 3]
-    if not (np.all(corners[:, 0] > x0) and np.all(corners[:, 0] < x1)
-            and np.all(corners[:, 1] > y0) and np.all(corners[:, 1] < y1)):  # fmt: skip
-        raise ValueError("task.center, task.size: the region must lie on the table")
     if task.region == "table":
-        return PlacementTask.on_table(T, size)
-    return PlacementTask.in_slot(T, size, task.height or c + scene.opening_tolerance)
+        region = PlacementTask.on_table(T, size)
+    else:
+        region = PlacementTask.in_slot(T, size, task.height or c + scene.opening_tolerance)
+    (x0, x1), (y0, y1) = scene.table_x, scene.table_y
+    corners = region.corners_world()
+    if not (np.all((x0 < corners[:, 0]) & (corners[:, 0] < x1))
+            and np.all((y0 < corners[:, 1]) & (corners[:, 1] < y1))):  # fmt: skip
+        raise ValueError("task.center, task.size: the region must lie on the table")
+    return region
 
 
-def cell_environment(
-    scene: SceneConfig, opening: Opening | None, task: PlacementTask | None = None
-) -> Environment:
-    """The cell's static geometry, for the planner and the simulator alike: the table with the
-    opening cut out and the receptacle below it (a solid table when `opening` is None), a slot's
-    two walls when `task` is a slot, and the lab's wall behind the robot (`wall_0`) when the
-    scene has one."""
+def cell_environment(scene: SceneConfig, task: PlacementTask | None) -> Environment:
+    """The cell's static geometry, for the planner and the simulator alike: the table, with the
+    opening cut out and the receptacle below it when `task` is an opening, with a slot's two walls
+    when it is a slot (a solid table when `task` is None: the cell without the task), and the
+    lab's wall behind the robot (`wall_0`) when the scene has one."""
+    opening = None if task is None else task.opening
     (x0, x1), (y0, y1) = scene.table_x, scene.table_y
     T_top = _translation(0.5 * (x0 + x1), 0.5 * (y0 + y1), TABLE_HEIGHT)
     size = (x1 - x0, y1 - y0)
@@ -170,9 +168,7 @@ class Scene:
         self._physics = physics
         self._config = config.scene
         self.task = task_region(config.task, config.scene, shape.canonical_dimensions)
-        self.opening = self.task.opening  # None unless the task is the opening
-        # The robot's cell.
-        self.environment = cell_environment(config.scene, self.opening, self.task)
+        self.environment = cell_environment(config.scene, self.task)  # the robot's cell
         # The ground (6 m x 6 m) is the simulator's alone: it is no part of the robot's cell.
         ground = Environment()
         ground.add_box("floor", _translation(0.5, 0.0, -0.01), (6.0, 6.0, 0.02))
@@ -184,6 +180,11 @@ class Scene:
         self.bodies = {name: self._box_body(b, COLOURS[name]) for name, b in self.boxes.items()}
         self.body_names = {body: name for name, body in self.bodies.items()}  # PyBullet id -> name
         self.truth = self._object_body(shape, config.object.friction, folder)
+
+    @property
+    def opening(self) -> Opening | None:
+        """The task's opening (None unless the task is an opening)."""
+        return self.task.opening
 
     def _box_body(self, boxes, rgba, friction: float = 0.6) -> int:
         kinds = [pb.GEOM_BOX] * len(boxes)
