@@ -3,7 +3,13 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,6 +27,62 @@ using namespace pybind11::literals;
 namespace cplace::bindings {
 
 namespace {
+
+/// Builds the planner on a worker thread while this (the Python) thread delivers the roadmaps'
+/// progress reports to `progress` and watches for signals (Ctrl-C): a report answered with False,
+/// a callback that raises or an interrupt cancels the build, and the Python error is re-raised.
+ManipulationPlanner* planner_with_progress(const RobotModel& robot, const Environment& environment,
+                                           const PlannerParams& params,
+                                           const Environment* roadmap_environment,
+                                           const py::object& progress) {
+  std::mutex mutex;
+  std::vector<RoadmapProgress> reports;
+  std::atomic<bool> cancel{false};
+  const RoadmapProgressCallback queue = [&](const RoadmapProgress& report) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    reports.push_back(report);
+    return !cancel.load();
+  };
+  auto built = std::async(std::launch::async, [&] {
+    return std::make_unique<ManipulationPlanner>(robot, environment, params, roadmap_environment,
+                                                 queue);
+  });
+  std::optional<py::error_already_set> error;
+  for (bool ready = false; !ready;) {
+    {
+      py::gil_scoped_release release;
+      ready = built.wait_for(std::chrono::milliseconds(100)) == std::future_status::ready;
+    }
+    std::vector<RoadmapProgress> batch;
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      batch.swap(reports);
+    }
+    for (const RoadmapProgress& report : batch) {
+      if (error) break;
+      try {
+        const py::object answer = progress(report);
+        if (!answer.is_none() && !py::bool_(answer)) cancel = true;
+      } catch (py::error_already_set& e) {
+        error = std::move(e);
+        cancel = true;
+      }
+    }
+    if (!error && PyErr_CheckSignals() != 0) {
+      error = py::error_already_set();
+      cancel = true;
+    }
+  }
+  std::unique_ptr<ManipulationPlanner> planner;
+  try {
+    planner = built.get();
+  } catch (...) {
+    if (error) throw *error;
+    throw;
+  }
+  if (error) throw *error;
+  return planner.release();
+}
 
 PlanningObject planning_object(const py::object& model) {
   if (py::isinstance<PlanningObject>(model)) return model.cast<PlanningObject>();
@@ -277,19 +339,45 @@ void bind_planning(py::module_& m) {
                "')";
       });
 
+  py::class_<RoadmapProgress>(m, "RoadmapProgress", "How far the build of one arm's roadmap is.")
+      .def_readonly("arm", &RoadmapProgress::arm, "arm index (0 left, 1 right)")
+      .def_readonly("milestones", &RoadmapProgress::milestones, "grown so far")
+      .def_readonly("target", &RoadmapProgress::target, "milestones to grow")
+      .def_readonly("seconds", &RoadmapProgress::seconds, "since the build or load started")
+      .def_readonly("loaded", &RoadmapProgress::loaded, "read from the cache, not grown")
+      .def_readonly("done", &RoadmapProgress::done, "the last report of this build")
+      .def("__repr__", [](const RoadmapProgress& p) {
+        std::ostringstream out;
+        out << "RoadmapProgress(arm=" << p.arm << ", milestones=" << p.milestones << "/" << p.target
+            << ", seconds=" << p.seconds << (p.loaded ? ", loaded" : "") << (p.done ? ", done" : "")
+            << ")";
+        return out.str();
+      });
+
   py::class_<ManipulationPlanner>(m, "ManipulationPlanner",
                                   "Pick-place and pick-handoff-place search on PRM* roadmaps.")
       .def(py::init([](const RobotModel& robot, const Environment& environment,
-                       const PlannerParams& params, const Environment* roadmap_environment) {
+                       const PlannerParams& params, const Environment* roadmap_environment,
+                       const py::object& progress) {
              params.validate();
+             if (!progress.is_none()) {
+               if (!PyCallable_Check(progress.ptr())) {
+                 throw py::type_error("progress: expected a callable taking a RoadmapProgress");
+               }
+               return planner_with_progress(robot, environment, params, roadmap_environment,
+                                            progress);
+             }
              py::gil_scoped_release release;
              return new ManipulationPlanner(robot, environment, params, roadmap_environment);
            }),
            "robot"_a, "environment"_a, "params"_a = PlannerParams(),
-           "roadmap_environment"_a = nullptr,
-           "roadmap_environment: the environment the roadmaps are built in (default: "
-           "environment), e.g. the cell without the opening so that one cached roadmap serves "
-           "every opening; queries check every edge against `environment` itself.")
+           "roadmap_environment"_a = nullptr, "progress"_a = py::none(),
+           "Builds (or loads) both arms' roadmaps at the same time. roadmap_environment: the "
+           "environment the roadmaps are built in (default: environment), e.g. the cell without "
+           "the opening so that one cached roadmap serves every opening; queries check every edge "
+           "against `environment` itself. progress: called on this thread with each "
+           "RoadmapProgress (about 4 a second per arm while growing, and once per arm when done); "
+           "returning False, raising, or Ctrl-C cancels the build, which then caches nothing.")
       .def(
           "plan",
           [](const ManipulationPlanner& p, const py::object& model,
@@ -416,6 +504,12 @@ void bind_planning(py::module_& m) {
             return p.roadmap(arm_from(p.world().robot(), arm, "arm")).loaded_from_cache();
           },
           "arm"_a)
+      .def(
+          "roadmap_cache_file",
+          [](const ManipulationPlanner& p, const py::object& arm) {
+            return p.roadmap(arm_from(p.world().robot(), arm, "arm")).cache_file();
+          },
+          "arm"_a, "The roadmap's file in the cache ('' without a cache directory).")
       .def(
           "roadmap_seconds",
           [](const ManipulationPlanner& p, const py::object& arm) {

@@ -138,6 +138,10 @@ void bind_robot(py::module_& m) {
       .def("arm_with_gripper", &RobotModel::arm_with_gripper, "gripper"_a,
            "Index of the arm that carries the gripper ('vacuum', 'fingers').")
       .def_property_readonly("urdf_path", &RobotModel::urdf_path)
+      .def_property_readonly("geometry_digest", &RobotModel::geometry_digest,
+                             "The URDF text with each mesh file name replaced by a hash of the "
+                             "file's content (the robot, wherever its files lie): part of the "
+                             "roadmap cache key.")
       .def_property_readonly("num_arms", &RobotModel::num_arms)
       .def_property_readonly("arm_names",
                              [](const RobotModel& r) {

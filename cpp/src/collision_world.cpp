@@ -634,7 +634,7 @@ std::vector<std::string> CollisionWorld::collision_links() const {
 
 std::string CollisionWorld::digest() const {
   std::ostringstream out;
-  out << std::setprecision(17) << impl_->robot.urdf_text() << '\n';
+  out << std::setprecision(17) << impl_->robot.geometry_digest() << '\n';
   for (int i = 0; i < 16; ++i) out << impl_->robot.T_world_root().matrix()(i % 4, i / 4) << ' ';
   for (int a = 0; a < impl_->robot.num_arms(); ++a) {
     const ArmInfo& info = impl_->robot.arm(a);

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <map>
 #include <optional>
@@ -144,7 +145,8 @@ PlanningObject PlanningObject::from_model(const ObjectModel& model, bool conserv
 
 ManipulationPlanner::ManipulationPlanner(const RobotModel& robot, const Environment& environment,
                                          const PlannerParams& params,
-                                         const Environment* roadmap_environment)
+                                         const Environment* roadmap_environment,
+                                         const RoadmapProgressCallback& progress)
     : robot_(robot), params_(params) {
   params.validate();
   if (robot.num_arms() != 2) throw std::invalid_argument("robot: expected two arms (left, right)");
@@ -158,8 +160,22 @@ ManipulationPlanner::ManipulationPlanner(const RobotModel& robot, const Environm
   if (roadmap_environment != nullptr) {
     roadmap_world = std::make_unique<CollisionWorld>(robot, *roadmap_environment, params.world);
   }
+  rp.progress = progress;
   const CollisionWorld& build_world = roadmap_world ? *roadmap_world : *world_;
-  for (int a = 0; a < 2; ++a) roadmaps_.push_back(Roadmap::build_or_load(build_world, a, rp));
+  // The world's checks are const and thread-safe; each arm's roadmap depends on its own seeded
+  // sampler only, so building them side by side gives the roadmaps built one after the other.
+  auto right = std::async(std::launch::async, [&build_world, &rp] {
+    return Roadmap::build_or_load(build_world, 1, rp);
+  });
+  std::exception_ptr left_error;
+  try {
+    roadmaps_.push_back(Roadmap::build_or_load(build_world, 0, rp));
+  } catch (...) {
+    left_error = std::current_exception();
+  }
+  Roadmap right_roadmap = right.get();  // waits for the thread, and rethrows its exception
+  if (left_error) std::rethrow_exception(left_error);
+  roadmaps_.push_back(std::move(right_roadmap));
 }
 
 ManipulationPlanner::~ManipulationPlanner() = default;

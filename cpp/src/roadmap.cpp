@@ -20,6 +20,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "digest.h"
+
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
 
@@ -31,15 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-std::uint64_t fnv1a(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  return h;
 }
 
 /// OMPL's uniform sampler with a seed of ours (OMPL's global seed can be set only once).
@@ -205,12 +198,10 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
   Roadmap roadmap;
   roadmap.arm_ = arm;
   std::ostringstream key_text;
-  key_text << std::setprecision(17) << "cplace-roadmap-v1\n"
+  key_text << std::setprecision(17) << "cplace-roadmap-v2\n"
            << world.digest() << "\narm " << info.spec.name << " nodes " << params.nodes
            << " resolution " << params.build_resolution << " seed " << params.seed;
-  std::ostringstream key;
-  key << std::hex << std::setw(16) << std::setfill('0') << fnv1a(key_text.str());
-  roadmap.key_ = key.str();
+  roadmap.key_ = detail::hex16(detail::fnv1a(key_text.str()));
   if (!params.cache_dir.empty()) {
     roadmap.cache_file_ = (std::filesystem::path(params.cache_dir) /
                            ("roadmap-" + info.spec.name + "-" + roadmap.key_ + ".ompl"))
@@ -239,10 +230,20 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
     prm.use_linear_nearest_neighbors();
     prm.setup();
     const std::size_t target = static_cast<std::size_t>(params.nodes);
+    bool cancelled = false;
+    double reported = 0.0;
     const ob::PlannerTerminationCondition ptc([&] {
-      return prm.milestoneCount() >= target || seconds_since(start) > params.build_time_limit;
+      const double elapsed = seconds_since(start);
+      if (params.progress && elapsed - reported >= 0.25) {
+        reported = elapsed;
+        cancelled = !params.progress({arm, prm.milestoneCount(), target, elapsed, false, false});
+      }
+      return cancelled || prm.milestoneCount() >= target || elapsed > params.build_time_limit;
     });
     prm.growRoadmap(ptc);
+    if (cancelled) {
+      throw std::runtime_error("roadmap of arm '" + info.spec.name + "': build cancelled");
+    }
     data.clear();
     prm.getPlannerData(data);
     data.decoupleFromPlanner();  // the states belong to prm, which goes out of scope
@@ -274,6 +275,11 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
   }
   for (auto& list : roadmap.adjacency_) std::sort(list.begin(), list.end());
   roadmap.seconds_ = seconds_since(start);
+  if (params.progress) {
+    const std::size_t grown = roadmap.loaded_ ? static_cast<std::size_t>(params.nodes) : n;
+    params.progress({arm, grown, static_cast<std::size_t>(params.nodes), roadmap.seconds_,
+                     roadmap.loaded_, true});
+  }
   return roadmap;
 }
 

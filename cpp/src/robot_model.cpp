@@ -7,11 +7,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <random>
 #include <sstream>
 #include <stdexcept>
+
+#include "digest.h"
 
 namespace cplace {
 
@@ -71,6 +75,9 @@ struct ArmChain {
 struct RobotModel::Impl {
   std::string urdf_path;
   std::string urdf_text;
+  std::filesystem::path urdf_dir;
+  mutable std::once_flag digest_once;
+  mutable std::string geometry_digest;  ///< see RobotModel::geometry_digest, made on first use
   Eigen::Isometry3d T_world_root = Eigen::Isometry3d::Identity();
   std::vector<LinkNode> links;
   std::vector<std::string> link_names;
@@ -261,6 +268,7 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
   if (arms.empty()) throw std::invalid_argument("arms: at least one arm is needed");
   const std::filesystem::path urdf_dir =
       std::filesystem::absolute(std::filesystem::path(urdf_path)).parent_path();
+  impl->urdf_dir = urdf_dir;
 
   // Links in breadth-first order from the root, so parents come before children.
   std::vector<urdf::LinkConstSharedPtr> order{model->getRoot()};
@@ -473,6 +481,46 @@ RobotModel RobotModel::from_urdf(const std::string& urdf_path, const std::vector
 
 const std::string& RobotModel::urdf_path() const { return impl_->urdf_path; }
 const std::string& RobotModel::urdf_text() const { return impl_->urdf_text; }
+
+const std::string& RobotModel::geometry_digest() const {
+  std::call_once(impl_->digest_once, [this] {
+    // Comments go (they may name folders); each filename="..." becomes the hash of the file's
+    // bytes (its name where it cannot be read: a mesh that from_urdf did not need).
+    std::string text;
+    const std::string& urdf = impl_->urdf_text;
+    for (std::size_t at = 0; at < urdf.size();) {
+      const std::size_t open = urdf.find("<!--", at);
+      text.append(urdf, at, open == std::string::npos ? std::string::npos : open - at);
+      if (open == std::string::npos) break;
+      const std::size_t close = urdf.find("-->", open);
+      at = close == std::string::npos ? urdf.size() : close + 3;
+    }
+    const std::string attribute = "filename=\"";
+    std::string out;
+    std::size_t at = 0;
+    for (std::size_t found; (found = text.find(attribute, at)) != std::string::npos;) {
+      const std::size_t begin = found + attribute.size();
+      const std::size_t end = text.find('"', begin);
+      if (end == std::string::npos) break;
+      const std::string filename = text.substr(begin, end - begin);
+      std::string content;
+      try {
+        std::ifstream in(resolve_mesh_path(filename, impl_->urdf_dir), std::ios::binary);
+        if (in)
+          content.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      } catch (const std::invalid_argument&) {
+        // package:// names: kept as written
+      }
+      out.append(text, at, begin - at);
+      out += content.empty() ? std::filesystem::path(filename).filename().string()
+                             : "fnv1a:" + detail::hex16(detail::fnv1a(content));
+      at = end;
+    }
+    out.append(text, at, std::string::npos);
+    impl_->geometry_digest = std::move(out);
+  });
+  return impl_->geometry_digest;
+}
 const Eigen::Isometry3d& RobotModel::T_world_root() const { return impl_->T_world_root; }
 int RobotModel::num_arms() const { return static_cast<int>(impl_->arms.size()); }
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientationConstraint', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'PlacementTask', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapQueryParams', 'RobotModel', 'SealAssessment', 'SealCapacity', 'SuctionSealParams', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'assess_seal', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
+__all__: list[str] = ['Action', 'ArmSpec', 'CameraIntrinsics', 'CollisionWorld', 'CollisionWorldParams', 'Environment', 'EnvironmentBox', 'FingerGraspParams', 'FingerGraspSampler', 'Grasp', 'GraspLoad', 'GraspSamplingResult', 'GraspSamplingStats', 'GripCapacity', 'IkParams', 'ManipulationPlanner', 'MeshRasterizer', 'MotionCheckParams', 'ObjectLoad', 'ObjectModel', 'ObjectModelParams', 'Opening', 'OrientationConstraint', 'OrientedBox', 'Placement', 'PlacementGenerator', 'PlacementParams', 'PlacementTask', 'Plan', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerParams', 'PlanningObject', 'RoadmapProgress', 'RoadmapQueryParams', 'RobotModel', 'SealAssessment', 'SealCapacity', 'SuctionSealParams', 'Tracker', 'TrackerParams', 'TrackingResult', 'VacuumGraspParams', 'VacuumGraspSampler', 'ViewUpdate', 'assess_seal', 'back_project', 'build_info', 'grasp_load', 'grip_utilization', 'load_bound', 'next_best_view', 'next_best_view_scores', 'project_points', 'seal_utilization']
 class CameraIntrinsics:
     """
     Pinhole camera intrinsics (OpenCV convention: x right, y down, z forward; pixel (u, v) = (column, row)).
@@ -1476,6 +1476,11 @@ class RobotModel:
     def arm_names(self) -> list[str]:
         ...
     @property
+    def geometry_digest(self) -> str:
+        """
+        The URDF text with each mesh file name replaced by a hash of the file's content (the robot, wherever its files lie): part of the roadmap cache key.
+        """
+    @property
     def ik_solver_calls(self) -> int:
         ...
     @property
@@ -2401,13 +2406,49 @@ class PlanResult:
     @property
     def status(self) -> PlanStatus:
         ...
+class RoadmapProgress:
+    """
+    How far the build of one arm's roadmap is.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def arm(self) -> int:
+        """
+        arm index (0 left, 1 right)
+        """
+    @property
+    def done(self) -> bool:
+        """
+        the last report of this build
+        """
+    @property
+    def loaded(self) -> bool:
+        """
+        read from the cache, not grown
+        """
+    @property
+    def milestones(self) -> int:
+        """
+        grown so far
+        """
+    @property
+    def seconds(self) -> float:
+        """
+        since the build or load started
+        """
+    @property
+    def target(self) -> int:
+        """
+        milestones to grow
+        """
 class ManipulationPlanner:
     """
     Pick-place and pick-handoff-place search on PRM* roadmaps.
     """
-    def __init__(self, robot: RobotModel, environment: Environment, params: PlannerParams = ..., roadmap_environment: Environment = None) -> None:
+    def __init__(self, robot: RobotModel, environment: Environment, params: PlannerParams = ..., roadmap_environment: Environment = None, progress: typing.Any = None) -> None:
         """
-        roadmap_environment: the environment the roadmaps are built in (default: environment), e.g. the cell without the opening so that one cached roadmap serves every opening; queries check every edge against `environment` itself.
+        Builds (or loads) both arms' roadmaps at the same time. roadmap_environment: the environment the roadmaps are built in (default: environment), e.g. the cell without the opening so that one cached roadmap serves every opening; queries check every edge against `environment` itself. progress: called on this thread with each RoadmapProgress (about 4 a second per arm while growing, and once per arm when done); returning False, raising, or Ctrl-C cancels the build, which then caches nothing.
         """
     def colliding_pairs(self, q_left: typing.Any, q_right: typing.Any, model: typing.Any = None, attached_to: typing.Any = None, conservative: bool = True, check_environment: bool = True) -> list[tuple[str, str]]:
         """
@@ -2426,6 +2467,10 @@ class ManipulationPlanner:
     def plan_pick(self, model: typing.Any, vacuum_grasps: collections.abc.Sequence[Grasp], q_left: typing.Any, q_right: typing.Any) -> PlanResult:
         """
         A task-agnostic pick: the first vacuum grasp (best first) the left arm can reach, approach, attach and lift, with no regard for the placement (mode 'pick').
+        """
+    def roadmap_cache_file(self, arm: typing.Any) -> str:
+        """
+        The roadmap's file in the cache ('' without a cache directory).
         """
     def roadmap_edges(self, arm: typing.Any) -> list[tuple[int, int]]:
         ...

@@ -8,6 +8,75 @@ from collections.abc import Sequence
 
 import cplace
 from cplace.pipeline import METHODS
+from cplace.progress import show_progress
+
+
+class UsageError(ValueError):
+    """A bad option or argument of the command line: the message names it and says what was
+    expected. `main` prints it as one line and exits with status 2 (argparse's own errors)."""
+
+    def __init__(self, argument: str, expected: str) -> None:
+        super().__init__(f"{argument}: {expected}")
+
+
+def _integer(minimum: int):
+    """An argparse type: an integer of at least `minimum`."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}, got {text!r}")
+        return value
+
+    return parse
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite number above 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (0.0 < value < float("inf")):
+        raise argparse.ArgumentTypeError(f"expected a number above 0, got {text!r}")
+    return value
+
+
+def _finite(text: str) -> float:
+    """An argparse type: a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not abs(value) < float("inf"):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _existing_file(text: str) -> str:
+    """An argparse type: a file that exists."""
+    from pathlib import Path
+
+    if not Path(text).is_file():
+        raise argparse.ArgumentTypeError(f"no such file {text!r}")
+    return text
+
+
+def _mesh_file(text: str) -> str:
+    """An argparse type: an existing mesh file of a format the object library reads."""
+    from pathlib import Path
+
+    from cplace.objects.library import MESH_SUFFIXES
+
+    _existing_file(text)
+    if Path(text).suffix.lower() not in MESH_SUFFIXES:
+        raise argparse.ArgumentTypeError(
+            f"expected a mesh file ({', '.join(sorted(MESH_SUFFIXES))}), got {text!r}"
+        )
+    return text
 
 
 def _print_info() -> None:
@@ -91,7 +160,7 @@ def _vector(text: str, argument: str) -> list[float]:
     except ValueError:
         values = []
     if len(values) != 3 or not any(values):
-        raise SystemExit(f"{argument}: expected three numbers X,Y,Z, not all 0, got {text!r}")
+        raise UsageError(argument, f"expected three numbers X,Y,Z, not all 0, got {text!r}")
     return values
 
 
@@ -213,7 +282,7 @@ def _trial_config(args: argparse.Namespace, world: bool = True):
     slip_mm, slip_deg = getattr(args, "slip_mm", 0.0), getattr(args, "slip_deg", 0.0)
     if slip_mm or slip_deg:
         if not (0 <= slip_mm <= 50 and 0 <= slip_deg <= 45):
-            raise SystemExit("--slip-mm/--slip-deg: expected 0 to 50 mm and 0 to 45 degrees")
+            raise UsageError("--slip-mm/--slip-deg", "expected 0 to 50 mm and 0 to 45 degrees")
         data["world"]["disturbance"].update(slip=slip_mm / 1000.0, turn_deg=slip_deg)
     if getattr(args, "no_adaptation", False):
         data["pipeline"]["execution"]["adapt"] = False
@@ -241,7 +310,7 @@ def _names(text: str, every: list[str], allowed: list[str], argument: str) -> li
     names = [n.strip() for n in text.split(",") if n.strip()]
     unknown = [n for n in names if n not in allowed]
     if not names or unknown:
-        raise SystemExit(f"cplace bench: {argument}: expected 'all' or names from {allowed}")
+        raise UsageError(argument, f"expected 'all' or names from {allowed}, got {text!r}")
     return names
 
 
@@ -277,11 +346,11 @@ def _bench_objects(text: str) -> tuple[list[str], list]:
                     f"mesh files; got {item!r}"
                 )
         except ValueError as error:
-            raise SystemExit(f"cplace bench: --objects: {error}") from None
+            raise UsageError("--objects", str(error)) from None
         meshes += found
         names += [m.name for m in found]
     if not names:
-        raise SystemExit("cplace bench: --objects: expected at least one object")
+        raise UsageError("--objects", "expected at least one object")
     return names, meshes
 
 
@@ -322,9 +391,7 @@ def _resolutions(text: str) -> list[tuple[int, int]]:
     except ValueError:
         pairs = []
     if not pairs or any(len(p) != 2 or min(p) <= 0 for p in pairs):
-        raise SystemExit(
-            f"cplace study: --resolutions: expected e.g. 640x480,1280x720, got {text!r}"
-        )
+        raise UsageError("--resolutions", f"expected e.g. 640x480,1280x720, got {text!r}")
     return pairs
 
 
@@ -334,9 +401,7 @@ def _numbers(text: str, argument: str) -> list[float]:
     except ValueError:
         values = []
     if not values:
-        raise SystemExit(
-            f"cplace study: {argument}: expected comma-separated numbers, got {text!r}"
-        )
+        raise UsageError(argument, f"expected comma-separated numbers, got {text!r}")
     return values
 
 
@@ -348,15 +413,17 @@ def _cmd_study(args: argparse.Namespace) -> int:
 
     objects = _names(args.objects, list(PAPER_OBJECTS), sorted(BUILTIN_OBJECTS), "--objects")
     if args.seeds < 1:
-        raise SystemExit(f"cplace study: --seeds: expected at least 1, got {args.seeds}")
+        raise UsageError("--seeds", f"expected at least 1, got {args.seeds}")
     try:
         sensors = [
             StudySensor(e, w, h)
             for e in _numbers(args.elevations, "--elevations")
             for w, h in _resolutions(args.resolutions)
         ]
+    except UsageError:
+        raise
     except ValueError as error:
-        raise SystemExit(f"cplace study: {error}") from None
+        raise UsageError("--elevations", str(error)) from None
     base = to_dict(_trial_config(args, world=False))
     paths = first_view_study(
         args.out,
@@ -377,7 +444,12 @@ def _cmd_study(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from cplace.bench.report import write_report
 
-    paths = write_report(args.dir)
+    try:
+        paths = write_report(args.dir)
+    except FileNotFoundError:
+        raise UsageError(
+            "dir", f"expected a folder written by `cplace bench`; {args.dir!r} has no trials.jsonl"
+        ) from None
     print(paths["summary"].read_text(encoding="utf-8"))
     for name, path in paths.items():
         print(f"  {name:<10} {path}")
@@ -402,13 +474,21 @@ def _add_task_set_arguments(parser: argparse.ArgumentParser, out: str) -> None:
         "meshes (with an objects.json, or each mesh at its own scale in metres) and mesh files",
     )
     parser.add_argument("--openings", default="both", choices=["wide", "narrow", "both"])
-    parser.add_argument("--seed", type=int, default=0, help="the first world seed (default 0)")
-    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
-    parser.add_argument("--out", default=out, help=f"folder (default {out})")
-    parser.add_argument("--trial-config", default=None, help="a TrialConfig YAML file (the base)")
     parser.add_argument(
-        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+        "--seed", type=_integer(0), default=0, help="the first world seed (default 0)"
     )
+    parser.add_argument(
+        "--workers", type=_integer(1), default=2, help="worker processes (default 2)"
+    )
+    parser.add_argument("--out", default=out, help=f"folder (default {out})")
+    parser.add_argument(
+        "--trial-config", type=_existing_file, default=None,
+        help="a TrialConfig YAML file (the base)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--roadmap-nodes", type=_integer(2), default=None,
+        help="PRM* milestones per arm (default 5000)",
+    )  # fmt: skip
 
 
 def _add_sensor_argument(parser: argparse.ArgumentParser) -> None:
@@ -434,11 +514,14 @@ def _add_scene_arguments(
         choices=sorted(BUILTIN_OBJECTS),
         help="built-in object (default: cracker_box)",
     )
-    parser.add_argument("--object-mesh", default=None, help="a user mesh (OBJ, STL, PLY)")
     parser.add_argument(
-        "--object-size", type=float, default=None, help="largest extent of --object-mesh, metres"
+        "--object-mesh", type=_mesh_file, default=None, help="a user mesh (OBJ, STL, PLY)"
     )
-    parser.add_argument("--object-mass", type=float, default=None, help="object mass, kg")
+    parser.add_argument(
+        "--object-size", type=_positive, default=None,
+        help="largest extent of --object-mesh, metres",
+    )  # fmt: skip
+    parser.add_argument("--object-mass", type=_positive, default=None, help="object mass, kg")
     parser.add_argument(
         "--opening", default=opening, choices=["wide", "narrow"], help=f"default: {opening}"
     )
@@ -456,7 +539,9 @@ def _add_scene_arguments(
         choices=sorted(TASK_TURNS),
         help="the object's orientation at the end, relative to its initial pose",
     )
-    parser.add_argument("--task-file", default=None, help="a TaskConfig YAML file")
+    parser.add_argument(
+        "--task-file", type=_existing_file, default=None, help="a TaskConfig YAML file"
+    )
     parser.add_argument(
         "--resting-face",
         default=None,
@@ -465,16 +550,22 @@ def _add_scene_arguments(
     )
     parser.add_argument(
         "--initial-yaw",
-        type=float,
+        type=_finite,
         default=None,
         help="the object's initial yaw, degrees (default: drawn from the seed; for the mugs in "
         "`demo`, the yaw that turns the handle away from the sensor)",
     )
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=_integer(0), default=0, help="the world's seed (default 0)")
     _add_sensor_argument(parser)
-    parser.add_argument("--width", type=int, default=None, help="pixels (default: the sensor's)")
-    parser.add_argument("--height", type=int, default=None, help="pixels (default: the sensor's)")
-    parser.add_argument("--config", default=None, help="a WorldConfig YAML file")
+    parser.add_argument(
+        "--width", type=_integer(1), default=None, help="pixels (default: the sensor's)"
+    )
+    parser.add_argument(
+        "--height", type=_integer(1), default=None, help="pixels (default: the sensor's)"
+    )
+    parser.add_argument(
+        "--config", type=_existing_file, default=None, help="a WorldConfig YAML file"
+    )
     parser.add_argument("--out", default=out, help=f"{out_help} (default: {out})")
 
 
@@ -485,18 +576,32 @@ def build_parser() -> argparse.ArgumentParser:
         "unknown objects.",
     )
     parser.add_argument("--version", action="version", version=f"cplace {cplace.__version__}")
+    _add_debug_argument(parser, False)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    # --debug before or after the command; a subcommand's default must not undo the main one's.
+    common = argparse.ArgumentParser(add_help=False)
+    _add_debug_argument(common, argparse.SUPPRESS)
+    original_add_parser = sub.add_parser
+
+    def add_parser(name: str, **kwargs) -> argparse.ArgumentParser:
+        return original_add_parser(name, parents=[common], **kwargs)
+
+    sub.add_parser = add_parser  # type: ignore[method-assign]
     sub.add_parser("info", help="print the version and the libraries the core was built with")
     demo = sub.add_parser(
         "demo",
         help="one trial of the proposed pipeline: outcome, times, record and pictures",
     )
     _add_scene_arguments(demo, "runs/demo", opening="narrow", out_help="folder to write")
-    demo.add_argument("--trial-config", default=None, help="a TrialConfig YAML file")
     demo.add_argument(
-        "--roadmap-nodes", type=int, default=None, help="PRM* milestones per arm (default 5000)"
+        "--trial-config", type=_existing_file, default=None, help="a TrialConfig YAML file"
     )
+    demo.add_argument(
+        "--roadmap-nodes", type=_integer(2), default=None,
+        help="PRM* milestones per arm (default 5000)",
+    )  # fmt: skip
     demo.add_argument("--no-animation", action="store_true", help="skip execution.gif")
+    demo.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
     bench = sub.add_parser(
         "bench",
         help="the benchmark: trials of the methods over objects x openings x seeds, in "
@@ -509,7 +614,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="a method to run (repeat for several; default: proposed)",
     )
     _add_task_set_arguments(bench, "runs/bench")
-    bench.add_argument("--trials", type=int, default=12, help="seeds per object and opening")
+    bench.add_argument(
+        "--trials", type=_integer(1), default=12, help="seeds per object and opening"
+    )
     bench.add_argument("--record", action="store_true", help="an HDF5 recording per trial")
     bench.add_argument("--backend", default="local", choices=["local", "ray"])
     bench.add_argument("--address", default=None, help="the Ray cluster's address")
@@ -526,7 +633,10 @@ def build_parser() -> argparse.ArgumentParser:
         "--no-adaptation", action="store_true",
         help="execute plans as made, whatever tracking sees (the ablation)",
     )  # fmt: skip
-    bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench.add_argument(
+        "--quiet", action="store_true",
+        help="no progress bar or lines on stderr (each trial's lines are in OUT/logs/)",
+    )  # fmt: skip
     study = sub.add_parser(
         "study",
         help="first-view: the share of tasks planned over S u U from the first view alone, "
@@ -542,16 +652,18 @@ def build_parser() -> argparse.ArgumentParser:
         "--resolutions", default="640x480,1280x720", help="WxH,... (default 640x480,1280x720)"
     )
     _add_task_set_arguments(study, "runs/study")
-    study.add_argument("--seeds", type=int, default=2, help="seeds per object and opening")
+    study.add_argument("--seeds", type=_integer(1), default=2, help="seeds per object and opening")
     study.add_argument("--quiet", action="store_true", help="no line per task")
     report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
     report.add_argument("dir", help="a folder written by `cplace bench`")
     replay = sub.add_parser(
         "replay", help="pictures and a tracked-versus-true pose plot of a recorded trial"
     )
-    replay.add_argument("file", help="an HDF5 recording (cplace bench --record)")
+    replay.add_argument(
+        "file", type=_existing_file, help="an HDF5 recording (cplace bench --record)"
+    )
     replay.add_argument("--out", default="runs/replay", help="folder (default runs/replay)")
-    replay.add_argument("--pictures", type=int, default=12, help="frames on the sheet")
+    replay.add_argument("--pictures", type=_integer(1), default=12, help="frames on the sheet")
     _add_scene_arguments(
         sub.add_parser(
             "scene", help="render a scene: RGB and depth side by side, the opening outlined"
@@ -573,13 +685,35 @@ _COMMANDS = {
 }
 
 
+def _add_debug_argument(parser: argparse.ArgumentParser, default) -> None:
+    parser.add_argument(
+        "--debug", action="store_true", default=default,
+        help="on an error, the Python traceback rather than one line",
+    )  # fmt: skip
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command line. A bad option or argument, or input the library refuses (its ValueError,
+    a missing file), ends in one line naming it and exit status 2, as argparse's own errors do;
+    with --debug, in the traceback. Ctrl-C ends with status 130."""
     parser = build_parser()
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
         return 0
-    return _COMMANDS[args.command](args)
+    try:
+        if getattr(args, "quiet", False):
+            return _COMMANDS[args.command](args)
+        with show_progress():
+            return _COMMANDS[args.command](args)
+    except (ValueError, OSError) as error:
+        if args.debug:
+            raise
+        parser.exit(2, f"cplace {args.command}: error: {error}\n")
+    except KeyboardInterrupt:
+        if args.debug:
+            raise
+        parser.exit(130, f"cplace {args.command}: interrupted\n")
 
 
 if __name__ == "__main__":

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <queue>
 #include <set>
 #include <stdexcept>
@@ -15,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "cplace/manipulation_planner.h"
 #include "task_search_fixture.h"
 
 namespace cplace {
@@ -409,6 +411,57 @@ TEST_F(RoadmapTest, CacheStoresTheRoadmapAndLoadsItBackUnchanged) {
   EXPECT_FALSE(other.loaded_from_cache());
   EXPECT_NE(other.cache_file(), grown.cache_file());
   EXPECT_TRUE(std::filesystem::exists(grown.cache_file()));
+}
+
+TEST_F(RoadmapTest, ProgressIsReportedAndACancelledBuildCachesNothing) {
+  std::vector<RoadmapProgress> reports;
+  RoadmapParams params = small_params(12, 5, "");
+  params.progress = [&](const RoadmapProgress& p) {
+    reports.push_back(p);
+    return true;
+  };
+  const Roadmap grown = Roadmap::build_or_load(*world_, kLeft, params);
+  ASSERT_FALSE(reports.empty());
+  EXPECT_TRUE(reports.back().done);
+  EXPECT_FALSE(reports.back().loaded);
+  EXPECT_EQ(reports.back().arm, kLeft);
+  EXPECT_EQ(reports.back().target, 12u);
+  EXPECT_EQ(reports.back().milestones, grown.num_nodes());
+  for (std::size_t i = 0; i + 1 < reports.size(); ++i) EXPECT_FALSE(reports[i].done);
+
+  // A build far too long to finish, cancelled at its first report: it throws and stores no file.
+  const std::string cache = scratch_dir();
+  RoadmapParams long_build = small_params(1000000, 5, cache);
+  int calls = 0;
+  long_build.progress = [&](const RoadmapProgress& p) {
+    ++calls;
+    EXPECT_FALSE(p.done);
+    EXPECT_LT(p.milestones, p.target);
+    return false;
+  };
+  EXPECT_THROW(Roadmap::build_or_load(*world_, kLeft, long_build), std::runtime_error);
+  EXPECT_EQ(calls, 1);
+  EXPECT_FALSE(std::filesystem::exists(cache) && !std::filesystem::is_empty(cache));
+}
+
+TEST_F(RoadmapTest, ThePlannerBuildsBothArmsAtOnceAsIfOneAfterTheOther) {
+  PlannerParams params = params_;
+  params.roadmap_nodes = 40;
+  params.seed = 11;
+  std::mutex mutex;
+  std::set<int> done;
+  const ManipulationPlanner planner(*robot_, environment_, params, nullptr,
+                                    [&](const RoadmapProgress& p) {
+                                      const std::lock_guard<std::mutex> lock(mutex);
+                                      if (p.done) done.insert(p.arm);
+                                      return true;
+                                    });
+  EXPECT_EQ(done, (std::set<int>{0, 1}));
+  for (int arm = 0; arm < 2; ++arm) {
+    const Roadmap alone = Roadmap::build_or_load(*world_, arm, small_params(40, 11, ""));
+    EXPECT_EQ(planner.roadmap(arm).nodes(), alone.nodes()) << "arm " << arm;
+    EXPECT_EQ(planner.roadmap(arm).edges(), alone.edges()) << "arm " << arm;
+  }
 }
 
 TEST_F(RoadmapTest, RejectsBadParametersAndQueries) {

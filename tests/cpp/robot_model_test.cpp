@@ -1,12 +1,15 @@
 #include "cplace/robot_model.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "planning_test_util.h"
 
@@ -186,6 +189,43 @@ TEST_F(RobotModelTest, ReadsTheRobotDescriptionBesideTheUrdf) {
   std::ofstream(bad) << "arm left\nbase_link torso\ntip_link x\ncolour red\n";
   EXPECT_THROW(RobotModel::arms_from_file(bad.string()), std::invalid_argument);
   EXPECT_THROW(RobotModel::arms_from_file("/nonexistent.arms"), std::invalid_argument);
+}
+
+TEST_F(RobotModelTest, GeometryDigestNamesTheMeshesByContentNotByPlace) {
+  // The same robot with its meshes copied to another folder: another URDF text, the same digest.
+  const std::filesystem::path meshes = CPLACE_TEST_PANDA_MESHES;
+  const std::filesystem::path copy =
+      std::filesystem::temp_directory_path() / ("cplace_digest_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(copy);
+  std::filesystem::create_directories(copy);
+  std::filesystem::copy(meshes, copy / "meshes", std::filesystem::copy_options::recursive);
+  std::ifstream in(path_);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const auto write_copy = [&](const std::string& name) {
+    std::string text = buffer.str();
+    const std::string from = meshes.string();
+    const std::string to = (copy / "meshes").string();
+    for (auto pos = text.find(from); pos != std::string::npos; pos = text.find(from, pos)) {
+      text.replace(pos, from.size(), to);
+      pos += to.size();
+    }
+    const std::filesystem::path urdf = copy / name;
+    std::ofstream(urdf) << text;
+    std::filesystem::copy_file(RobotModel::arms_path(path_), RobotModel::arms_path(urdf.string()));
+    return urdf.string();
+  };
+  const RobotModel original = RobotModel::from_urdf(path_);
+  const RobotModel moved = RobotModel::from_urdf(write_copy("moved.urdf"));
+  EXPECT_NE(original.urdf_text(), moved.urdf_text());
+  EXPECT_EQ(original.geometry_digest(), moved.geometry_digest());
+  EXPECT_EQ(original.geometry_digest().find(meshes.string()), std::string::npos);
+
+  // Another collision mesh is another robot.
+  std::ofstream(copy / "meshes" / "collision" / "link3.obj", std::ios::app) << "v 0 0 0.5\n";
+  const RobotModel changed = RobotModel::from_urdf(write_copy("changed.urdf"));
+  EXPECT_NE(original.geometry_digest(), changed.geometry_digest());
+  std::filesystem::remove_all(copy);
 }
 
 TEST_F(RobotModelTest, RejectsBadInput) {

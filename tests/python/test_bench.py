@@ -127,15 +127,16 @@ def test_bad_arguments_are_refused_by_name(tmp_path):
         run_bench(spec(), tmp_path, backend="slurm")
     with pytest.raises(ValueError, match="address"):
         run_bench(spec(), tmp_path, address="127.0.0.1:6379")
-    with pytest.raises(SystemExit, match="--objects"):
+    with pytest.raises(SystemExit) as exited:
         main(["bench", "--objects", "teapot", "--out", str(tmp_path)])
+    assert exited.value.code == 2
     with pytest.raises(FileNotFoundError, match="path"):
         read_records(tmp_path / "nowhere")
 
 
 def test_a_folder_of_meshes_is_a_set_of_objects_for_the_benchmark(tmp_path):
     from cplace.bench.runner import TrialKey
-    from cplace.cli import _bench_objects
+    from cplace.cli import UsageError, _bench_objects
     from cplace.objects.irregular import code_shape, load_object_set, write_object_set
 
     write_object_set([code_shape("wedge"), code_shape("torus")], tmp_path / "set")
@@ -153,7 +154,7 @@ def test_a_folder_of_meshes_is_a_set_of_objects_for_the_benchmark(tmp_path):
         spec(objects=("torus",))  # not without its mesh
     with pytest.raises(ValueError, match="built-in"):
         spec(meshes=(replace(meshes[0], name="sugar_box"),))
-    with pytest.raises(SystemExit, match="--objects"):
+    with pytest.raises(UsageError, match="--objects"):
         _bench_objects(str(tmp_path / "empty.obj"))
 
 
@@ -386,7 +387,7 @@ def test_the_first_view_study_places_its_sensors_and_tabulates_the_shares(tmp_pa
     assert (tmp_path / "study.png").stat().st_size > 1000
 
 
-def test_the_study_command_refuses_bad_arguments_by_name(tmp_path):
+def test_the_study_command_refuses_bad_arguments_by_name(tmp_path, capsys):
     from cplace.cli import main
 
     for args, word in [
@@ -396,5 +397,7 @@ def test_the_study_command_refuses_bad_arguments_by_name(tmp_path):
         (["--seeds", "0"], "--seeds"),
         (["--objects", "teapot"], "--objects"),
     ]:
-        with pytest.raises(SystemExit, match=word):
+        with pytest.raises(SystemExit) as exited:
             main(["study", "first-view", *args, "--out", str(tmp_path)])
+        assert exited.value.code == 2
+        assert word in capsys.readouterr().err.strip().splitlines()[-1]

@@ -250,9 +250,20 @@ def test_cplace_demo_writes_the_record_and_the_pictures(tmp_path, monkeypatch, c
     out = tmp_path / "demo"
     args = ["demo", "--object", "sugar_box", "--opening", "wide", "--seed", "0"]
     assert main([*args, "--roadmap-nodes", str(NODES), "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
+    captured = capsys.readouterr()
     for word in ("outcome", "mode", "planning time", "move time", "sensing actions"):
-        assert word in printed
+        assert word in captured.out
+    # The progress lines on stderr name each stage, in order.
+    stages = [
+        "roadmap of the left arm", "roadmap of the right arm", "first view: S ",
+        "grasps and placements over S|U", "plan over S u U", "executing ", "execution: ",
+        "outcome: ", "writing the record and the pictures", "writing the animation",
+    ]  # fmt: skip
+    progress = captured.err.splitlines()
+    at = [next((i for i, line in enumerate(progress) if stage in line), -1) for stage in stages]
+    assert -1 not in at and at[2:] == sorted(at[2:]), captured.err
+    said = [line for line in progress if "loaded from the cache" in line or "grown in" in line]
+    assert len(said) == 2, captured.err  # one word per arm's roadmap: loaded, or grown
     summary = json.loads((out / "summary.json").read_text())
     assert RECORD_KEYS <= set(summary)
     for name in ("first_view.png", "grasps.png", "plan.png", "final.png", "execution.gif"):

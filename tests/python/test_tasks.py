@@ -154,7 +154,7 @@ def test_task_configuration_is_checked_and_named():
 
 
 def test_the_command_line_states_the_flip_and_the_hidden_handle():
-    from cplace.cli import _world_config
+    from cplace.cli import UsageError, _world_config
 
     args = build_parser().parse_args(["demo", "--task", "flip", "--object", "sugar_box"])
     config = _world_config(args)
@@ -168,7 +168,7 @@ def test_the_command_line_states_the_flip_and_the_hidden_handle():
     yaw = np.radians(config.scene.initial_yaw_deg)
     away = np.asarray(config.scene.initial_xy) - np.asarray(config.camera.position[:2])
     assert np.dot([np.cos(yaw), np.sin(yaw)], away / np.linalg.norm(away)) == pytest.approx(1.0)
-    with pytest.raises(SystemExit):
+    with pytest.raises(UsageError, match="--resting-face"):
         _world_config(build_parser().parse_args(["demo", "--resting-face", "0,0"]))
 
 

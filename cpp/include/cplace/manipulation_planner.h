@@ -211,9 +211,13 @@ class ManipulationPlanner {
   /// cached roadmap serves every opening. Queries check every edge they use against
   /// `environment` itself, so any environment gives valid plans; the closer it is to
   /// `environment`, the fewer edges a query invalidates.
+  ///
+  /// The arms' roadmaps are built (or loaded) at the same time, one thread each; `progress`
+  /// (optional) hears from both threads, so it must be safe to call from either.
   ManipulationPlanner(const RobotModel& robot, const Environment& environment,
                       const PlannerParams& params = {},
-                      const Environment* roadmap_environment = nullptr);
+                      const Environment* roadmap_environment = nullptr,
+                      const RoadmapProgressCallback& progress = {});
   ~ManipulationPlanner();
 
   const CollisionWorld& world() const { return *world_; }

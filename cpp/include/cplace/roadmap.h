@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +14,21 @@
 #include "cplace/collision_world.h"
 
 namespace cplace {
+
+/// How far the build of one arm's roadmap is.
+struct RoadmapProgress {
+  int arm = 0;
+  std::size_t milestones = 0;  ///< grown so far (the target when loaded)
+  std::size_t target = 0;      ///< RoadmapParams::nodes
+  double seconds = 0.0;        ///< since the build (or load) started
+  bool loaded = false;         ///< read from the cache, not grown
+  bool done = false;           ///< the last report of this build
+};
+
+/// Receives RoadmapProgress reports (about 4 a second while growing, and one when done) on the
+/// thread that builds the roadmap; returning false cancels the build, which then throws
+/// std::runtime_error and caches nothing.
+using RoadmapProgressCallback = std::function<bool(const RoadmapProgress&)>;
 
 /// Settings of a roadmap.
 struct RoadmapParams {
@@ -27,6 +43,8 @@ struct RoadmapParams {
   std::string cache_dir;
   /// Growing stops after this many seconds even with fewer nodes.
   double build_time_limit = 600.0;
+  /// Progress reports (none when empty).
+  RoadmapProgressCallback progress;
 
   void validate() const;
 };

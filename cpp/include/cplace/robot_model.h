@@ -96,8 +96,12 @@ class RobotModel {
   static std::string arms_path(const std::string& urdf_path);
 
   const std::string& urdf_path() const;
-  /// The URDF text as read (hashed into roadmap cache keys).
+  /// The URDF text as read.
   const std::string& urdf_text() const;
+  /// The URDF text with every mesh file name replaced by a hash of the file's content: what the
+  /// robot is, not where its files lie, so that copies of one robot installed in different
+  /// folders share their roadmap cache (hashed into its keys). Made on the first call.
+  const std::string& geometry_digest() const;
   const Eigen::Isometry3d& T_world_root() const;
 
   int num_arms() const;

@@ -15,6 +15,7 @@ import numpy as np
 from PIL import Image
 
 from .. import _core
+from ..progress import log
 from ..sim import look_at, resolved_urdf_path
 from . import pictures
 from .trial import TrialConfig, TrialObserver, TrialRecord, run_trial
@@ -61,6 +62,7 @@ def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
     out.mkdir(parents=True, exist_ok=True)
     recorder = Recorder(animate=animate)
     record, result = run_trial(config, observer=recorder)
+    log.info("writing the record and the pictures to %s", out)
     paths = {"summary": record.write_json(out / "summary.json")}
     frame, first = result.first_frame, result.first_model
     if frame is not None and frame.rgb is not None:
@@ -84,6 +86,8 @@ def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
     if recorder.final:
         paths["final"] = out / "final.png"
         side_by_side(recorder.final).save(paths["final"])
+    if recorder.frames:
+        log.info("writing the animation (%d frames)", len(recorder.frames))
     gif = pictures.save_animation(recorder.frames, out / "execution.gif")
     if gif is not None:
         paths["animation"] = gif

@@ -27,6 +27,7 @@ from pathlib import Path
 from ..config import from_dict, to_dict
 from ..objects import BUILTIN_OBJECTS
 from ..objects.irregular import MeshObject
+from ..progress import show_progress
 from .trial import METHODS, TrialConfig, run_trial
 
 OPENINGS = ("wide", "narrow")
@@ -34,6 +35,7 @@ BACKENDS = ("local", "ray")
 TRIALS_FILE = "trials.jsonl"
 BENCH_FILE = "bench.json"
 RECORDS_DIR = "records"
+LOGS_DIR = "logs"  # a progress log per trial (cplace.progress)
 # The objects of the paper's benchmark (Sec. VI), in its table's order.
 PAPER_OBJECTS = ("chips_can", "cracker_box", "sugar_box", "mustard_bottle", "bleach_cleanser")
 
@@ -194,14 +196,19 @@ def _prepare_folder(out: Path, spec: BenchSpec) -> dict[TrialKey, dict]:
 
 
 # ------------------------------------------------------------------------------ the workers
-def run_one(config: dict, record_path: str | None = None) -> dict:
-    """A worker's job: one trial from its configuration; the record as a JSON-ready dict."""
+def run_one(config: dict, record_path: str | None = None, log_path: str | None = None) -> dict:
+    """A worker's job: one trial from its configuration; the record as a JSON-ready dict. With
+    `log_path`, the trial's progress lines (`cplace.progress`) go to that file, and only there."""
     observer = None
     if record_path is not None:
         from .record import TrialRecorder
 
         observer = TrialRecorder(record_path)
-    record, result = run_trial(config, observer)
+    if log_path is None:
+        record, result = run_trial(config, observer)
+    else:
+        with show_progress(path=log_path, exclusive=True):
+            record, result = run_trial(config, observer)
     if observer is not None:
         observer.write(record, result)
     return json.loads(json.dumps(record.as_dict(), default=float))
@@ -224,12 +231,12 @@ def warm_roadmaps(spec: BenchSpec) -> float:
     return time.perf_counter() - start
 
 
-def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None]], workers: int) -> Iterator:
+def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], workers: int) -> Iterator:
     """(key, record or exception) as trials finish, in `workers` processes (inline for 1)."""
     if workers == 1:
-        for key, config, record_path in jobs:
+        for key, config, record_path, log_path in jobs:
             try:
-                yield key, run_one(config, record_path)
+                yield key, run_one(config, record_path, log_path)
             except Exception as error:
                 yield key, error
         return
@@ -237,7 +244,7 @@ def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None]], workers: int) -> 
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     try:
-        pending = {pool.submit(run_one, c, r): k for k, c, r in jobs}
+        pending = {pool.submit(run_one, c, r, g): k for k, c, r, g in jobs}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
@@ -249,7 +256,7 @@ def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None]], workers: int) -> 
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None]], address: str | None) -> Iterator:
+def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], address: str | None) -> Iterator:
     """(key, record or exception) as trials finish on a Ray cluster at `address`."""
     try:
         import ray
@@ -262,7 +269,7 @@ def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None]], address: str | None
         ray.init(address=address, log_to_driver=False, include_dashboard=False)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
-        pending = {remote.remote(c, r): k for k, c, r in jobs}
+        pending = {remote.remote(c, r, g): k for k, c, r, g in jobs}
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
@@ -323,7 +330,12 @@ def run_bench(
     if spec.record:
         records_dir.mkdir(exist_ok=True)
     jobs = [
-        (k, spec.config(k), str(records_dir / f"{k.name}.h5") if spec.record else None)
+        (
+            k,
+            spec.config(k),
+            str(records_dir / f"{k.name}.h5") if spec.record else None,
+            str(out / LOGS_DIR / f"{k.name}.log"),
+        )
         for k in todo
     ]
     roadmap_seconds = warm_roadmaps(spec) if todo and backend == "local" else 0.0

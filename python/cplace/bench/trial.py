@@ -20,6 +20,7 @@ from ..config import from_dict, to_dict
 from ..objects import BUILTIN_OBJECTS
 from ..pipeline import METHODS as METHOD_DESCRIPTIONS
 from ..pipeline import Pipeline, PipelineConfig, shape_displacement
+from ..progress import log
 from ..sim import SimulatedRobot, World, WorldConfig
 
 Outcome = Literal[
@@ -245,4 +246,28 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
         if judgement is None or judgement.orientation_error is None
         else math.degrees(judgement.orientation_error),
     )
+    log_outcome(record)
     return record, result
+
+
+def log_outcome(record: TrialRecord) -> None:
+    """The judge's word on a trial, as lines of the ``cplace`` logger: the outcome and why."""
+    why = record.detail if record.outcome not in ("success", "marginal_success") else ""
+    log.info("outcome: %s%s", record.outcome, f" ({why})" if why else "")
+    if record.release_height_m is not None:
+        fell = record.fall_height_m
+        log.info(
+            "  released %.1f cm above the floor%s", 100 * record.release_height_m,
+            f", fell {100 * fell:.1f} cm" if fell is not None else "",
+        )  # fmt: skip
+    for c in record.contacts:
+        log.info(
+            "  the object touched the %s while %s, first at %.2f s (%d steps)",
+            c["boundary"], {"lowering": "lowered", "fall": "falling", "settle": "settling"}.get(
+                c["phase"], c["phase"]), c["first_time"], c["count"],
+        )  # fmt: skip
+    for v in record.violations:
+        log.info(
+            "  safety violation: %s touched %s at %.2f s (%s)",
+            v["link"], v["other"], v["first_time"], v["kind"],
+        )  # fmt: skip

@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 
 from .. import _core
+from ..progress import log
 from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error, shape_displacement
 from .config import ExecutionConfig
 from .load import GRAVITY, WristLoadEstimator
@@ -591,8 +592,16 @@ class Executor:
         With `check_load`, a weighing (after the lift, at a viewpoint) that says the rest of the
         plan would overload the seal or the grip stops it too ("replan", `overload` set)."""
         wall = time.perf_counter()
+        labels = [a.label or a.type for a in plan.actions[start:]]
+        if stop_after is not None and stop_after in labels:
+            labels = labels[: labels.index(stop_after) + 1]
+        log.info("executing %s: %s", plan.mode, ", ".join(dict.fromkeys(labels)))
         try:
             report = self._run(plan, stop_after, accept_corrections, start, check_load)
+            log.info(
+                "  %s after %d of %d actions%s", report.status, report.actions_done,
+                len(plan.actions), f": {report.detail}" if report.detail else "",
+            )  # fmt: skip
             if report.status == "replan" and report.decision is not None:
                 # Re-planning starts from the grasp as tracking observed it.
                 self.held.T_tool_object = np.asarray(report.decision.T_tool_object)

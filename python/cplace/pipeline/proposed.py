@@ -33,6 +33,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import _core
+from ..progress import RoadmapProgressBars, log
 from .config import PipelineConfig
 from .executor import ExecutionReport, Executor
 from .method import PROPOSED, Method
@@ -203,11 +204,19 @@ class Pipeline:
     def planner(self, robot, kinematics):
         """The planner over the robot's cell; roadmaps built once and cached."""
         # One cached roadmap per arm serves every opening: it is built in the cell without it.
+        params = self.config.planning
+        bars = RoadmapProgressBars(params.cache_dir) if RoadmapProgressBars.wanted() else None
+        if bars is not None:
+            log.info(
+                "roadmaps: both arms' (%d milestones each), from the cache %s or grown",
+                params.roadmap_nodes, params.cache_dir or "(none)",
+            )  # fmt: skip
         return _core.ManipulationPlanner(
             kinematics,
             robot.environment(),
-            self.config.planning,
+            params,
             robot.environment(with_opening=False),
+            progress=bars,
         )
 
     def _samplers(self):
@@ -221,6 +230,12 @@ class Pipeline:
 
     def _record(self, result: PipelineResult, kind: str, planned) -> None:
         s = planned.stats
+        log.info(
+            "plan %s: %s%s in %.2f s (%d grasps tried)",
+            kind, planned.status.name.lower(),
+            f", mode {planned.plan.mode}" if planned.solved else "", s.planning_time,
+            s.grasps_tried,
+        )  # fmt: skip
         result.plan_calls.append(
             PlanCall(
                 kind,
@@ -270,6 +285,10 @@ class Pipeline:
         )  # fmt: skip
         result.first_frame = frame
         result.first_model = ModelSnapshot.of(model)
+        log.info(
+            "first view: S %d voxels, U %d voxels (%.1f cm voxels)",
+            model.num_observed, model.num_unobserved, 100 * model.resolution,
+        )  # fmt: skip
         executor = Executor(
             robot, self._kinematics, model, self.config.execution, on_frame=on_frame
         )
@@ -338,6 +357,10 @@ class Pipeline:
             fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
             targets = run.placements.generate(model, run.task, u)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
+        log.info(
+            "grasps and placements over %s: %d vacuum, %d finger grasps; %d placements",
+            m.belief, len(vacuum), len(fingers), len(targets),
+        )  # fmt: skip
         with self._stage(result, "planning"):
             planned = run.planner.plan(
                 self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u
@@ -431,6 +454,12 @@ class Pipeline:
             result.views.append(T_view)
             with self._stage(result, "perception"):
                 sensed = executor.observe(robot.capture())
+            log.info(
+                "sensing action %d: %s; S %d voxels, U %d voxels",
+                result.sensing_actions,
+                "merged the view" if sensed else "the object was hidden or its pose in doubt",
+                model.num_observed, model.num_unobserved,
+            )  # fmt: skip
             if not sensed:
                 result.detail = "at a viewpoint, the held object was hidden or its pose in doubt"
                 continue
@@ -695,6 +724,7 @@ class Pipeline:
         result.execution = dataclasses.asdict(executor.log)
         result.tracked = list(executor.tracked)
         result.final_model = ModelSnapshot.of(model)
+        log.info("execution: %s%s", result.status, f" ({result.detail})" if result.detail else "")
 
 
 class ProposedPipeline(Pipeline):
