@@ -295,7 +295,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     from cplace.bench.demo import summary_lines, write_demo
 
     config = _trial_config(args)
-    record, paths = write_demo(config, args.out, animate=not args.no_animation)
+    record, paths = write_demo(config, args.out, animate=not args.no_animation, rerun=args.rerun)
     for line in summary_lines(record):
         print(line)
     for name, path in paths.items():
@@ -365,7 +365,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         trials=args.trials,
         seed=args.seed,
         base=_trial_config(args, world=False),
-        record=args.record,
+        record=args.record or args.rerun,
         meshes=tuple(meshes),
     )
     run = run_bench(
@@ -375,6 +375,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         backend=args.backend,
         address=args.address,
         progress=None if not args.quiet else False,
+        rerun=args.rerun,
     )
     print(
         f"cplace bench: ran {len(run.ran)} trials in {run.wall_time_s:.0f} s "
@@ -460,6 +461,10 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     from cplace.bench.record import replay
 
     paths = replay(args.file, args.out, pictures=args.pictures)
+    if args.rerun is not None:
+        from cplace.bench.rerun_export import write_rerun
+
+        paths["rerun"] = write_rerun(args.file, args.rerun)
     for name, path in paths.items():
         print(f"  {name:<10} {path}")
     return 0
@@ -602,6 +607,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     demo.add_argument("--no-animation", action="store_true", help="skip execution.gif")
     demo.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    demo.add_argument(
+        "--rerun", default=None, metavar="FILE.rrd",
+        help="also a Rerun recording of the trial (open it with `rerun FILE.rrd`; needs "
+        "cplace[viz]), and its HDF5 recording as OUT/trial.h5",
+    )  # fmt: skip
     bench = sub.add_parser(
         "bench",
         help="the benchmark: trials of the methods over objects x openings x seeds, in "
@@ -618,6 +628,11 @@ def build_parser() -> argparse.ArgumentParser:
         "--trials", type=_integer(1), default=12, help="seeds per object and opening"
     )
     bench.add_argument("--record", action="store_true", help="an HDF5 recording per trial")
+    bench.add_argument(
+        "--rerun", action="store_true",
+        help="a Rerun recording per trial too, beside its HDF5 one (implies --record; needs "
+        "cplace[viz])",
+    )  # fmt: skip
     bench.add_argument("--backend", default="local", choices=["local", "ray"])
     bench.add_argument("--address", default=None, help="the Ray cluster's address")
     _add_sensor_argument(bench)
@@ -664,6 +679,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     replay.add_argument("--out", default="runs/replay", help="folder (default runs/replay)")
     replay.add_argument("--pictures", type=_integer(1), default=12, help="frames on the sheet")
+    replay.add_argument(
+        "--rerun", default=None, metavar="FILE.rrd",
+        help="also the recording as a Rerun recording (needs cplace[viz])",
+    )  # fmt: skip
     _add_scene_arguments(
         sub.add_parser(
             "scene", help="render a scene: RGB and depth side by side, the opening outlined"

@@ -18,7 +18,7 @@ from .. import _core
 from ..progress import log
 from ..sim import look_at, resolved_urdf_path
 from . import pictures
-from .trial import TrialConfig, TrialObserver, TrialRecord, run_trial
+from .trial import Observers, TrialConfig, TrialObserver, TrialRecord, run_trial
 
 
 class Recorder(TrialObserver):
@@ -56,14 +56,34 @@ class Recorder(TrialObserver):
         self._world = None
 
 
-def write_demo(config: TrialConfig, out: str | Path, animate: bool = True):
-    """Runs the trial and writes its record and pictures under `out`; returns (record, paths)."""
+def write_demo(
+    config: TrialConfig, out: str | Path, animate: bool = True, rerun: str | Path | None = None
+):
+    """Runs the trial and writes its record and pictures under `out`; with `rerun`, also the
+    trial's HDF5 recording (`out`/trial.h5) and, from it, a Rerun recording at `rerun` (.rrd).
+    Returns (record, paths)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     recorder = Recorder(animate=animate)
-    record, result = run_trial(config, observer=recorder)
+    observer: TrialObserver = recorder
+    if rerun is not None:
+        from .record import TrialRecorder
+        from .rerun_export import _rerun
+
+        _rerun()  # the package is there before the trial runs, not after
+        if Path(rerun).suffix != ".rrd":
+            raise ValueError(f"rerun: expected an .rrd file name, got {str(rerun)!r}")
+        hdf5 = TrialRecorder(out / "trial.h5")
+        observer = Observers(recorder, hdf5)
+    record, result = run_trial(config, observer=observer)
     log.info("writing the record and the pictures to %s", out)
     paths = {"summary": record.write_json(out / "summary.json")}
+    if rerun is not None:
+        from .rerun_export import write_rerun
+
+        paths["recording"] = hdf5.write(record, result)
+        log.info("writing the Rerun recording %s", rerun)
+        paths["rerun"] = write_rerun(paths["recording"], rerun)
     frame, first = result.first_frame, result.first_model
     if frame is not None and frame.rgb is not None:
         paths["first_view"] = out / "first_view.png"

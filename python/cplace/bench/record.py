@@ -38,6 +38,23 @@ of simulated time while an arm moves, and the frames taken at the tracking check
     /truth                the simulator's side, for evaluation only (never the pipeline's input)
         T_world_object    N x 4 x 4, the true object pose per frame
         T_world_object_first_view  4 x 4
+        vertices, triangles  the true object's surface mesh in its own frame (version 2)
+
+Version 2 adds (a reader of version 1 finds them missing):
+
+    /model                the pipeline's model as it grew, K snapshots (the first view, then
+                          each sensing view), world frame
+        time              K float64, the robot clock of the view
+        observed, unobserved  concatenated voxel centres (n x 3), with observed_count and
+                          unobserved_count (K) saying how many belong to each snapshot
+        T_world_object    K x 4 x 4; box_pose K x 4 x 4 and box_extents K x 3 (B_O)
+        resolution        scalar, the voxel edge, metres
+    /plan                 the plans executed, action by action in order (P actions)
+        label, type, arm  P strings; carrying P bool
+        tool_path         concatenated planned tool positions (m x 3, world: the tool frame at
+                          each waypoint), with tool_path_count (P)
+        object_pose       P x 4 x 4, the object's planned pose at the end of the action (NaN when
+                          it is not carried)
 """
 
 from __future__ import annotations
@@ -53,7 +70,7 @@ from ..sim.robot import ARMS
 from .trial import TrialObserver
 
 FORMAT = "cplace-trial-recording"
-VERSION = 1
+VERSION = 2
 DEPTH_SCALE = 0.001  # metres per unit of the streamed depth
 _IMAGE_COMPRESSION = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
 
@@ -127,6 +144,8 @@ class TrialRecorder(TrialObserver):
         self._series["depth"].attrs["scale"] = DEPTH_SCALE
         self._truth = []
         self._first_truth = world.judge.object_pose()
+        shape = world.judge.object_shape
+        self._truth_mesh = (np.asarray(shape.surface_vertices), np.asarray(shape.surface_triangles))
 
     def on_frame(self, frame) -> None:
         world = self._world
@@ -198,6 +217,10 @@ class TrialRecorder(TrialObserver):
         truth = f.create_group("truth")
         truth.create_dataset("T_world_object", data=np.array(self._truth).reshape(n, 4, 4))
         truth.create_dataset("T_world_object_first_view", data=self._first_truth)
+        truth.create_dataset("vertices", data=self._truth_mesh[0])
+        truth.create_dataset("triangles", data=self._truth_mesh[1])
+        _write_model_history(f.create_group("model"), result)
+        _write_plans(f.create_group("plan"), result.executed_plans)
         data = record.as_dict()
         for name in ("method", "object", "opening", "seed", "outcome"):
             f.attrs[name] = data[name]
@@ -207,6 +230,63 @@ class TrialRecorder(TrialObserver):
         self._file = None
         os.replace(self._partial, self.path)
         return self.path
+
+
+def _concatenated(group, name: str, arrays: list[np.ndarray], width: int = 3) -> None:
+    """`name` (all rows of `arrays` stacked) and `name`_count (the rows of each)."""
+    rows = [np.asarray(a, dtype=np.float64).reshape(-1, width) for a in arrays]
+    group.create_dataset(name, data=np.vstack(rows) if rows else np.zeros((0, width)))
+    group.create_dataset(f"{name}_count", data=np.array([len(r) for r in rows], dtype=np.int64))
+
+
+def _write_model_history(group, result) -> None:
+    history = result.model_history
+    group.create_dataset("time", data=np.array([t for t, _ in history], dtype=np.float64))
+    snapshots = [m for _, m in history]
+    _concatenated(group, "observed", [m.observed for m in snapshots])
+    _concatenated(group, "unobserved", [m.unobserved for m in snapshots])
+    for name in ("T_world_object", "box_pose"):
+        data = [getattr(m, name) for m in snapshots]
+        group.create_dataset(name, data=np.array(data).reshape(len(snapshots), 4, 4))
+    extents = np.array([m.box_extents for m in snapshots]).reshape(len(snapshots), 3)
+    group.create_dataset("box_extents", data=extents)
+    group.create_dataset("resolution", data=snapshots[0].resolution if snapshots else float("nan"))
+
+
+def _write_plans(group, executed) -> None:
+    """The executed actions of the plans: the planned tool path and the carried object's pose."""
+    from .. import _core
+    from ..sim import resolved_urdf_path
+
+    kinematics = _core.RobotModel.from_urdf(str(resolved_urdf_path())) if executed else None
+    labels, types, arms, carrying, paths, poses = [], [], [], [], [], []
+    for plan, done in executed:
+        for action in plan.actions[:done]:
+            tips = [kinematics.tip_pose(action.arm, q) for q in np.asarray(action.path)]
+            T_tool_object = (
+                plan.T_left_tool_object if action.arm == "left" else plan.T_right_tool_object
+            )
+            labels.append(action.label)
+            types.append(action.type)
+            arms.append(action.arm)
+            carrying.append(bool(action.carrying))
+            paths.append(np.array([T[:3, 3] for T in tips]).reshape(-1, 3))
+            pose = np.full((4, 4), np.nan)
+            if action.carrying and tips:
+                pose = tips[-1] @ np.asarray(T_tool_object)
+            poses.append(pose)
+    for name, values in (("label", labels), ("type", types), ("arm", arms)):
+        group.create_dataset(name, data=np.array(values, dtype="S"))
+    group.create_dataset("carrying", data=np.array(carrying, dtype=bool))
+    _concatenated(group, "tool_path", paths)
+    group.create_dataset("object_pose", data=np.array(poses).reshape(len(poses), 4, 4))
+
+
+def split_rows(group, name: str) -> list[np.ndarray]:
+    """The arrays a `_concatenated` dataset holds, in order."""
+    data, counts = group[name][...], group[f"{name}_count"][...]
+    ends = np.cumsum(counts)
+    return [data[e - c : e] for c, e in zip(counts, ends, strict=True)]
 
 
 # ------------------------------------------------------------------------------ replay

@@ -196,8 +196,11 @@ def _prepare_folder(out: Path, spec: BenchSpec) -> dict[TrialKey, dict]:
 
 
 # ------------------------------------------------------------------------------ the workers
-def run_one(config: dict, record_path: str | None = None, log_path: str | None = None) -> dict:
+def run_one(
+    config: dict, record_path: str | None = None, log_path: str | None = None, rerun: bool = False
+) -> dict:
     """A worker's job: one trial from its configuration; the record as a JSON-ready dict. With
+    `record_path`, its HDF5 recording there (and with `rerun` a Rerun one beside it, .rrd); with
     `log_path`, the trial's progress lines (`cplace.progress`) go to that file, and only there."""
     observer = None
     if record_path is not None:
@@ -211,6 +214,10 @@ def run_one(config: dict, record_path: str | None = None, log_path: str | None =
             record, result = run_trial(config, observer)
     if observer is not None:
         observer.write(record, result)
+        if rerun:
+            from .rerun_export import write_rerun
+
+            write_rerun(observer.path, observer.path.with_suffix(".rrd"))
     return json.loads(json.dumps(record.as_dict(), default=float))
 
 
@@ -231,12 +238,12 @@ def warm_roadmaps(spec: BenchSpec) -> float:
     return time.perf_counter() - start
 
 
-def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], workers: int) -> Iterator:
+def _local_jobs(jobs: list[tuple], workers: int) -> Iterator:
     """(key, record or exception) as trials finish, in `workers` processes (inline for 1)."""
     if workers == 1:
-        for key, config, record_path, log_path in jobs:
+        for key, *job in jobs:
             try:
-                yield key, run_one(config, record_path, log_path)
+                yield key, run_one(*job)
             except Exception as error:
                 yield key, error
         return
@@ -244,7 +251,7 @@ def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], workers: int
     context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context)
     try:
-        pending = {pool.submit(run_one, c, r, g): k for k, c, r, g in jobs}
+        pending = {pool.submit(run_one, *job): key for key, *job in jobs}
         while pending:
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for future in done:
@@ -256,7 +263,7 @@ def _local_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], workers: int
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], address: str | None) -> Iterator:
+def _ray_jobs(jobs: list[tuple], address: str | None) -> Iterator:
     """(key, record or exception) as trials finish on a Ray cluster at `address`."""
     try:
         import ray
@@ -269,7 +276,7 @@ def _ray_jobs(jobs: list[tuple[TrialKey, dict, str | None, str]], address: str |
         ray.init(address=address, log_to_driver=False, include_dashboard=False)
     try:
         remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
-        pending = {remote.remote(c, r, g): k for k, c, r, g in jobs}
+        pending = {remote.remote(*job): key for key, *job in jobs}
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
@@ -305,13 +312,18 @@ def run_bench(
     address: str | None = None,
     progress: bool | None = None,
     on_record: Callable[[dict], None] | None = None,
+    rerun: bool = False,
 ) -> BenchRun:
     """Runs the trials of `spec` that `out` does not hold yet; writes each record to
     `out/trials.jsonl` as it finishes, then `summary.md` and `outcomes.png` (see report.py).
+    Each trial's progress lines go to `out/logs/<trial>.log`.
 
     workers: processes on this machine (backend "local"); ignored by Ray, which uses its cluster.
     progress: a progress bar on stderr (default: when stderr is a terminal).
+    rerun: a Rerun recording (.rrd) beside each trial's HDF5 one (needs spec.record).
     """
+    if rerun and not spec.record:
+        raise ValueError("rerun: a Rerun recording is made from the HDF5 one; set spec.record")
     if not isinstance(spec, BenchSpec):
         raise TypeError(f"spec: expected a BenchSpec, got {type(spec).__name__}")
     if backend not in BACKENDS:
@@ -335,6 +347,7 @@ def run_bench(
             spec.config(k),
             str(records_dir / f"{k.name}.h5") if spec.record else None,
             str(out / LOGS_DIR / f"{k.name}.log"),
+            rerun,
         )
         for k in todo
     ]

@@ -141,6 +141,28 @@ class TrialObserver:
         """The pipeline is done and the outcome judged; the world is still open."""
 
 
+class Observers(TrialObserver):
+    """Several observers of one trial, each hook called on each in turn."""
+
+    def __init__(self, *observers: TrialObserver) -> None:
+        for o in observers:
+            if not isinstance(o, TrialObserver):
+                raise TypeError(f"observers: expected TrialObservers, got {type(o).__name__}")
+        self.observers = observers
+
+    def on_start(self, world) -> None:
+        for o in self.observers:
+            o.on_start(world)
+
+    def on_frame(self, frame) -> None:
+        for o in self.observers:
+            o.on_frame(frame)
+
+    def on_end(self, world) -> None:
+        for o in self.observers:
+            o.on_end(world)
+
+
 class _TruthLog(TrialObserver):
     """The true object pose at each frame the pipeline was handed (by the frame's time), chained
     to the caller's observer. The judge's side: nothing of it reaches the pipeline."""

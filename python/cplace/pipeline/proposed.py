@@ -76,6 +76,7 @@ class ModelSnapshot:
     T_world_object: np.ndarray
     box_pose: np.ndarray  # B_O, the box enclosing S | U, world frame
     box_extents: np.ndarray
+    resolution: float = float("nan")  # the voxel edge, metres
 
     @staticmethod
     def of(model) -> ModelSnapshot:
@@ -86,6 +87,7 @@ class ModelSnapshot:
             np.array(model.T_world_object),
             np.array(box.pose),
             np.array(box.extents),
+            float(model.resolution),
         )
 
 
@@ -128,6 +130,8 @@ class PipelineResult:
     executed_plans: list[tuple[object, int]] = field(default_factory=list)
     views: list[np.ndarray] = field(default_factory=list)  # object poses shown to the camera
     final_model: ModelSnapshot | None = None
+    # The model as it grew: (robot clock, snapshot) at the first view and after each sensing view.
+    model_history: list[tuple[float, ModelSnapshot]] = field(default_factory=list)
     execution: dict = field(default_factory=dict)
     # The tracker's estimate per tracked frame: (time, T_world_object, fitness, lost).
     tracked: list[tuple[float, np.ndarray, float, bool]] = field(default_factory=list)
@@ -285,6 +289,7 @@ class Pipeline:
         )  # fmt: skip
         result.first_frame = frame
         result.first_model = ModelSnapshot.of(model)
+        result.model_history.append((float(frame.time), result.first_model))
         log.info(
             "first view: S %d voxels, U %d voxels (%.1f cm voxels)",
             model.num_observed, model.num_unobserved, 100 * model.resolution,
@@ -453,7 +458,10 @@ class Pipeline:
             result.sensing_actions += 1
             result.views.append(T_view)
             with self._stage(result, "perception"):
-                sensed = executor.observe(robot.capture())
+                view_frame = robot.capture()
+                sensed = executor.observe(view_frame)
+            if sensed:
+                result.model_history.append((float(view_frame.time), ModelSnapshot.of(model)))
             log.info(
                 "sensing action %d: %s; S %d voxels, U %d voxels",
                 result.sensing_actions,
