@@ -31,12 +31,15 @@ class Recorder(TrialObserver):
         self.final: list[np.ndarray] = []
         # The true object's surface points at the start (the judge's side: for the pictures).
         self.truth_points: np.ndarray | None = None
+        self.region: np.ndarray | None = None  # the task region's outline, world
         self._world = None
         self._count = 0
 
     def on_start(self, world) -> None:
         self._world = world
         self.truth_points = pictures.true_surface_points(world.judge)
+        corners = np.asarray(world.task.corners_world())
+        self.region = np.vstack([corners, corners[:1]])
         if self.animate:
             self.frames.append(world.render_rgb())
 
@@ -50,7 +53,10 @@ class Recorder(TrialObserver):
         # From above the task's region (the opening), looking down into it.
         centre = world.task.T_world_region[:3, 3]
         above = look_at(centre + np.array([0.30, -0.30, 0.45]), centre)
-        self.final.append(world.render_rgb(above))
+        close_up = Image.fromarray(world.render_rgb(above))
+        self.final.append(np.asarray(pictures.contacts_picture(
+            close_up, world.judge.contacts, world.sensor.intrinsics, above
+        )))  # fmt: skip
         if self.animate:
             self.frames.append(self.final[0])
         self._world = None
@@ -103,6 +109,8 @@ def write_demo(
             poses = pictures.key_poses(kinematics, result.executed_plans)
             paths["plan"] = out / "plan.png"
             pictures.plan_picture(frame, first, result.final_model, poses).save(paths["plan"])
+            paths["scene3d"] = out / "scene3d.png"
+            _scene_3d(frame, result, kinematics, poses, recorder.region).save(paths["scene3d"])
     if recorder.final:
         paths["final"] = out / "final.png"
         side_by_side(recorder.final).save(paths["final"])
@@ -112,6 +120,26 @@ def write_demo(
     if gif is not None:
         paths["animation"] = gif
     return record, paths
+
+
+def _scene_3d(frame, result, kinematics, poses, region) -> Image.Image:
+    """The first view beside a 3D view: the model at the end (S and U), the robot at the first
+    view, the executed tool paths, B_O at the plans' key poses, the tracked object's path."""
+    final = result.final_model
+    T_object_box = np.linalg.inv(final.T_world_object) @ final.box_pose
+    q = [kinematics.home(a) for a in ("left", "right")]  # where the arms wait at the first view
+    tracked = np.array([T[:3, 3] for _, T, _, lost in result.tracked if not lost]).reshape(-1, 3)
+    return pictures.scene_3d(
+        frame.rgb, final.observed, final.unobserved,
+        links=pictures.posed_links(pictures.link_meshes(), kinematics.link_poses(q)),
+        paths=pictures.executed_tool_paths(kinematics, result.executed_plans),
+        boxes=[(pictures.box_corners(T @ T_object_box, final.box_extents), name)
+               for name, T in poses],
+        trajectories=[(tracked, (90, 90, 90), "the tracked object")],
+        outline=region,
+        title=f"the model at the end (after {result.sensing_actions} sensing actions), "
+        "tool paths, key poses",
+    )  # fmt: skip
 
 
 def side_by_side(images: list[np.ndarray]) -> Image.Image:

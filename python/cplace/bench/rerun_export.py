@@ -108,29 +108,17 @@ def _pinhole(rr, intrinsics) -> object:
 
 def _robot_meshes(rr, rec) -> dict[str, None]:
     """Each link's collision geometry, logged once in its own frame; the links' names."""
-    import xml.etree.ElementTree as ET
+    from .pictures import link_meshes
 
-    from ..sim.robot import resolved_urdf_text
-    from ..urdf import link_visuals, visual_mesh
-
-    parts: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
-    for visual in link_visuals(ET.fromstring(resolved_urdf_text()), "collision"):
-        vertices, triangles = visual_mesh(visual)
-        vertices = vertices @ visual.origin[:3, :3].T + visual.origin[:3, 3]
-        parts.setdefault(visual.link, []).append((vertices, triangles))
-    for link, meshes in parts.items():
-        offsets = np.cumsum([0] + [len(v) for v, _ in meshes[:-1]])
+    meshes = link_meshes()
+    for link, (vertices, triangles) in meshes.items():
         rec.log(
             f"world/robot/{link}/mesh",
-            rr.Mesh3D(
-                vertex_positions=np.vstack([v for v, _ in meshes]),
-                triangle_indices=np.vstack([t + o for (_, t), o in zip(meshes, offsets,
-                                                                        strict=True)]),
-                albedo_factor=(200, 200, 210, 255),
-            ),
+            rr.Mesh3D(vertex_positions=vertices, triangle_indices=triangles,
+                      albedo_factor=(200, 200, 210, 255)),
             static=True,
         )  # fmt: skip
-    return dict.fromkeys(parts)
+    return dict.fromkeys(meshes)
 
 
 def write_rerun(recording: str | Path, path: str | Path) -> Path:

@@ -22,6 +22,7 @@ from ..pipeline import METHODS as METHOD_DESCRIPTIONS
 from ..pipeline import Pipeline, PipelineConfig, shape_displacement
 from ..progress import log
 from ..sim import SimulatedRobot, World, WorldConfig
+from ..sim.judge import PHASE_WORDS
 
 Outcome = Literal[
     "success",
@@ -284,9 +285,8 @@ def log_outcome(record: TrialRecord) -> None:
         )  # fmt: skip
     for c in record.contacts:
         log.info(
-            "  the object touched the %s while %s, first at %.2f s (%d steps)",
-            c["boundary"], {"lowering": "lowered", "fall": "falling", "settle": "settling"}.get(
-                c["phase"], c["phase"]), c["first_time"], c["count"],
+            "  the object touched the %s %s, first at %.2f s (%d steps)",
+            c["boundary"], PHASE_WORDS[c["phase"]], c["first_time"], c["count"],
         )  # fmt: skip
     for v in record.violations:
         log.info(

@@ -34,6 +34,10 @@ from cplace import Opening, OrientationConstraint
 OutcomeLabel = Literal["success", "marginal_success", "placement_failure"]
 Boundary = Literal["rim", "walls", "floor"]
 Phase = Literal["lowering", "fall", "settle"]
+# The phases in words: "the object touched the rim while it was lowered".
+PHASE_WORDS: dict[str, str] = {
+    "lowering": "while it was lowered", "fall": "while it fell", "settle": "while it settled",
+}  # fmt: skip
 # Contacts in these phases with these boundaries make a success marginal (the strict S).
 GRAZING_PHASES: tuple[Phase, ...] = ("lowering", "fall")
 SIDES: tuple[Boundary, ...] = ("rim", "walls")
@@ -47,6 +51,8 @@ class BoundaryContact:
     phase: Phase
     first_time: float  # simulated seconds
     count: int  # physics steps in contact
+    # Where the object first touched it, world (a contact point of that physics step).
+    first_point: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -145,8 +151,8 @@ class Judge:
     @property
     def contacts(self) -> tuple[BoundaryContact, ...]:
         return tuple(
-            BoundaryContact(boundary, phase, first, count)  # type: ignore[arg-type]
-            for (boundary, phase), (first, count) in sorted(
+            BoundaryContact(boundary, phase, first, count, point)  # type: ignore[arg-type]
+            for (boundary, phase), (first, count, point) in sorted(
                 self._contacts.items(), key=lambda item: item[1][0]
             )
         )
@@ -161,8 +167,10 @@ class Judge:
         """The true object's lowest point, world z."""
         return float(np.min(self._truth.shape.hull_points_world(self.object_pose())[:, 2]))
 
-    def _touch(self, boundary: str, time: float) -> None:
-        entry = self._contacts.setdefault((boundary, self._phase), [time, 0])
+    def _touch(self, boundary: str, time: float, point) -> None:
+        entry = self._contacts.setdefault(
+            (boundary, self._phase), [time, 0, tuple(float(v) for v in point)]
+        )
         entry[1] += 1
 
     def reset_violations(self) -> None:
@@ -200,16 +208,16 @@ class Judge:
         if self._phase == "fall" and any(b == floor for b, _, _ in contacts_of_object):
             self._phase = "settle"
             self._fall_height = self._release_lowest - self._lowest()
-        touched: set[str] = set()
+        touched: dict[str, object] = {}  # boundary: a contact point of this step
         over_hole = None  # computed at most once a step, when the table is touched
         for body, link, position in contacts_of_object:
             if body == robot.body:
                 if link not in allowed:
                     self._record("robot_object", robot.link_name(link), "object", time)
             elif body == floor:
-                touched.add("floor")
+                touched.setdefault("floor", position)
             elif body == self._walls:
-                touched.add("walls")
+                touched.setdefault("walls", position)
             elif body == scene.bodies["table"]:
                 # The rim: the table near the hole, or anywhere while the object reaches over the
                 # hole (a box straddling the edge is reported at its far corners).
@@ -221,9 +229,9 @@ class Judge:
                         opening
                     )
                 if near or over_hole:
-                    touched.add("rim")
+                    touched.setdefault("rim", position)
         for boundary in sorted(touched):
-            self._touch(boundary, time)
+            self._touch(boundary, time, touched[boundary])
         for link, body, other_link in contacts_of_robot:
             if body in scene.body_names:
                 self._record(
