@@ -34,26 +34,25 @@ def _integer(minimum: int):
     return parse
 
 
-def _positive(text: str) -> float:
-    """An argparse type: a finite number above 0."""
+def _number(text: str, allowed, expected: str) -> float:
+    """`text` as a float that `allowed` accepts, else argparse's error saying `expected`."""
     try:
         value = float(text)
     except ValueError:
         value = float("nan")
-    if not (0.0 < value < float("inf")):
-        raise argparse.ArgumentTypeError(f"expected a number above 0, got {text!r}")
+    if not allowed(value):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
     return value
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite number above 0."""
+    return _number(text, lambda v: 0.0 < v < float("inf"), "a number above 0")
 
 
 def _finite(text: str) -> float:
     """An argparse type: a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not abs(value) < float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
-    return value
+    return _number(text, lambda v: abs(v) < float("inf"), "a finite number")
 
 
 def _existing_file(text: str) -> str:

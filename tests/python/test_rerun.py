@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from PIL import Image
 from test_pipeline import trial_config
 
 from cplace.bench.demo import write_demo
 from cplace.bench.record import read_recording, tracking_errors
+from cplace.bench.rerun_export import _poses_at, preview
 from cplace.cli import main
 
 rr = pytest.importorskip("rerun")
@@ -90,6 +92,10 @@ def test_the_tracked_and_true_poses_are_the_recordings_at_their_frames_times(dem
     t, p = series("/truth/object")
     np.testing.assert_allclose(t, times, atol=1e-6)
     np.testing.assert_allclose(p, truth, atol=1e-5)
+    # Whole poses, rotations included, as the picture of a recording reads them back.
+    _, poses = _poses_at(store, "truth/object")
+    with read_recording(paths["recording"]) as f:
+        np.testing.assert_allclose(poses, f["truth/T_world_object"][...], atol=1e-5)
     assert np.median(dt) < 0.01
 
 
@@ -102,5 +108,8 @@ def test_replay_writes_the_same_recording_from_the_hdf5_file(demo, tmp_path):
     again = rr.chunk.RrdReader(rrd).stream().collect()
     for entity in [*TEMPORAL, "/world/tracked/object", "/world/model/S"]:
         assert _rows(again, entity) == _rows(first, entity), entity
+    picture = preview(rrd, tmp_path / "preview.png")
+    with Image.open(picture) as image:
+        assert image.width > 1000 and len(set(image.convert("L").getdata())) > 50
     with pytest.raises(ValueError, match="rrd"):
         write_demo(trial_config("sugar_box"), tmp_path / "x", rerun=tmp_path / "run.txt")

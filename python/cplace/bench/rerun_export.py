@@ -282,3 +282,111 @@ def _log_tracker(rr, rec, f) -> None:
         rec.log("world/tracked/object/B_O", _boxes(rr, T_object_box, m["box_extents"][-1],
                                                    COLOURS["tracked"]), static=True)  # fmt: skip
     rec.log("world/tracked/object", rr.TransformAxes3D(0.05), static=True)
+
+
+# ------------------------------------------------------------------------------ reading back
+def _read(store, entity: str, component: str, index: str | None = TIMELINE):
+    """(times in seconds or None, values) of one component of `entity`, read with Rerun's
+    dataframe API; values are per row, the row's batch as a list."""
+    table = store.reader(index=index, contents=entity).to_arrow_table()
+    name = f"/{entity.lstrip('/')}:{component}"
+    if name not in table.column_names:
+        return None, []
+    values = table.column(name).to_pylist()
+    if index is None:
+        return None, values
+    times = np.array(table.column(index).to_pylist(), dtype="timedelta64[ns]")
+    keep = [i for i, v in enumerate(values) if v is not None]
+    return times[keep] / np.timedelta64(1, "s"), [values[i] for i in keep]
+
+
+def _poses_at(store, entity: str, t: float | None = None):
+    """The 4x4 poses of a Transform3D entity (all of them, or the last at or before `t`)."""
+    times, translations = _read(store, entity, "Transform3D:translation")
+    _, matrices = _read(store, entity, "Transform3D:mat3x3")
+    poses = []
+    for p, m in zip(translations, matrices, strict=True):
+        T = np.eye(4)
+        T[:3, 3] = p[0]
+        T[:3, :3] = np.asarray(m[0]).reshape(3, 3).T  # Rerun's Mat3x3 is column-major
+        poses.append(T)
+    if t is None:
+        return times, np.array(poses).reshape(-1, 4, 4)
+    i = max(0, int(np.searchsorted(times, t, side="right")) - 1)
+    return poses[i]
+
+
+def _box_corners_of(centres, half_sizes, quaternions) -> list[np.ndarray]:
+    from scipy.spatial.transform import Rotation
+
+    from .pictures import box_corners
+
+    out = []
+    for c, h, q in zip(centres, half_sizes, quaternions, strict=True):
+        T = np.eye(4)
+        T[:3, :3] = Rotation.from_quat(q).as_matrix()
+        T[:3, 3] = c
+        out.append(box_corners(T, 2 * np.asarray(h)))
+    return out
+
+
+def preview(recording: str | Path, path: str | Path, at: float | None = None) -> Path:
+    """A picture of a Rerun recording made by `write_rerun`, drawn from its data as read back
+    with Rerun's dataframe API (for where Rerun's viewer cannot run): the camera's frame at
+    simulated time `at` (default: the middle of the tracked carry) beside a 3D view of S and U
+    then, the robot's links then, the planned tool paths and key poses, and the tracked and true
+    object paths. Returns `path`."""
+    import io
+
+    from PIL import Image
+
+    from . import pictures
+
+    rr = _rerun()
+    store = rr.chunk.RrdReader(recording).stream().collect()
+    tracked_times, tracked = _poses_at(store, "world/tracked/object")
+    if at is None:
+        at = float(np.median(tracked_times)) if len(tracked_times) else 0.0
+    times, blobs = _read(store, "world/camera/rgb", "EncodedImage:blob")
+    rgb = None
+    if blobs:
+        i = max(0, int(np.searchsorted(times, at, side="right")) - 1)
+        rgb = np.asarray(Image.open(io.BytesIO(bytes(blobs[i][0]))).convert("RGB"))
+    model_times, observed = _read(store, "world/model/S", "Boxes3D:centers")
+    _, unobserved = _read(store, "world/model/U", "Boxes3D:centers")
+    k = max(0, int(np.searchsorted(model_times, at, side="right")) - 1) if observed else None
+    links = []
+    for link, (vertices, triangles) in pictures.link_meshes().items():
+        T = _poses_at(store, f"world/robot/{link}", at)
+        links.append((vertices @ T[:3, :3].T + T[:3, 3], triangles))
+    _, strips = _read(store, "world/plan/tool_paths", "LineStrips3D:strips", index=None)
+    _, strip_colours = _read(store, "world/plan/tool_paths", "LineStrips3D:colors", index=None)
+    paths = []
+    if strips:
+        for strip, colour in zip(strips[0], strip_colours[0], strict=True):
+            rgba = int(colour).to_bytes(4, "big")
+            paths.append((np.asarray(strip), tuple(rgba[:3]), ""))
+    boxes = []
+    _, centres = _read(store, "world/plan/key_poses", "Boxes3D:centers", index=None)
+    if centres:
+        _, half = _read(store, "world/plan/key_poses", "Boxes3D:half_sizes", index=None)
+        _, quats = _read(store, "world/plan/key_poses", "Boxes3D:quaternions", index=None)
+        _, names = _read(store, "world/plan/key_poses", "Boxes3D:labels", index=None)
+        corners = _box_corners_of(centres[0], half[0], quats[0])
+        boxes = list(zip(corners, names[0] if names else [""] * len(corners), strict=True))
+    _, truth = _poses_at(store, "truth/object")
+    _, rim = _read(store, "world/cell/opening", "LineStrips3D:strips", index=None)
+    picture = pictures.scene_3d(
+        rgb,
+        np.asarray(observed[k]) if k is not None else np.zeros((0, 3)),
+        np.asarray(unobserved[k]) if k is not None and unobserved else np.zeros((0, 3)),
+        links=links, paths=paths, boxes=boxes,
+        trajectories=[(tracked[:, :3, 3], (90, 90, 90), "tracked object (model frame)"),
+                      (truth[:, :3, 3], (200, 0, 200), "truth/object")],
+        outline=np.asarray(rim[0][0]) if rim else None,
+        title=f"{Path(recording).name} at sim_time {at:.2f} s",
+    )  # fmt: skip
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    picture.save(path)
+    return path
