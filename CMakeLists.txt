@@ -201,6 +201,25 @@ if(BUILD_TESTING)
         -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp_consumer
         -DWORK_DIR=${CMAKE_BINARY_DIR}/consumer_test
         -DGENERATOR=${CMAKE_GENERATOR}
+        -DEXECUTABLE=cplace_consumer "-DEXPECT=round trip ok"
         -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/cmake/consumer_test.cmake)
+    if(_cplace_panda_meshes)
+      # The same with examples/cpp_pipeline: the paper's perception and planning step from a
+      # shipped first view, on the dual-arm URDF written here (1000-node roadmaps, cached).
+      file(READ "${CMAKE_CURRENT_SOURCE_DIR}/python/cplace/data/dual_panda.urdf.in" _urdf)
+      string(REPLACE "@PANDA_MESHES@" "${_cplace_panda_meshes}" _urdf "${_urdf}")
+      file(WRITE "${CMAKE_BINARY_DIR}/example/dual_panda.urdf" "${_urdf}")
+      configure_file("${CMAKE_CURRENT_SOURCE_DIR}/python/cplace/data/dual_panda.arms"
+                     "${CMAKE_BINARY_DIR}/example/dual_panda.arms" COPYONLY)
+      add_test(NAME cpp_pipeline_example
+        COMMAND ${CMAKE_COMMAND}
+          -DCPLACE_BUILD_DIR=${CMAKE_BINARY_DIR}
+          -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp_pipeline
+          -DWORK_DIR=${CMAKE_BINARY_DIR}/pipeline_example_test
+          -DGENERATOR=${CMAKE_GENERATOR}
+          -DEXECUTABLE=cplace_pipeline "-DEXPECT=verify: ok, collision-free"
+          "-DRUN_ARGS=${CMAKE_CURRENT_SOURCE_DIR}/examples/cpp_pipeline/data|${CMAKE_BINARY_DIR}/example/dual_panda.urdf|1000|${CMAKE_CURRENT_SOURCE_DIR}/build/test-cache/roadmaps"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/tests/cmake/consumer_test.cmake)
+    endif()
   endif()
 endif()

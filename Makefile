@@ -18,7 +18,7 @@ STAMPS := .make
 CORE_SOURCES := CMakeLists.txt pyproject.toml $(shell find cpp bindings cmake -type f 2>/dev/null)
 CPP_FORMATTED := $(shell find cpp bindings tests/cpp benchmarks examples -name '*.h' -o -name '*.cpp' 2>/dev/null)
 
-.PHONY: all demo test system-deps venv install cpp-build cpp-test asan-test pytest lint \
+.PHONY: all demo test docs system-deps venv install cpp-build cpp-test asan-test pytest lint \
         format-check format stubs bench clean
 
 all: install cpp-build
@@ -88,6 +88,14 @@ format-check:
 format:
 	clang-format -i $(CPP_FORMATTED)
 	$(BIN)/ruff format python tests benchmarks examples
+
+# The API reference: C++ (Doxygen, from the public headers) into build/docs/cpp/html, Python
+# (pdoc, from the package's docstrings and _core's signatures) into build/docs/python; warnings
+# fail either (tests/python/test_docs.py builds both and checks their indexes).
+docs: install
+	doxygen docs/Doxyfile
+	$(BIN)/python tools/build_python_docs.py build/docs/python
+	@echo "docs: build/docs/cpp/html/index.html, build/docs/python/cplace.html"
 
 # The typing stub of the compiled module, generated from it (tests/python/test_package.py checks
 # that the committed one is current).

@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  g++ make pkg-config git ccache clang-format
+  g++ make pkg-config git ccache clang-format doxygen
   libeigen3-dev libpcl-dev liboctomap-dev libfcl-dev libompl-dev libbullet-dev
   liburdfdom-dev libassimp-dev libgtest-dev
 )

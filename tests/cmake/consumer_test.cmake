@@ -1,11 +1,14 @@
-# ctest script: install cplace from CPLACE_BUILD_DIR into a scratch prefix, then build and run
-# the downstream example in CONSUMER_SOURCE_DIR against that prefix with find_package(cplace).
-foreach(var CPLACE_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR GENERATOR)
+# ctest script: install cplace from CPLACE_BUILD_DIR into a scratch prefix, then build the
+# downstream example in CONSUMER_SOURCE_DIR against that prefix with find_package(cplace), run its
+# EXECUTABLE with RUN_ARGS (optional, separated by '|': add_test would split a ;-list) and check
+# that its output matches EXPECT.
+foreach(var CPLACE_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR GENERATOR EXECUTABLE EXPECT)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "consumer_test.cmake needs -D${var}=...")
   endif()
 endforeach()
 
+string(REPLACE "|" ";" RUN_ARGS "${RUN_ARGS}")
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 
@@ -22,11 +25,12 @@ run_step("install cplace" ${CMAKE_COMMAND} --install "${CPLACE_BUILD_DIR}" --pre
 if(NOT EXISTS "${prefix}/lib/cmake/cplace/cplaceConfig.cmake")
   message(FATAL_ERROR "install did not produce lib/cmake/cplace/cplaceConfig.cmake")
 endif()
-run_step("configure consumer" ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WORK_DIR}/build"
-         -G "${GENERATOR}" -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
-run_step("build consumer" ${CMAKE_COMMAND} --build "${WORK_DIR}/build")
-run_step("run consumer" "${WORK_DIR}/build/cplace_consumer")
-message(STATUS "consumer printed:\n${step_output}")
-if(NOT step_output MATCHES "round trip ok")
-  message(FATAL_ERROR "consumer did not report a successful round trip")
+run_step("configure ${EXECUTABLE}" ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}"
+         -B "${WORK_DIR}/build" -G "${GENERATOR}" -DCMAKE_PREFIX_PATH=${prefix}
+         -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+run_step("build ${EXECUTABLE}" ${CMAKE_COMMAND} --build "${WORK_DIR}/build")
+run_step("run ${EXECUTABLE}" "${WORK_DIR}/build/${EXECUTABLE}" ${RUN_ARGS})
+message(STATUS "${EXECUTABLE} printed:\n${step_output}")
+if(NOT step_output MATCHES "${EXPECT}")
+  message(FATAL_ERROR "${EXECUTABLE} did not print '${EXPECT}'")
 endif()
