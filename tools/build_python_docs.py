@@ -11,7 +11,6 @@ import sys
 import warnings
 from pathlib import Path
 
-
 SUBMODULES = ("pipeline", "sim", "bench", "objects", "progress", "config", "urdf")
 
 
