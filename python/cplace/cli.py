@@ -585,15 +585,13 @@ def build_parser() -> argparse.ArgumentParser:
     # --debug before or after the command; a subcommand's default must not undo the main one's.
     common = argparse.ArgumentParser(add_help=False)
     _add_debug_argument(common, argparse.SUPPRESS)
-    original_add_parser = sub.add_parser
-
-    def add_parser(name: str, **kwargs) -> argparse.ArgumentParser:
-        return original_add_parser(name, parents=[common], **kwargs)
-
-    sub.add_parser = add_parser  # type: ignore[method-assign]
-    sub.add_parser("info", help="print the version and the libraries the core was built with")
+    every = {"parents": [common]}
+    sub.add_parser(
+        "info", **every, help="print the version and the libraries the core was built with"
+    )
     demo = sub.add_parser(
         "demo",
+        **every,
         help="one trial of the proposed pipeline: outcome, times, record and pictures",
     )
     _add_scene_arguments(demo, "runs/demo", opening="narrow", out_help="folder to write")
@@ -613,6 +611,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     bench = sub.add_parser(
         "bench",
+        **every,
         help="the benchmark: trials of the methods over objects x openings x seeds, in "
         "parallel, resumable; trials.jsonl, summary.md (Tables I-II), outcomes.png",
     )
@@ -653,6 +652,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     study = sub.add_parser(
         "study",
+        **every,
         help="first-view: the share of tasks planned over S u U from the first view alone, "
         "against the sensor's elevation and resolution (first_view.jsonl, .md, .png)",
     )
@@ -668,10 +668,12 @@ def build_parser() -> argparse.ArgumentParser:
     _add_task_set_arguments(study, "runs/study")
     study.add_argument("--seeds", type=_integer(1), default=2, help="seeds per object and opening")
     study.add_argument("--quiet", action="store_true", help="no line per task")
-    report = sub.add_parser("report", help="re-render summary.md and outcomes.png of a bench")
+    report = sub.add_parser(
+        "report", **every, help="re-render summary.md and outcomes.png of a bench"
+    )
     report.add_argument("dir", help="a folder written by `cplace bench`")
     replay = sub.add_parser(
-        "replay", help="pictures and a tracked-versus-true pose plot of a recorded trial"
+        "replay", **every, help="pictures and a tracked-versus-true pose plot of a recorded trial"
     )
     replay.add_argument(
         "file", type=_existing_file, help="an HDF5 recording (cplace bench --record)"
@@ -684,7 +686,9 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     _add_scene_arguments(
         sub.add_parser(
-            "scene", help="render a scene: RGB and depth side by side, the opening outlined"
+            "scene",
+            **every,
+            help="render a scene: RGB and depth side by side, the opening outlined",
         ),
         "scene.png",
         out_help="picture to write",

@@ -322,10 +322,10 @@ def run_bench(
     progress: a progress bar on stderr (default: when stderr is a terminal).
     rerun: a Rerun recording (.rrd) beside each trial's HDF5 one (needs spec.record).
     """
-    if rerun and not spec.record:
-        raise ValueError("rerun: a Rerun recording is made from the HDF5 one; set spec.record")
     if not isinstance(spec, BenchSpec):
         raise TypeError(f"spec: expected a BenchSpec, got {type(spec).__name__}")
+    if rerun and not spec.record:
+        raise ValueError("rerun: a Rerun recording is made from the HDF5 one; set spec.record")
     if backend not in BACKENDS:
         raise ValueError(f"backend: expected one of {list(BACKENDS)}, got {backend!r}")
     if not isinstance(workers, int) or isinstance(workers, bool) or workers < 1:
