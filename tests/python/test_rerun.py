@@ -110,6 +110,6 @@ def test_replay_writes_the_same_recording_from_the_hdf5_file(demo, tmp_path):
         assert _rows(again, entity) == _rows(first, entity), entity
     picture = preview(rrd, tmp_path / "preview.png")
     with Image.open(picture) as image:
-        assert image.width > 1000 and len(set(image.convert("L").getdata())) > 50
+        assert image.width > 1000 and len(np.unique(np.asarray(image.convert("L")))) > 50
     with pytest.raises(ValueError, match="rrd"):
         write_demo(trial_config("sugar_box"), tmp_path / "x", rerun=tmp_path / "run.txt")

@@ -152,12 +152,15 @@ struct Action {
   bool object_against_environment = true;
 };
 
+/// A complete plan: the actions of both arms in order, from the robot's configuration when it was
+/// planned to the release at the placement (and the retreat). Joint paths are radians; poses are
+/// world frame, metres.
 struct Plan {
   std::string mode;  ///< "place", "hoff-place" or "hand-place" (the right hand picks and places)
-  std::vector<Action> actions;
-  Placement placement;
-  Grasp vacuum_grasp;
-  Grasp finger_grasp;  ///< hoff-place and hand-place only
+  std::vector<Action> actions;  ///< executed in order; each move's path starts where the last ended
+  Placement placement;          ///< the object's pose at the release (world)
+  Grasp vacuum_grasp;           ///< the left arm's grasp (place and hoff-place)
+  Grasp finger_grasp;           ///< hoff-place and hand-place only
   /// T_tool_object of the carrying arm for the vacuum and finger grasps.
   Eigen::Isometry3d T_left_tool_object = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d T_right_tool_object = Eigen::Isometry3d::Identity();
@@ -166,14 +169,15 @@ struct Plan {
   double release_height = 0.0;
 };
 
+/// What a planning call did: its time and its counts of work, and why candidates were rejected.
 struct PlanStats {
-  double planning_time = 0.0;
-  std::uint64_t ik_calls = 0;
-  std::uint64_t collision_checks = 0;
-  int edges_invalidated = 0;
-  int roadmap_queries = 0;
-  int grasps_tried = 0;
-  int handoffs_tried = 0;
+  double planning_time = 0.0;          ///< seconds of wall time
+  std::uint64_t ik_calls = 0;          ///< inverse kinematics solves
+  std::uint64_t collision_checks = 0;  ///< narrow-phase checks of body pairs
+  int edges_invalidated = 0;           ///< roadmap edges found in collision (lazy search)
+  int roadmap_queries = 0;             ///< shortest-path queries on the roadmaps
+  int grasps_tried = 0;                ///< vacuum (or hand) picks whose pick stage ran
+  int handoffs_tried = 0;              ///< handoff poses tried
   /// Calls of the place stage (a placement tried from one carrying configuration).
   int placements_tried = 0;
   /// Solutions found that released higher than PlannerParams::max_release_height (the search

@@ -43,6 +43,7 @@ inline VoxelKey unpack_voxel_key(std::uint64_t packed) {
 /// Set of packed voxel keys (see pack_voxel_key). Capacity is a power of two, load factor <= 1/2.
 class VoxelSet {
  public:
+  /// A forward iterator over the packed keys of the set, in no particular order.
   class const_iterator {
    public:
     using iterator_category = std::forward_iterator_tag;
