@@ -126,7 +126,7 @@ def _scene_3d(frame, result, kinematics, poses, region) -> Image.Image:
     """The first view beside a 3D view: the model at the end (S and U), the robot at the first
     view, the executed tool paths, B_O at the plans' key poses, the tracked object's path."""
     final = result.final_model
-    T_object_box = np.linalg.inv(final.T_world_object) @ final.box_pose
+    T_object_box = final.T_object_box
     q = [kinematics.home(a) for a in ("left", "right")]  # where the arms wait at the first view
     tracked = np.array([T[:3, 3] for _, T, _, lost in result.tracked if not lost]).reshape(-1, 3)
     return pictures.scene_3d(

@@ -184,6 +184,16 @@ def box_corners(pose: np.ndarray, extents: np.ndarray) -> np.ndarray:
     return local @ pose[:3, :3].T + pose[:3, 3]
 
 
+def tool_poses(kinematics, action) -> list[np.ndarray]:
+    """The tool frame (world, 4x4) of `action`'s arm at each waypoint of its joint path."""
+    return [kinematics.tip_pose(action.arm, q) for q in np.asarray(action.path)]
+
+
+def T_tool_object(plan, arm: str) -> np.ndarray:
+    """The object in the tool frame of `arm` while it carries it under `plan`."""
+    return np.asarray(plan.T_left_tool_object if arm == "left" else plan.T_right_tool_object)
+
+
 def key_poses(kinematics, executed) -> list[tuple[str, np.ndarray]]:
     """The object's pose at the end of each carrying motion executed, in order (world).
     executed: (plan, number of its actions executed) pairs."""
@@ -192,10 +202,7 @@ def key_poses(kinematics, executed) -> list[tuple[str, np.ndarray]]:
         for action in plan.actions[:done]:
             if not action.carrying or action.type not in ("move", "insert"):
                 continue
-            T_tool_object = (
-                plan.T_left_tool_object if action.arm == "left" else plan.T_right_tool_object
-            )
-            T = kinematics.tip_pose(action.arm, action.path[-1]) @ T_tool_object
+            T = kinematics.tip_pose(action.arm, action.path[-1]) @ T_tool_object(plan, action.arm)
             out.append((action.label, T))
     return out
 
@@ -205,7 +212,7 @@ def plan_picture(frame, snapshot, final, poses) -> Image.Image:
     at each key pose of the plans (from the lift to the release), blue (first) to red (last)."""
     picture = model_overlay(frame, snapshot, alpha=0.2)
     draw = ImageDraw.Draw(picture)
-    T_object_box = np.linalg.inv(final.T_world_object) @ final.box_pose
+    T_object_box = final.T_object_box
     for i, (name, T) in enumerate(poses):
         t = i / max(1, len(poses) - 1)
         colour = (int(255 * t), 60, int(255 * (1 - t)))
@@ -351,10 +358,9 @@ def executed_tool_paths(kinematics, executed) -> list[tuple[np.ndarray, tuple[in
     out = []
     for plan, done in executed:
         for action in plan.actions[:done]:
-            path = np.asarray(action.path)
-            if len(path) < 2:
+            if len(action.path) < 2:
                 continue
-            points = np.array([kinematics.tip_pose(action.arm, q)[:3, 3] for q in path])
+            points = np.array([T[:3, 3] for T in tool_poses(kinematics, action)])
             colour = VACUUM_COLOUR if action.arm == "left" else FINGER_COLOUR
             out.append((points, colour, ""))
     return out

@@ -257,15 +257,13 @@ def _write_plans(group, executed) -> None:
     """The executed actions of the plans: the planned tool path and the carried object's pose."""
     from .. import _core
     from ..sim import resolved_urdf_path
+    from .pictures import T_tool_object, tool_poses
 
     kinematics = _core.RobotModel.from_urdf(str(resolved_urdf_path())) if executed else None
     labels, types, arms, carrying, paths, poses = [], [], [], [], [], []
     for plan, done in executed:
         for action in plan.actions[:done]:
-            tips = [kinematics.tip_pose(action.arm, q) for q in np.asarray(action.path)]
-            T_tool_object = (
-                plan.T_left_tool_object if action.arm == "left" else plan.T_right_tool_object
-            )
+            tips = tool_poses(kinematics, action)
             labels.append(action.label)
             types.append(action.type)
             arms.append(action.arm)
@@ -273,7 +271,7 @@ def _write_plans(group, executed) -> None:
             paths.append(np.array([T[:3, 3] for T in tips]).reshape(-1, 3))
             pose = np.full((4, 4), np.nan)
             if action.carrying and tips:
-                pose = tips[-1] @ np.asarray(T_tool_object)
+                pose = tips[-1] @ T_tool_object(plan, action.arm)
             poses.append(pose)
     for name, values in (("label", labels), ("type", types), ("arm", arms)):
         group.create_dataset(name, data=np.array(values, dtype="S"))

@@ -255,7 +255,7 @@ def _log_plans(rr, rec, plan, model, split_rows) -> None:
             static=True,
         )  # fmt: skip
     # B_O of the last snapshot, carried at each planned end pose of a carrying action.
-    T_object_box = np.linalg.inv(model["T_world_object"][-1]) @ model["box_pose"][-1]
+    T_object_box = _last_T_object_box(model)
     poses = plan["object_pose"][...]
     carried = [i for i in range(len(poses)) if plan["carrying"][i] and np.isfinite(poses[i]).all()]
     if carried:
@@ -265,6 +265,11 @@ def _log_plans(rr, rec, plan, model, split_rows) -> None:
                    model["box_extents"][-1], (200, 80, 255), labels=[labels[i] for i in carried]),
             static=True,
         )  # fmt: skip
+
+
+def _last_T_object_box(model) -> np.ndarray:
+    """B_O in the model's frame, from the recording's last model snapshot."""
+    return np.linalg.inv(model["T_world_object"][-1]) @ model["box_pose"][-1]
 
 
 def _log_tracker(rr, rec, f) -> None:
@@ -278,7 +283,7 @@ def _log_tracker(rr, rec, f) -> None:
         rec.log("world/tracked/object", _transform(rr, poses[i]))
     if "model" in f and len(f["model/time"]):
         m = f["model"]
-        T_object_box = np.linalg.inv(m["T_world_object"][-1]) @ m["box_pose"][-1]
+        T_object_box = _last_T_object_box(m)
         rec.log("world/tracked/object/B_O", _boxes(rr, T_object_box, m["box_extents"][-1],
                                                    COLOURS["tracked"]), static=True)  # fmt: skip
     rec.log("world/tracked/object", rr.TransformAxes3D(0.05), static=True)

@@ -78,6 +78,11 @@ class ModelSnapshot:
     box_extents: np.ndarray
     resolution: float = float("nan")  # the voxel edge, metres
 
+    @property
+    def T_object_box(self) -> np.ndarray:
+        """B_O in the model's frame (it moves with the object)."""
+        return np.linalg.inv(self.T_world_object) @ self.box_pose
+
     @staticmethod
     def of(model) -> ModelSnapshot:
         box = model.enclosing_box(True, "world")
