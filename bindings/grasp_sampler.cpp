@@ -54,7 +54,7 @@ void bind_grasp_sampler(py::module_& m) {
   m.def(
       "assess_seal",
       [](const py::handle& surface, const SuctionSealParams& params, double noise, double spacing,
-         double fit_radius) {
+         double fit_radius, double support_margin) {
         const Points points = points_from_array(surface, "surface");
         params.validate();
         if (!(std::isfinite(noise) && noise >= 0.0)) {
@@ -66,14 +66,18 @@ void bind_grasp_sampler(py::module_& m) {
         if (!(std::isfinite(fit_radius) && fit_radius >= 0.0)) {
           throw py::value_error("fit_radius: expected a finite length >= 0 metres");
         }
-        return assess_seal(points, params, noise, spacing, fit_radius);
+        if (!(std::isfinite(support_margin) && support_margin >= 0.0)) {
+          throw py::value_error("support_margin: expected a finite length >= 0 metres");
+        }
+        return assess_seal(points, params, noise, spacing, fit_radius, support_margin);
       },
       "surface"_a, "params"_a = SuctionSealParams{}, "noise"_a = 0.0, "spacing"_a = 0.0,
-      "fit_radius"_a = 0.0,
+      "fit_radius"_a = 0.0, "support_margin"_a = 0.0,
       "Judges the surface sampled by `surface` (Nx3 points in the cup's frame: origin at the "
       "face's centre, +z the axis into the surface) under the cup; `noise` is the points' RMS "
       "error, allowed on top of the roughness; `spacing` how far apart they lie (0: dense); "
-      "`fit_radius` how far from the axis they are fitted (0: the lip's radius).");
+      "`fit_radius` how far from the axis they are fitted (0: the lip's radius); `support_margin` "
+      "how far out the rim band that must hold points moves.");
 
   using V = VacuumGraspParams;
   bind_params<V>(
@@ -85,6 +89,8 @@ void bind_grasp_sampler(py::module_& m) {
        param("seal_margin", &V::seal_margin,
              "how far within the cup's warp and bulge tolerances S must stay"),
        param("seal_fit_radius", &V::seal_fit_radius, "how far from the cup's axis S is fitted"),
+       param("seal_edge_margin", &V::seal_edge_margin,
+             "how much further out than on the true surface the rim band finds S"),
        param("normal_radius", &V::normal_radius, "neighbourhood for the normal (PCA)"),
        param("cup_collision_radius", &V::cup_collision_radius, "cup radius"),
        param("cup_length", &V::cup_length, "cup length"),

@@ -216,6 +216,7 @@ void VacuumGraspParams::validate() const {
   require(std::isfinite(seal_margin) && seal_margin >= 0 &&
               seal_margin < std::min(seal.lip_compliance, seal.cup_depth),
           "seal_margin", ">= 0 and below seal.lip_compliance and seal.cup_depth");
+  require(std::isfinite(seal_edge_margin) && seal_edge_margin >= 0, "seal_edge_margin", ">= 0");
   require(positive(normal_radius), "normal_radius", "> 0");
   require(positive(cup_collision_radius), "cup_collision_radius", "> 0");
   require(positive(cup_length), "cup_length", "> 0");
@@ -320,8 +321,10 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
   on_s.cup_depth -= p.seal_margin;
   GraspSamplingStats local_stats;
   std::vector<std::pair<int, Grasp>> accepted;
-  std::vector<Eigen::Vector3d> patch;  // observed voxels under the cup, relative to the contact
+  std::vector<Eigen::Vector3d> patch;   // observed voxels under the cup, relative to the contact
+  std::vector<Eigen::Vector3d> beyond;  // ... and around it, for the support (seal_edge_margin)
   std::map<std::uint64_t, Eigen::Vector3d> outer;  // the outermost of them per column (ordered)
+  std::map<std::uint64_t, Eigen::Vector3d> outer_beyond;  // ... of `beyond`
   const std::vector<VoxelKey> samples = draw_keys(model.observed(), p.num_samples, seed);
   local_stats.samples = samples.size();
   for (const VoxelKey& key : samples) {
@@ -334,9 +337,13 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     // The cup on S: the observed voxels around the contact (within a layer or two of its
     // tangent plane) orient the cup along their best plane's normal, and the seal model judges
     // them under the cup, with the voxels' quantization as their noise.
+    // The voxels beyond the fit's disc out to the rim band moved out by the edge margin
+    // (`beyond`) count for the support alone.
     const double fit_radius = p.seal_fit_radius;
-    const int k = static_cast<int>(std::ceil((fit_radius + res) / res));
+    const double band = std::max(fit_radius, p.seal.cup_radius + p.seal_edge_margin + 0.5 * res);
+    const int k = static_cast<int>(std::ceil((band + res) / res));
     patch.clear();
+    beyond.clear();
     for (int i = -k; i <= k; ++i) {
       for (int j = -k; j <= k; ++j) {
         for (int l = -k; l <= k; ++l) {
@@ -344,8 +351,12 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
           if (!occupancy.observed(neighbour)) continue;
           const Eigen::Vector3d d = model.centre_of(neighbour) - contact;
           const double along = d.dot(normal);
-          if ((d - along * normal).norm() <= fit_radius && std::abs(along) <= 2.0 * res) {
+          if (std::abs(along) > 2.0 * res) continue;
+          const double lateral = (d - along * normal).norm();
+          if (lateral <= fit_radius) {
             patch.push_back(d);
+          } else if (lateral <= band) {
+            beyond.push_back(d);
           }
         }
       }
@@ -367,18 +378,28 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
     const Eigen::Vector3d origin = contact + surface * (mean.dot(surface) + top + h);
     // The surface the cup meets: the outermost voxel of each column along the cup's axis (S is
     // a shell a voxel or two thick; the inner layers would flatten the fit).
+    // The voxels beyond the fit's disc only fill columns the patch leaves empty, outside the disc.
     outer.clear();
-    for (const Eigen::Vector3d& d : patch) {
-      const Eigen::Vector3d q = R.transpose() * (contact + d - origin);
-      const std::uint64_t column = pack_voxel_key(static_cast<int>(std::lround(q.x() / res)),
-                                                  static_cast<int>(std::lround(q.y() / res)), 0);
-      const auto [it, inserted] = outer.try_emplace(column, q);
-      if (!inserted && q.z() < it->second.z()) it->second = q;
+    const auto keep_outermost = [&](const std::vector<Eigen::Vector3d>& voxels,
+                                    std::map<std::uint64_t, Eigen::Vector3d>& columns) {
+      for (const Eigen::Vector3d& d : voxels) {
+        const Eigen::Vector3d q = R.transpose() * (contact + d - origin);
+        const std::uint64_t column = pack_voxel_key(static_cast<int>(std::lround(q.x() / res)),
+                                                    static_cast<int>(std::lround(q.y() / res)), 0);
+        const auto [it, inserted] = columns.try_emplace(column, q);
+        if (!inserted && q.z() < it->second.z()) it->second = q;
+      }
+    };
+    keep_outermost(patch, outer);
+    outer_beyond.clear();
+    keep_outermost(beyond, outer_beyond);
+    for (const auto& [column, q] : outer_beyond) {  // (for the support alone: outside the fit)
+      if (std::hypot(q.x(), q.y()) > fit_radius) outer.try_emplace(column, q);
     }
     Points under(static_cast<Eigen::Index>(outer.size()), 3);
     Eigen::Index row = 0;
     for (const auto& [column, q] : outer) under.row(row++) = q.transpose();
-    if (!assess_seal(under, on_s, noise, res, fit_radius).seals()) continue;
+    if (!assess_seal(under, on_s, noise, res, fit_radius, p.seal_edge_margin).seals()) continue;
 
     // The tool's volume must be free of S ∪ U (or S): scan the boundary voxels in reach.
     bool free = true;

@@ -49,18 +49,21 @@ const char* to_string(SealVerdict verdict) {
 }
 
 SealAssessment assess_seal(const Points& surface, const SuctionSealParams& params, double noise,
-                           double spacing, double fit_radius) {
+                           double spacing, double fit_radius, double support_margin) {
   params.validate();
   require(std::isfinite(noise) && noise >= 0.0, "noise", "a finite length >= 0");
   require(std::isfinite(spacing) && spacing >= 0.0, "spacing", "a finite length >= 0");
   require(std::isfinite(fit_radius) && fit_radius >= 0.0, "fit_radius", "a finite length >= 0");
+  require(std::isfinite(support_margin) && support_margin >= 0.0, "support_margin",
+          "a finite length >= 0");
   require(surface.allFinite(), "surface", "finite points");
   const double r = params.cup_radius;
   // A lattice of `spacing` supports the rim band and fills the fit's disc if both reach half a
-  // spacing further (in cup radii).
-  const double widen = 0.5 * spacing / r;
-  const double rim_inner = kRimInner - widen, rim_outer = 1.0 + widen;
-  const double fit = std::max(fit_radius / r, rim_outer);
+  // spacing further (in cup radii); `support_margin` moves the band out (points beyond the fit's
+  // disc then count for the support alone).
+  const double widen = 0.5 * spacing / r, shift = support_margin / r;
+  const double rim_inner = kRimInner - widen + shift, rim_outer = 1.0 + widen + shift;
+  const double fit = std::max(fit_radius / r, 1.0 + widen);
   SealAssessment out;
 
   // The points under the cup, in units of the cup's radius (the fit is then well conditioned at
@@ -71,8 +74,7 @@ SealAssessment assess_seal(const Points& surface, const SuctionSealParams& param
   for (Eigen::Index i = 0; i < surface.rows(); ++i) {
     const Eigen::Vector3d p = surface.row(i).transpose() / r;
     const double radial = std::hypot(p.x(), p.y());
-    if (radial > fit) continue;
-    near.push_back(p);
+    if (radial <= fit) near.push_back(p);
     if (radial < rim_inner || radial > rim_outer) continue;
     const double angle = std::atan2(p.y(), p.x()) + M_PI;  // [0, 2π]
     const auto sector = static_cast<std::size_t>(angle / (2 * M_PI) * params.sectors);

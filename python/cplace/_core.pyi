@@ -842,6 +842,7 @@ class VacuumGraspParams:
       surface_noise = 0.0005: RMS error of S's voxel centres besides their quantization
       seal_margin = 0.001: how far within the cup's warp and bulge tolerances S must stay
       seal_fit_radius = 0.015: how far from the cup's axis S is fitted
+      seal_edge_margin = 0.006: how much further out than on the true surface the rim band finds S
       normal_radius = 0.012: neighbourhood for the normal (PCA)
       cup_collision_radius = 0.011: cup radius
       cup_length = 0.01: cup length
@@ -852,7 +853,7 @@ class VacuumGraspParams:
       max_per_face = 80: cap per face of the enclosing box
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'seal', 'surface_noise', 'seal_margin', 'seal_fit_radius', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'seal', 'surface_noise', 'seal_margin', 'seal_fit_radius', 'seal_edge_margin', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
     def __copy__(self) -> VacuumGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> VacuumGraspParams:
@@ -861,7 +862,7 @@ class VacuumGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 400, seal: SuctionSealParams | dict = ..., surface_noise: float = 0.0005, seal_margin: float = 0.001, seal_fit_radius: float = 0.015, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
+    def __init__(self, *, num_samples: int = 400, seal: SuctionSealParams | dict = ..., surface_noise: float = 0.0005, seal_margin: float = 0.001, seal_fit_radius: float = 0.015, seal_edge_margin: float = 0.006, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -936,6 +937,14 @@ class VacuumGraspParams:
         """
     @seal.setter
     def seal(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def seal_edge_margin(self) -> float:
+        """
+        how much further out than on the true surface the rim band finds S
+        """
+    @seal_edge_margin.setter
+    def seal_edge_margin(self, arg1: typing.Any) -> None:
         ...
     @property
     def seal_fit_radius(self) -> float:
@@ -2487,9 +2496,9 @@ class ManipulationPlanner:
     @property
     def params(self) -> PlannerParams:
         ...
-def assess_seal(surface: typing.Any, params: SuctionSealParams = ..., noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, spacing: typing.SupportsFloat | typing.SupportsIndex = 0.0, fit_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> SealAssessment:
+def assess_seal(surface: typing.Any, params: SuctionSealParams = ..., noise: typing.SupportsFloat | typing.SupportsIndex = 0.0, spacing: typing.SupportsFloat | typing.SupportsIndex = 0.0, fit_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, support_margin: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> SealAssessment:
     """
-    Judges the surface sampled by `surface` (Nx3 points in the cup's frame: origin at the face's centre, +z the axis into the surface) under the cup; `noise` is the points' RMS error, allowed on top of the roughness; `spacing` how far apart they lie (0: dense); `fit_radius` how far from the axis they are fitted (0: the lip's radius).
+    Judges the surface sampled by `surface` (Nx3 points in the cup's frame: origin at the face's centre, +z the axis into the surface) under the cup; `noise` is the points' RMS error, allowed on top of the roughness; `spacing` how far apart they lie (0: dense); `fit_radius` how far from the axis they are fitted (0: the lip's radius); `support_margin` how far out the rim band that must hold points moves.
     """
 def back_project(intrinsics: CameraIntrinsics, depth: typing.Any, mask: typing.Any = None, T_world_camera: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
     """

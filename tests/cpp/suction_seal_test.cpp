@@ -11,11 +11,11 @@
 namespace cplace {
 namespace {
 
-/// A height field z = f(x, y) under the cup, sampled on a grid of `spacing` out to 1.3 lip radii
-/// (points where f is NaN are holes).
-Points sample(const std::function<double(double, double)>& f, double spacing = 0.001) {
+/// A height field z = f(x, y) under the cup, sampled on a grid of `spacing` out to `reach` (1.3 lip
+/// radii; points where f is NaN are holes).
+Points sample(const std::function<double(double, double)>& f, double spacing = 0.001,
+              double reach = 0.013) {
   std::vector<Eigen::Vector3d> points;
-  const double reach = 0.013;
   for (double x = -reach; x <= reach + 1e-12; x += spacing) {
     for (double y = -reach; y <= reach + 1e-12; y += spacing) {
       const double z = f(x, y);
@@ -98,6 +98,33 @@ TEST(SuctionSeal, AnEdgeUnderTheLipIsUnsupportedAndAStepIsRough) {
           .seals());
 }
 
+TEST(SuctionSeal, ASupportMarginKeepsTheLipClearOfAnEdgeThePointsMayOverstate) {
+  // A plane that ends 9 mm from the axis: every sector of the rim band (7.5 to 10 mm) holds some
+  // of it.
+  const auto ends_at = [](double edge) {
+    return [edge](double x, double) { return x <= edge ? 0.0 : NAN; };
+  };
+  EXPECT_TRUE(assess_seal(sample(ends_at(0.009), 0.001, 0.02), kParams).seals());
+  // With the band 6 mm further out (the sampler on S, whose edges a voxel blurs), the two sectors
+  // over the edge are unsupported; the plane out to 20 mm supports every sector.
+  const SealAssessment near_edge =
+      assess_seal(sample(ends_at(0.009), 0.001, 0.02), kParams, 0.0, 0.0, 0.0, 0.006);
+  EXPECT_EQ(near_edge.verdict, SealVerdict::kUnsupported);
+  EXPECT_EQ(near_edge.supported_sectors, kParams.sectors - 2);
+  const SealAssessment clear =
+      assess_seal(sample(ends_at(1.0), 0.001, 0.02), kParams, 0.0, 0.0, 0.0, 0.006);
+  EXPECT_TRUE(clear.seals());
+  // The points beyond the fit's disc count for the support, not the fit: a surface that bends
+  // away past 15.5 mm (inside the moved band, outside a 15 mm fit) is judged as flat as it is under
+  // the lip.
+  const SealAssessment bent =
+      assess_seal(sample([](double x, double y) { return std::hypot(x, y) > 0.0155 ? 0.004 : 0.0; },
+                         0.001, 0.02),
+                  kParams, 0.0, 0.0, 0.015, 0.006);
+  EXPECT_TRUE(bent.seals()) << to_string(bent.verdict);
+  EXPECT_NEAR(bent.warp, 0.0, 1e-9);
+}
+
 TEST(SuctionSeal, BadInputIsNamed) {
   Points bad = sample([](double, double) { return 0.0; });
   bad(3, 2) = NAN;
@@ -112,6 +139,9 @@ TEST(SuctionSeal, BadInputIsNamed) {
   expect_invalid([&] { assess_seal(bad, kParams); }, "surface");
   expect_invalid([&] { assess_seal(sample([](double, double) { return 0.0; }), kParams, -1); },
                  "noise");
+  expect_invalid(
+      [&] { assess_seal(sample([](double, double) { return 0.0; }), kParams, 0, 0, 0, -0.001); },
+      "support_margin");
   SuctionSealParams params;
   params.sectors = 2;
   expect_invalid([&] { assess_seal(bad, params); }, "sectors");

@@ -51,6 +51,10 @@ def test_bad_input_to_the_seal_model_is_named():
         _core.SuctionSealParams(lip_compliance=0.0)
     with pytest.raises(ValueError, match="seal_margin"):
         _core.VacuumGraspParams(seal_margin=0.01)
+    with pytest.raises(ValueError, match="support_margin"):
+        _core.assess_seal(disc(lambda x, y: 0 * x), support_margin=-0.001)
+    with pytest.raises(ValueError, match="seal_edge_margin"):
+        _core.VacuumGraspParams(seal_edge_margin=float("nan"))
 
 
 def test_lines_meet_a_box_where_its_faces_are():

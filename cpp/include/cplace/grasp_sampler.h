@@ -31,6 +31,12 @@ struct VacuumGraspParams {
   /// S is fitted this far from the cup's axis (at least the lip's radius): a wider fit estimates
   /// the curvature under the lip from more voxels.
   double seal_fit_radius = 0.015;
+  /// On S the rim band where the lip must rest on the surface lies this much further out
+  /// (assess_seal's support_margin): a voxel of S centred in the band holds the true surface
+  /// only somewhere within half a voxel of its centre, and the fusion smears S's edges, so that a
+  /// cup placed by S near an edge overhangs the true one. (1 - 0.75) x the lip's radius + one
+  /// voxel (6.5 mm at 4 mm voxels) puts the band's inner edge half a voxel beyond the lip.
+  double seal_edge_margin = 0.006;
   /// Radius of the neighbourhood of S used to estimate the surface normal (PCA).
   double normal_radius = 0.012;
   /// The tool as three coaxial cylinders behind the contact (tool frame: +z into the surface):

@@ -67,9 +67,14 @@ struct SealAssessment {
 /// it further each way, so that a lattice of that spacing over a surface that covers the rim
 /// supports every sector. `fit_radius` is how far from the axis the points are fitted (at least
 /// the lip's radius plus half the spacing, the default): a wider fit averages a coarse sampling's
-/// curvature over more of the surface. Throws std::invalid_argument on non-finite points or a
-/// negative or non-finite noise, spacing or fit radius.
+/// curvature over more of the surface. `support_margin` moves the rim band out by that much: the
+/// points must reach further than the lip in every sector where they may reach beyond the true
+/// surface's edge (the sampler on S: a voxel centred in the band holds the surface somewhere
+/// within half a voxel of its centre, and S's edges are smeared by the fusion); points beyond the
+/// fit's disc then count for the support alone. Throws std::invalid_argument on non-finite points
+/// or a negative or non-finite noise, spacing, fit radius or support margin.
 SealAssessment assess_seal(const Points& surface, const SuctionSealParams& params,
-                           double noise = 0.0, double spacing = 0.0, double fit_radius = 0.0);
+                           double noise = 0.0, double spacing = 0.0, double fit_radius = 0.0,
+                           double support_margin = 0.0);
 
 }  // namespace cplace
