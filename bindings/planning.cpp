@@ -155,6 +155,17 @@ void bind_planning(py::module_& m) {
   py::class_<GraspLoad>(m, "GraspLoad",
                         "The static load of the object's weight on a grasp, at the tool frame's "
                         "origin, in the tool frame (newtons, N m).")
+      .def(py::init([](const Eigen::Vector3d& force, const Eigen::Vector3d& moment) {
+             if (!force.allFinite()) throw py::value_error("force: expected 3 finite numbers");
+             if (!moment.allFinite()) throw py::value_error("moment: expected 3 finite numbers");
+             GraspLoad load;
+             load.force = force;
+             load.moment = moment;
+             return load;
+           }),
+           "force"_a, "moment"_a,
+           "A load as measured (a wrist's reading less the gripper's own weight): the force on "
+           "the tool and the moment about its origin, in the tool frame.")
       .def_readonly("force", &GraspLoad::force)
       .def_readonly("moment", &GraspLoad::moment)
       .def_property_readonly("pull", &GraspLoad::pull,

@@ -1933,6 +1933,10 @@ class GraspLoad:
     """
     The static load of the object's weight on a grasp, at the tool frame's origin, in the tool frame (newtons, N m).
     """
+    def __init__(self, force: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"], moment: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        """
+        A load as measured (a wrist's reading less the gripper's own weight): the force on the tool and the moment about its origin, in the tool frame.
+        """
     def __repr__(self) -> str:
         ...
     @property

@@ -9,9 +9,10 @@ import pytest
 from test_sim_grippers import DOWN, pose, upright
 
 import cplace
+from cplace.config import from_dict
 from cplace.pipeline import ExecutionConfig
 from cplace.pipeline.executor import ContactDetector, Executor, Held, Step, straight_line
-from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World
+from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
 from cplace.sim.motion import _runs_between_corners
 
 
@@ -232,3 +233,66 @@ def test_a_load_is_set_down_where_it_was_picked(holding):
     pregrasp = kinematics.tip_pose("left", world.approach[0])[:3, 3]
     assert np.linalg.norm(executor.tool_pose("left")[:3, 3] - pregrasp) < 0.01
     assert not executor.set_down(plan, 2)  # nothing held any more
+
+
+@pytest.mark.parametrize("offset", [0.0, 0.085])
+def test_the_wrist_stops_a_lift_the_seal_would_not_bear_and_sets_the_object_down(offset):
+    """A 1.2 kg box lying on its widest face, held by the cup at the centre of its top face or
+    8.5 cm from it: at the centre the lift goes through; off centre the weight's moment would
+    break the seal once the far end leaves the table, and the wrist's guard stops the lift
+    before, sets the box back down where it lay and takes the cup back to the pre-grasp pose."""
+    config = from_dict(
+        WorldConfig,
+        {
+            "object": {"name": "cracker_box", "mass": 1.2},
+            "scene": {"resting_face_normal": [-1, 0, 0], "initial_yaw_deg": 90.0,
+                      "initial_xy": [0.45, 0.30]},
+            "camera": {"width": 80, "height": 60, "noise": {"enabled": False}},
+        },
+    )  # fmt: skip
+    with World(config) as world:
+        robot = SimulatedRobot(world)
+        kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
+        T0 = world.judge.object_pose()
+        top = T0[:3, 3] + np.array([0.0, 0.0, 0.03]) + offset * T0[:3, 2]
+        world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.05]))))
+        approach = world.cartesian_path("left", pose(DOWN, top + np.array([0, 0, 0.01])))
+        world.execute("left", approach)
+        robot.suction(True)
+        press = straight_line(kinematics, "left", robot.joint_positions("left"), 0.016)
+        robot.execute("left", press, guard=lambda: robot.vacuum_holding, speed_scale=0.05)
+        assert robot.vacuum_holding
+        tool = kinematics.tip_pose("left", robot.joint_positions("left"))
+        lift_off = world.cartesian_path("left", tool @ pose(np.eye(3), [0, 0, -0.01]))
+        lift = world.cartesian_path("left", tool @ pose(np.eye(3), [0, 0, -0.10]), step=0.005)
+        model = SimpleNamespace(T_world_object=T0, num_conservative=0)
+        executor = Executor(robot, kinematics, model, ExecutionConfig())
+        executor.planner = SimpleNamespace(params=cplace.PlannerParams())
+        grasp = SimpleNamespace(score=-offset)
+        executor.held = Held("left", grasp, np.linalg.inv(tool) @ T0)
+        executor.picked_from = T0
+        plan = SimpleNamespace(
+            mode="place",
+            actions=[
+                SimpleNamespace(type="move", arm="left", label=label, path=path,
+                                carrying=label != "approach", grasp=None)
+                for label, path in (("approach", approach), ("lift_off", lift_off),
+                                    ("lift", lift))
+            ],
+        )  # fmt: skip
+        report = executor.run(plan, start=1)
+        assert world.vacuum.drops == 0  # the seal never broke
+        if offset == 0.0:
+            assert report.status == "done" and robot.vacuum_holding
+            assert not executor.log.lift_guards
+            return
+        assert report.status == "pick_failure" and report.set_down, report
+        assert "would not bear" in report.detail
+        (guarded,) = executor.log.lift_guards
+        assert guarded["utilization"] > ExecutionConfig().lift_guard
+        assert not robot.vacuum_holding and executor.held is None
+        T = world.judge.object_pose()
+        assert np.linalg.norm(T[:3, 3] - T0[:3, 3]) < 0.01
+        assert abs(T[:3, 0] @ T0[:3, 0]) > 0.999  # still on the same face
+        pregrasp = kinematics.tip_pose("left", approach[0])[:3, 3]
+        assert np.linalg.norm(executor.tool_pose("left")[:3, 3] - pregrasp) < 0.01

@@ -146,6 +146,25 @@ def test_one_orientation_gives_the_line_and_the_prior_the_point_on_it(kinematics
     assert np.linalg.norm(world_point(r.T_world_tool, other.com_tool)[:2] - com[:2]) < 1e-4
 
 
+def test_one_reading_gives_the_load_on_the_cup_as_the_planners_model_computes_it(
+    kinematics, readings
+):
+    # The object's weight on the tool and its moment about the cup's face, from a single still
+    # reading, against the load model (grasp_load) of the bottle's true mass and centre of mass.
+    e = WristLoadEstimator(kinematics, "left")
+    for r in readings["held"]:
+        measured = e.load_on_tool(r.wrench, r.T_world_tool)
+        expected = cplace.grasp_load(r.T_world_tool, r.true_com, MASS)
+        np.testing.assert_allclose(measured.force, expected.force, atol=0.05 * MASS * 9.81)
+        np.testing.assert_allclose(measured.moment, expected.moment, atol=0.01)
+        used = cplace.seal_utilization(measured)
+        assert used == pytest.approx(cplace.seal_utilization(expected), abs=0.03)
+    with pytest.raises(ValueError, match="wrench"):
+        e.load_on_tool([0.0] * 5, readings["held"][0].T_world_tool)
+    with pytest.raises(ValueError, match="force"):
+        cplace.GraspLoad([np.nan, 0, 0], [0, 0, 0])
+
+
 def test_without_a_load_the_gripper_is_compensated(kinematics, readings):
     empty = readings["empty"]
     for r in empty:

@@ -127,6 +127,12 @@ class ExecutionConfig:
     weigh_samples: int = 8
     # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
     weigh_load: bool = True
+    # The lift-off and the lift of an object on the vacuum are guarded by the wrist: past this
+    # share of the seal's capacity (the planner's seal model without its safety factor; the
+    # simulated cup held up to 0.91 and broke from 0.97), the lift stops while the table still
+    # bears part of the object, the object is set back down and the task re-planned with grasps
+    # nearer its centre (ExecutionReport.set_down). Infinity: unguarded.
+    lift_guard: float = 0.85
     # When nothing from the hand bears the weighed load, the object is put back where it was
     # picked (the lift-off and the approach reversed) and the whole task re-planned with the
     # load, at most once; when that finds nothing either, the first plan is picked again.
@@ -153,6 +159,11 @@ class ExecutionConfig:
             )
         if self.checkpoint_frames < 1 or self.track_window_frames < 1:
             raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
+        if not self.lift_guard > 0:
+            raise ValueError(
+                f"execution.lift_guard: expected a share of the seal's capacity > 0 (or inf), "
+                f"got {self.lift_guard}"
+            )
         if self.max_replans < 0:
             raise ValueError(f"execution.max_replans: expected >= 0, got {self.max_replans}")
         if not 0 <= self.weigh_settle_time <= 5:

@@ -73,6 +73,32 @@ class ContactDetector:
         return self.sensed
 
 
+class SealGuard:
+    """A guard on the lift of an object on the vacuum cup: the wrist's reading, less the
+    gripper's own weight, is the load the object puts on the seal as it leaves the table (a
+    grasp far from the centre of mass tips it on the bellows, and its far end rests on the table
+    until the lift takes all of it). Past `limit` of the seal's capacity (`capacity`, the cup's
+    data sheet: its safety factor set to 1) on `samples` consecutive physics steps, the lift
+    stops while the table still bears part of the object, before the seal breaks."""
+
+    def __init__(self, executor: Executor, arm: str, capacity, limit: float, samples: int = 3):
+        self.executor, self.arm, self.limit, self.samples = executor, arm, float(limit), samples
+        self.capacity = _core.SealCapacity(
+            holding_force=capacity.holding_force, shear_coefficient=capacity.shear_coefficient,
+            moment_capacity=capacity.moment_capacity, safety_factor=1.0,
+        )  # fmt: skip
+        self.peak, self._over, self.tripped = 0.0, 0, False
+
+    def __call__(self) -> bool:
+        e = self.executor
+        load = e.weigher.load_on_tool(e.robot.wrist_wrench(self.arm), e.tool_pose(self.arm))
+        used = _core.seal_utilization(load, self.capacity)
+        self.peak = max(self.peak, used)
+        self._over = self._over + 1 if used > self.limit else 0
+        self.tripped = self.tripped or self._over >= self.samples
+        return self.tripped
+
+
 WEIGH_INTERVAL = 0.01  # seconds between the wrist readings averaged into one
 
 
@@ -125,6 +151,9 @@ class ExecutionReport:
     decision: AdaptationDecision | None = None
     insertion_contact: bool = False
     overload: bool = False  # a "replan" for the load the wrist weighed, not for tracking
+    # A "pick_failure" whose lift the seal guard stopped: the object is back on the table where
+    # it was picked, the arm at the pre-grasp pose (ExecutionConfig.lift_guard).
+    set_down: bool = False
 
 
 @dataclass
@@ -141,6 +170,9 @@ class ExecutionLog:
     # The wrist's weighings: robot clock, mass, centre of mass (object frame), located or not.
     weighings: list[dict] = field(default_factory=list)
     set_downs: int = 0  # the object put back where it was picked, for a re-grasp
+    # Each lift the seal guard stopped: robot clock, the action, the grasp's score and the
+    # share of the seal's capacity (its data sheet's) the wrist measured.
+    lift_guards: list[dict] = field(default_factory=list)
     # Each re-check of a plan's rest against the weighed load: robot clock, the highest share of
     # a capacity (safety factor included), which gripper and on which action.
     load_checks: list[dict] = field(default_factory=list)
@@ -658,10 +690,13 @@ class Executor:
                 {"label": action.label, "type": kind, "arm": arm, "start": self.robot.time}
             )
             if kind == "move":
+                guard = self._lift_guard(arm, action.label)
                 self.robot.execute(
                     arm, action.path, on_frame=self._stream(action.carrying),
-                    speed_scale=self._carry_scale(arm, action.carrying),
+                    speed_scale=self._carry_scale(arm, action.carrying), guard=guard,
                 )  # fmt: skip
+                if guard is not None and guard.tripped:
+                    return self._stop_lift(steps, i, guard)
                 if self._weigh(arm, action.label) and check_load:
                     overload = self.overload(steps[i + 1 :], plan)
                     if overload:
@@ -848,6 +883,54 @@ class Executor:
 
         self.robot.execute(arm, path, guard=guard, speed_scale=self._guarded_scale(arm, path))
         return self.robot.vacuum_holding
+
+    def _lift_guard(self, arm: str, label: str) -> SealGuard | None:
+        """The seal guard for the lift-off and the lift of an object on the vacuum, with the
+        planner's seal model (`ExecutionConfig.lift_guard`); None for other moves."""
+        held, limit = self.held, self.config.lift_guard
+        if (
+            label not in ("lift_off", "lift")
+            or held is None
+            or held.arm != arm
+            or arm != self.vacuum_arm
+            or self.planner is None
+            or not np.isfinite(limit)
+        ):
+            return None
+        return SealGuard(self, arm, self.planner.params.seal, limit)
+
+    def _stop_lift(self, steps: list, i: int, guard: SealGuard) -> ExecutionReport:
+        """The seal guard stopped the lift (action `i`): the object set back down along the
+        lift reversed (slowly), the vacuum off, the approach reversed."""
+        arm, held = self.held.arm, self.held
+        self.log.actions[-1]["end"] = self.robot.time
+        self.log.lift_guards.append(
+            {"time": self.robot.time, "action": steps[i].label,
+             "grasp_score": getattr(held.grasp, "score", None),
+             "utilization": guard.peak}
+        )  # fmt: skip
+        detail = (
+            f"the seal would not bear the object ({guard.peak:.2f} of its capacity in the "
+            f"{steps[i].label.replace('_', '-')}): set back down"
+        )
+        lifted = [st for st in steps[: i + 1] if st.label in ("lift_off", "lift")]
+        q_now = np.asarray(self.robot.joint_positions(arm))
+        path = np.vstack([st.path for st in lifted])
+        reached = int(np.argmin(np.linalg.norm(path - q_now, axis=1)))
+        down = path[: reached + 1][::-1]
+        self.robot.execute(arm, down, on_frame=self._stream(True),
+                           speed_scale=self._guarded_scale(arm, down))  # fmt: skip
+        self.robot.suction(False)
+        self.held = None
+        # The lift reversed puts the object back where the cup took it (the table bore part of
+        # it all along).
+        self.model.T_world_object = np.array(self.picked_from)
+        self.robot.wait(self.config.settle_time)
+        approach = next((st for st in steps[:i] if st.label == "approach"), None)
+        if approach is not None:
+            self.robot.execute(arm, approach.path[::-1])  # back to the pre-grasp pose
+        self.log.set_downs += 1
+        return ExecutionReport("pick_failure", i, detail, set_down=True)
 
     def set_down(self, plan, actions_done: int) -> bool:
         """Right after the lift-off (where the first weighing stops a plan), puts the object on

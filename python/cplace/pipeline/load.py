@@ -157,6 +157,13 @@ class WristLoadEstimator:
         `TARE_MATCH_DEG`), which then need no gripper model (nor a zeroed sensor)."""
         self._tares.append(self._in_tool(wrench, T_world_tool))
 
+    def load_on_tool(self, wrench, T_world_tool) -> _core.GraspLoad:
+        """What the object loads the tool with in one reading, moving or still (tool frame: the
+        force on the tool and its moment about the tool's origin, the gripper's own weight taken
+        off): for judging the seal as the load comes on it, as in a lift."""
+        load = self._object_wrench(*self._in_tool(wrench, T_world_tool))
+        return _core.GraspLoad(load[:3], load[3:])
+
     def clear(self, tares: bool = False) -> None:
         """Forgets the readings (a new object), and with `tares` the tares too."""
         self._readings.clear()

@@ -667,6 +667,12 @@ class Pipeline:
                     return
                 plan = planned.plan
                 continue
+            if report.set_down and replans < self.config.execution.max_replans:
+                replans += 1
+                regrasp = self._regrasp_nearer(run, result, plan)
+                if regrasp is not None:
+                    plan = regrasp
+                    continue
             if report.status == "replan":
                 report = ExecutionReport("tracking_failure", report.actions_done,
                                          "the object kept moving in the hand")  # fmt: skip
@@ -726,6 +732,41 @@ class Pipeline:
         finally:
             model.T_world_object = T_now
         self._record(result, "re-grasp", planned)
+        return planned.plan if planned.solved else None
+
+    def _regrasp_nearer(self, run: RunContext, result, plan):
+        """The whole task planned again from the table after the seal guard set the object back
+        down (ExecutionReport.set_down): with the load as far as the wrist weighed it, and only
+        the vacuum grasps nearer the centre of S | U. The weight's moment about the cup grows with
+        the grasp's horizontal distance from the centre of mass (the lift keeps the grasp's
+        orientation); the seal reached `peak` of its capacity by the failed grasp at distance d
+        with the table still bearing part of the object, so a grasp bears it at most
+        d * lift_guard / peak from the centre. The new plan, or None."""
+        model, executor, u = run.model, run.executor, self.method.conservative
+        T = np.asarray(model.T_world_object)
+        centre = T[:3, :3] @ model.conservative_points().mean(axis=0) + T[:3, 3]
+
+        def reach(grasp) -> float:  # the grasp's horizontal distance from the centre, metres
+            return float(
+                np.linalg.norm((T[:3, :3] @ np.asarray(grasp.contact) + T[:3, 3] - centre)[:2])
+            )
+
+        peak = executor.log.lift_guards[-1]["utilization"]
+        limit = reach(plan.vacuum_grasp) * self.config.execution.lift_guard / peak
+        with self._stage(result, "grasps_and_placements"):
+            vacuum = [g for g in run.vacuum_sampler.sample(model, u, self.seed) if reach(g) < limit]
+            fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
+            targets = run.placements.generate(model, run.task, u)
+        log.info(
+            "re-grasp: %d vacuum grasps within %.1f cm of the centre (the failed one: %.1f cm)",
+            len(vacuum), 100 * limit, 100 * reach(plan.vacuum_grasp),
+        )  # fmt: skip
+        with self._stage(result, "planning"):
+            planned = run.planner.plan(
+                self.planning_object(model, executor), vacuum, fingers, targets,
+                *self._q(executor.robot), u,
+            )  # fmt: skip
+        self._record(result, "re-grasp nearer the centre", planned)
         return planned.plan if planned.solved else None
 
     def _finish(self, result, report: ExecutionReport | None, executor: Executor, model) -> None:
