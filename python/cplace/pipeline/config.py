@@ -128,11 +128,12 @@ class ExecutionConfig:
     # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
     weigh_load: bool = True
     # The lift-off and the lift of an object on the vacuum are guarded by the wrist: past this
-    # share of the seal's capacity (the planner's seal model without its safety factor; the
-    # simulated cup held up to 0.91 and broke from 0.97), the lift stops while the table still
-    # bears part of the object, the object is set back down and the task re-planned with grasps
-    # nearer its centre (ExecutionReport.set_down). Infinity: unguarded.
-    lift_guard: float = 0.85
+    # share of the seal's capacity (the planner's seal model without its safety factor), the
+    # lift stops while the table still bears part of the object, the object is set back down
+    # and the task re-planned with grasps nearer its centre (ExecutionReport.set_down). 0.9: the
+    # simulated cup held every static load up to 0.91 and broke from 0.97 (third_party_notes);
+    # a lower guard stops lifts the cup would hold. Infinity: unguarded.
+    lift_guard: float = 0.9
     # When nothing from the hand bears the weighed load, the object is put back where it was
     # picked (the lift-off and the approach reversed) and the whole task re-planned with the
     # load, at most once; when that finds nothing either, the first plan is picked again.
