@@ -902,7 +902,8 @@ class Executor:
     def _stop_lift(self, steps: list, i: int, guard: SealGuard) -> ExecutionReport:
         """The seal guard stopped the lift (action `i`): the object set back down along the
         lift reversed (slowly), the vacuum off, the approach reversed."""
-        arm, held = self.held.arm, self.held
+        held = self.held
+        arm = held.arm
         self.log.actions[-1]["end"] = self.robot.time
         self.log.lift_guards.append(
             {"time": self.robot.time, "action": steps[i].label,
@@ -917,20 +918,32 @@ class Executor:
         q_now = np.asarray(self.robot.joint_positions(arm))
         path = np.vstack([st.path for st in lifted])
         reached = int(np.argmin(np.linalg.norm(path - q_now, axis=1)))
-        down = path[: reached + 1][::-1]
-        self.robot.execute(arm, down, on_frame=self._stream(True),
-                           speed_scale=self._guarded_scale(arm, down))  # fmt: skip
-        self.robot.suction(False)
-        self.held = None
+        approach = next((st.path for st in steps[:i] if st.label == "approach"), None)
         # The lift reversed puts the object back where the cup took it (the table bore part of
         # it all along).
-        self.model.T_world_object = np.array(self.picked_from)
-        self.robot.wait(self.config.settle_time)
-        approach = next((st for st in steps[:i] if st.label == "approach"), None)
-        if approach is not None:
-            self.robot.execute(arm, approach.path[::-1])  # back to the pre-grasp pose
-        self.log.set_downs += 1
+        if not self._put_back(arm, path[: reached + 1][::-1], approach, self.picked_from):
+            return ExecutionReport("pick_failure", i, "the vacuum lost the object")
         return ExecutionReport("pick_failure", i, detail, set_down=True)
+
+    def _put_back(self, arm: str, down, approach, T_world_object=None) -> bool:
+        """The object on the vacuum lowered onto the table along the joint path `down` (slowly),
+        the vacuum off, the cup back along `approach` reversed (when given). The model's pose
+        becomes `T_world_object`, or the believed pose when it came down. Whether it was still
+        held when it came down (if not, nothing else moves)."""
+        self.robot.execute(arm, down, on_frame=self._stream(True),
+                           speed_scale=self._guarded_scale(arm, down))  # fmt: skip
+        if not self.robot.vacuum_holding:
+            return False
+        self._locate()
+        if T_world_object is not None:
+            self.model.T_world_object = np.array(T_world_object)
+        self.robot.suction(False)
+        self.held = None
+        self.robot.wait(self.config.settle_time)
+        if approach is not None:
+            self.robot.execute(arm, np.asarray(approach)[::-1])  # back to the pre-grasp pose
+        self.log.set_downs += 1
+        return True
 
     def set_down(self, plan, actions_done: int) -> bool:
         """Right after the lift-off (where the first weighing stops a plan), puts the object on
@@ -948,19 +961,7 @@ class Executor:
             or "approach" not in paths
         ):
             return False
-        arm = held.arm
-        down = paths["lift_off"][::-1]
-        self.robot.execute(arm, down, on_frame=self._stream(True),
-                           speed_scale=self._guarded_scale(arm, down))  # fmt: skip
-        if not self.robot.vacuum_holding:
-            return False
-        self._locate()
-        self.robot.suction(False)
-        self.held = None
-        self.robot.wait(self.config.settle_time)
-        self.robot.execute(arm, paths["approach"][::-1])  # back to the pre-grasp pose
-        self.log.set_downs += 1
-        return True
+        return self._put_back(held.arm, paths["lift_off"][::-1], paths["approach"])
 
     def _insert(self, arm: str, path) -> bool:
         """Straight down along the planned insertion until its end (the planner's release: as
