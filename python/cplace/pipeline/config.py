@@ -130,10 +130,11 @@ class ExecutionConfig:
     # The lift-off and the lift of an object on the vacuum are guarded by the wrist: past this
     # share of the seal's capacity (the planner's seal model without its safety factor), the
     # lift stops while the table still bears part of the object, the object is set back down
-    # and the task re-planned with grasps nearer its centre (ExecutionReport.set_down). 0.9: the
-    # simulated cup held every static load up to 0.91 and broke from 0.97 (third_party_notes);
-    # a lower guard stops lifts the cup would hold. Infinity: unguarded.
-    lift_guard: float = 0.9
+    # and the task re-planned with grasps nearer its centre (ExecutionReport.set_down). 0.97: the
+    # simulated cup breaks from a static 0.97 after 30 ms of overload (third_party_notes); a lift
+    # it bears reads up to 0.96 on its way (the bleach bottle), one it cannot passes 0.97 and is
+    # stopped at 1.07-1.12 with the seal whole. Infinity: unguarded.
+    lift_guard: float = 0.97
     # When nothing from the hand bears the weighed load, the object is put back where it was
     # picked (the lift-off and the approach reversed) and the whole task re-planned with the
     # load, at most once; when that finds nothing either, the first plan is picked again.
