@@ -710,29 +710,17 @@ class Pipeline:
         where it was picked and the left arm back at the pre-grasp pose of `plan` (executed up
         to `actions_done`, the lift-off): the new plan, or None when none bears the load (then
         the object stays in the cup)."""
-        model, executor, u = run.model, run.executor, self.method.conservative
+        model, executor = run.model, run.executor
         approach = next((a for a in plan.actions[:actions_done] if a.label == "approach"), None)
         if approach is None or executor.picked_from is None:
             return None
         T_now = np.array(model.T_world_object)
         model.T_world_object = executor.picked_from
         try:
-            with self._stage(result, "grasps_and_placements"):
-                vacuum = run.vacuum_sampler.sample(model, u, self.seed)
-                fingers = (
-                    run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
-                )
-                targets = run.placements.generate(model, run.task, u)
             q_pregrasp = np.asarray(approach.path)[0]  # where the arm will be once it let go
-            with self._stage(result, "planning"):
-                planned = run.planner.plan(
-                    self.planning_object(model, executor), vacuum, fingers, targets,
-                    q_pregrasp, self._q(executor.robot)[1], u,
-                )  # fmt: skip
+            return self._plan_again(run, result, q_pregrasp, "re-grasp")
         finally:
             model.T_world_object = T_now
-        self._record(result, "re-grasp", planned)
-        return planned.plan if planned.solved else None
 
     def _regrasp_nearer(self, run: RunContext, result, plan):
         """The whole task planned again from the table after the seal guard set the object back
@@ -742,7 +730,7 @@ class Pipeline:
         orientation); the seal reached `peak` of its capacity by the failed grasp at distance d
         with the table still bearing part of the object, so a grasp bears it at most
         d * lift_guard / peak from the centre. The new plan, or None."""
-        model, executor, u = run.model, run.executor, self.method.conservative
+        model, executor = run.model, run.executor
         T = np.asarray(model.T_world_object)
         centre = T[:3, :3] @ model.conservative_points().mean(axis=0) + T[:3, 3]
 
@@ -751,22 +739,36 @@ class Pipeline:
                 np.linalg.norm((T[:3, :3] @ np.asarray(grasp.contact) + T[:3, 3] - centre)[:2])
             )
 
-        peak = executor.log.lift_guards[-1]["utilization"]
-        limit = reach(plan.vacuum_grasp) * self.config.execution.lift_guard / peak
+        failed = reach(plan.vacuum_grasp)
+        limit = (
+            failed * self.config.execution.lift_guard / executor.log.lift_guards[-1]["utilization"]
+        )
+        log.info(
+            "re-grasp: the vacuum grasps within %.1f cm of the centre (the failed one: %.1f cm)",
+            100 * limit, 100 * failed,
+        )  # fmt: skip
+        q_left = self._q(executor.robot)[0]
+        return self._plan_again(
+            run, result, q_left, "re-grasp nearer the centre", keep=lambda g: reach(g) < limit
+        )
+
+    def _plan_again(self, run: RunContext, result, q_left, kind: str, keep=None):
+        """The whole task from the table, the object at the model's pose and the left arm at
+        `q_left`, with the load the wrist weighed; only the vacuum grasps `keep` accepts (all
+        without). The plan, or None."""
+        model, executor, u = run.model, run.executor, self.method.conservative
         with self._stage(result, "grasps_and_placements"):
-            vacuum = [g for g in run.vacuum_sampler.sample(model, u, self.seed) if reach(g) < limit]
+            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
+            if keep is not None:
+                vacuum = [g for g in vacuum if keep(g)]
             fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
             targets = run.placements.generate(model, run.task, u)
-        log.info(
-            "re-grasp: %d vacuum grasps within %.1f cm of the centre (the failed one: %.1f cm)",
-            len(vacuum), 100 * limit, 100 * reach(plan.vacuum_grasp),
-        )  # fmt: skip
         with self._stage(result, "planning"):
             planned = run.planner.plan(
                 self.planning_object(model, executor), vacuum, fingers, targets,
-                *self._q(executor.robot), u,
+                q_left, self._q(executor.robot)[1], u,
             )  # fmt: skip
-        self._record(result, "re-grasp nearer the centre", planned)
+        self._record(result, kind, planned)
         return planned.plan if planned.solved else None
 
     def _finish(self, result, report: ExecutionReport | None, executor: Executor, model) -> None:
