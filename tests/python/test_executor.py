@@ -265,12 +265,15 @@ def test_the_wrist_stops_a_lift_the_seal_would_not_bear_and_sets_the_object_down
         tool = kinematics.tip_pose("left", robot.joint_positions("left"))
         lift_off = world.cartesian_path("left", tool @ pose(np.eye(3), [0, 0, -0.01]))
         lift = world.cartesian_path("left", tool @ pose(np.eye(3), [0, 0, -0.10]), step=0.005)
-        model = SimpleNamespace(T_world_object=T0, num_conservative=0)
+        # The robot's belief: the box 3 cm below the cup it pressed on, as its own tool pose
+        # says (the guard needs none of it: it reads the wrist); the judge's pose only judges.
+        T_belief = tool @ pose(np.eye(3), [0.0, 0.0, 0.03])
+        model = SimpleNamespace(T_world_object=T_belief, num_conservative=0)
         executor = Executor(robot, kinematics, model, ExecutionConfig())
         executor.planner = SimpleNamespace(params=cplace.PlannerParams())
         grasp = SimpleNamespace(score=-offset)
-        executor.held = Held("left", grasp, np.linalg.inv(tool) @ T0)
-        executor.picked_from = T0
+        executor.held = Held("left", grasp, np.linalg.inv(tool) @ T_belief)
+        executor.picked_from = T_belief
         plan = SimpleNamespace(
             mode="place",
             actions=[
@@ -293,6 +296,7 @@ def test_the_wrist_stops_a_lift_the_seal_would_not_bear_and_sets_the_object_down
         assert not robot.vacuum_holding and executor.held is None
         T = world.judge.object_pose()
         assert np.linalg.norm(T[:3, 3] - T0[:3, 3]) < 0.01
+        np.testing.assert_allclose(model.T_world_object, T_belief)  # believed back where picked
         assert abs(T[:3, 0] @ T0[:3, 0]) > 0.999  # still on the same face
         pregrasp = kinematics.tip_pose("left", approach[0])[:3, 3]
         assert np.linalg.norm(executor.tool_pose("left")[:3, 3] - pregrasp) < 0.01
