@@ -9,6 +9,7 @@
 #include <ompl/datastructures/NearestNeighborsLinear.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
 #include <ompl/util/Console.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -18,6 +19,7 @@
 #include <queue>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 #include <unordered_map>
 
 #include "digest.h"
@@ -249,7 +251,12 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
     data.decoupleFromPlanner();  // the states belong to prm, which goes out of scope
     if (!roadmap.cache_file_.empty()) {
       std::filesystem::create_directories(params.cache_dir);
-      const std::string scratch = roadmap.cache_file_ + ".tmp";
+      // A scratch file of this process and thread: workers that build the same roadmap at once
+      // (two trials on a fresh cache) each write their own and the last rename wins, whole.
+      std::ostringstream scratch_name;
+      scratch_name << roadmap.cache_file_ << '.' << ::getpid() << '.'
+                   << std::hash<std::thread::id>{}(std::this_thread::get_id()) << ".tmp";
+      const std::string scratch = scratch_name.str();
       ob::PlannerDataStorage().store(data, scratch.c_str());
       std::filesystem::rename(scratch, roadmap.cache_file_);
     }

@@ -13,6 +13,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -411,6 +412,43 @@ TEST_F(RoadmapTest, CacheStoresTheRoadmapAndLoadsItBackUnchanged) {
   EXPECT_FALSE(other.loaded_from_cache());
   EXPECT_NE(other.cache_file(), grown.cache_file());
   EXPECT_TRUE(std::filesystem::exists(grown.cache_file()));
+}
+
+TEST_F(RoadmapTest, TwoBuildsOfOneRoadmapIntoOneCacheAtOnceBothSucceed) {
+  // Two workers starting on a fresh cache (a benchmark's first two trials) grow the same roadmap
+  // and store it at the same moment: each gets it, the cache holds it once, and no scratch file
+  // is left behind.
+  const std::string cache = scratch_dir();
+  const RoadmapParams params = small_params(120, 9, cache);
+  std::vector<Roadmap> built;
+  std::mutex mutex;
+  std::vector<std::string> errors;
+  std::vector<std::thread> workers;
+  for (int k = 0; k < 2; ++k) {
+    workers.emplace_back([&] {
+      try {
+        Roadmap r = Roadmap::build_or_load(*world_, kLeft, params);
+        const std::lock_guard<std::mutex> lock(mutex);
+        built.push_back(std::move(r));
+      } catch (const std::exception& e) {
+        const std::lock_guard<std::mutex> lock(mutex);
+        errors.emplace_back(e.what());
+      }
+    });
+  }
+  for (auto& w : workers) w.join();
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(built.size(), 2u);
+  EXPECT_EQ(built[0].nodes(), built[1].nodes());
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(cache)) {
+    files.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(files, std::vector<std::string>{
+                       std::filesystem::path(built[0].cache_file()).filename().string()});
+  const Roadmap loaded = Roadmap::build_or_load(*world_, kLeft, params);
+  EXPECT_TRUE(loaded.loaded_from_cache());
+  EXPECT_EQ(loaded.nodes(), built[0].nodes());
 }
 
 TEST_F(RoadmapTest, ProgressIsReportedAndACancelledBuildCachesNothing) {
