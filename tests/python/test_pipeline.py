@@ -138,6 +138,46 @@ def test_a_lower_release_hands_the_sugar_box_off_and_the_hand_places_it(seed):
     assert record.release_height_m < 0.12
 
 
+def test_a_bottle_the_cup_cannot_carry_to_its_placement_is_sensed_and_handed_to_the_hand():
+    # The bleach bottle (1.13 kg) lying in front of the wide opening: the first plan, made
+    # before anything weighed it, holds it by the cup all the way. After the lift the wrist says
+    # the seal would be overloaded at the insertion, and nothing planned over S | U bears the
+    # load (the hand's grasps need the far side seen). Sensing actions shrink U, and the plan
+    # from the hand that bears the load hands the bottle to the fingers: the paper's answer,
+    # planned with the load and not in spite of it.
+    record, result = run_trial(trial_config("bleach_cleanser", "wide", 0))
+    assert record.succeeded, (record.outcome, record.detail, record.plan_calls)
+    assert_safe(record)
+    (check, *_) = record.execution["load_checks"]
+    assert check["gripper"] == "seal" and check["utilization"] > 1.0
+    calls = [(c["kind"], c["status"]) for c in record.plan_calls]
+    assert calls[:3] == [("over S u U", "solved"), ("re-plan", "no_solution"),
+                         ("re-grasp", "no_solution")], calls  # fmt: skip
+    assert record.sensing_actions >= 1 and ("from the hand", "solved") in calls
+    assert not any(kind.endswith("load unchecked") for kind, _ in calls), calls
+    assert record.mode == "sense-hoff-place"
+    assert any(
+        a.type == "handoff" for plan, done in result.executed_plans for a in plan.actions[:done]
+    )
+
+
+def test_a_lift_the_wrist_stops_before_sensing_is_grasped_again_where_the_seal_bears_more():
+    # The bleach bottle standing by the narrow opening: no placement of S | U fits, so the cup
+    # picks it over S before sensing, on its sloping shoulder. The wrist stops the lift-off past
+    # the seal's capacity and sets the bottle down; the pick over S is planned again with the
+    # grasps whose seal the model says bears the weight better, best first, and each lift the
+    # seal would not bear is stopped in turn: the bottle is never dropped.
+    record, _ = run_trial(trial_config("bleach_cleanser", "narrow", 1))
+    assert_safe(record)
+    guards = record.execution["lift_guards"]
+    assert guards and all(g["utilization"] > 0.97 for g in guards)
+    calls = [c["kind"] for c in record.plan_calls]
+    assert calls[:3] == ["over S u U", "over S", "re-grasp nearer the centre"], calls
+    assert "lost the object" not in record.detail, record.detail
+    if not record.succeeded:
+        assert record.outcome == "pick_failure" and "set back down" in record.detail
+
+
 def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkeypatch):
     # The default sensor looks down at 80 degrees: the bottle's shadow is shallow enough for the
     # box around S | U to fit the narrow opening, and the plan over it is executed as it is.

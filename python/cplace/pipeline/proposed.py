@@ -412,12 +412,22 @@ class Pipeline:
             result.status = "no_solution"
             result.detail = "no plan over S"
             return None
-        report = run.executor.run(planned_s.plan, stop_after="lift")
-        result.executed_plans.append((planned_s.plan, report.actions_done))
+        plan, regrasps = planned_s.plan, 0
+        while True:
+            report = run.executor.run(plan, stop_after="lift")
+            result.executed_plans.append((plan, report.actions_done))
+            if not report.set_down or regrasps == self.config.execution.max_replans:
+                break
+            # The wrist stopped the lift and the object is back on the table: the pick over S
+            # again, nearer the centre (as after the lift of a complete plan, _execute).
+            regrasps += 1
+            plan = self._regrasp_nearer(run, result, plan, conservative=False)
+            if plan is None:
+                break
         if report.status != "stopped":
             self._finish(result, report, run.executor, model)
             return None
-        return planned_s.plan.vacuum_grasp
+        return plan.vacuum_grasp
 
     def _task_agnostic_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first feasible vacuum grasp on the first view, chosen without the task."""
@@ -436,14 +446,20 @@ class Pipeline:
             return None
         return picked.plan.vacuum_grasp
 
-    def _sense_and_place(self, run: RunContext, robot, held_grasp, result: PipelineResult) -> None:
+    def _sense_and_place(
+        self, run: RunContext, robot, held_grasp, result: PipelineResult, for_the_load=False
+    ) -> bool:
         """Sensing actions with the object in the hand, each view merged into the model, and a
-        plan from the hand (after each view for next-best views; after the last for turns)."""
+        plan from the hand (after each view for next-best views; after the last for turns).
+        With `for_the_load` (the weighed load overloads the plan being executed), the plans after
+        each view must bear the load, and only after the last may they ignore it; when no view
+        could be shown, the run goes on (False). True when the run has ended."""
         m, model, executor = self.method, run.model, run.executor
+        shown = 0
         tool = run.vacuum_sampler.tool_points(held_grasp)
         every_view = m.views == "next-best"
-        if every_view:
-            count = self.config.sensing.max_actions
+        if every_view:  # (the views of the trial so far count: a run after a re-plan has fewer)
+            count = max(0, self.config.sensing.max_actions - result.sensing_actions)
         else:
             count = m.turns
             R0 = model.T_world_object[:3, :3]
@@ -459,7 +475,8 @@ class Pipeline:
                     continue
             T_view, view_plan = view
             if not self._show(view_plan, executor, model, result):
-                return
+                return True
+            shown += 1
             result.sensing_actions += 1
             result.views.append(T_view)
             with self._stage(result, "perception"):
@@ -476,18 +493,29 @@ class Pipeline:
             if not sensed:
                 result.detail = "at a viewpoint, the held object was hidden or its pose in doubt"
                 continue
-            if every_view and self._place_from_hand(run, robot, held_grasp, tool, result):
-                return
-        if not every_view and self._place_from_hand(run, robot, held_grasp, tool, result):
-            return
+            if every_view and self._place_from_hand(
+                run, robot, held_grasp, tool, result, beliefs=slice(1) if for_the_load else None
+            ):
+                return True
+        if for_the_load and not shown:
+            return False
+        if (not every_view or for_the_load) and self._place_from_hand(
+            run, robot, held_grasp, tool, result, beliefs=slice(1, 2) if for_the_load else None
+        ):
+            return True
         self._unsolved(
             result, model, run,
             result.detail or f"no plan over {m.belief} after {result.sensing_actions} views",
         )  # fmt: skip
+        return True
 
-    def _place_from_hand(self, run: RunContext, robot, held_grasp, tool, result) -> bool:
-        """Grasps and placements over the method's belief, a plan from the hand, executed when it
-        exists. True when the run has ended: executed, or no placement of S fits any more."""
+    def _place_from_hand(
+        self, run: RunContext, robot, held_grasp, tool, result, beliefs: slice | None = None
+    ) -> bool:
+        """Grasps and placements over the method's belief, a plan from the hand (bearing the load
+        the wrist weighed; when none does, ignoring it: `beliefs` selects among the two of
+        `_beliefs`), executed when it exists. True when the run has ended: executed, or no
+        placement of S fits any more."""
         m, model = self.method, run.model
         u = m.conservative
         with self._stage(result, "grasps_and_placements"):
@@ -497,7 +525,9 @@ class Pipeline:
             )
         if not result.finger_grasps:
             result.finger_grasps = list(fingers)
-        for belief, kind in self._beliefs(model, run.executor, "from the hand"):
+        planned = None
+        candidates = list(self._beliefs(model, run.executor, "from the hand"))
+        for belief, kind in candidates[beliefs or slice(None)]:
             with self._stage(result, "planning"):
                 planned = run.planner.plan_holding(
                     belief, held_grasp, fingers, targets, *self._q(robot), u
@@ -505,7 +535,7 @@ class Pipeline:
             self._record(result, kind, planned)
             if planned.solved:
                 break
-        if planned.solved:
+        if planned is not None and planned.solved:
             self._execute(planned.plan, run, result, "sense-")
             return True
         if not run.placements.generate(model, run.task, False):
@@ -651,6 +681,8 @@ class Pipeline:
                                                  "the vacuum lost the object")  # fmt: skip
                         self._finish(result, report, executor, model)
                         return
+                    if self._sense_for_the_load(run, result, plan, report.actions_done):
+                        return
                     # Nothing bears the weighed load better: the plan goes on as it was (no
                     # worse than not weighing), and its outcome says whether the seal held.
                     result.detail = f"kept the plan: {report.detail}; the re-plan found nothing"
@@ -682,6 +714,25 @@ class Pipeline:
                 result.planned_release_height = float(plan.release_height)
             self._finish(result, report, executor, model)
             return
+
+    def _sense_for_the_load(self, run: RunContext, result, plan, actions_done: int) -> bool:
+        """The weighed load overloads the rest of the plan and no plan over the model as it is
+        bears it: sensing actions (as after a pick over S) shrink U, which may let the hand take
+        the object in a handoff. Only with next-best views and handoffs, before any handoff;
+        True when the run ended (placed or not), False when no viewpoint was reachable and the
+        plan may go on."""
+        m, executor = self.method, run.executor
+        held = executor.held
+        if (
+            m.views != "next-best"
+            or not m.handoffs
+            or held is None
+            or held.arm != executor.vacuum_arm
+            or any(a.type == "handoff" for a in plan.actions[:actions_done])
+            or self.config.sensing.max_actions == 0
+        ):
+            return False
+        return self._sense_and_place(run, executor.robot, held.grasp, result, for_the_load=True)
 
     def _replan_from_hand(self, run: RunContext, result, weighed: bool):
         """A plan from the hand from the pose tracking observed (the executor moved the model
@@ -722,45 +773,64 @@ class Pipeline:
         finally:
             model.T_world_object = T_now
 
-    def _regrasp_nearer(self, run: RunContext, result, plan):
+    def _regrasp_nearer(self, run: RunContext, result, plan, conservative: bool | None = None):
         """The whole task planned again from the table after the seal guard set the object back
-        down (ExecutionReport.set_down): with the load as far as the wrist weighed it, and only
-        the vacuum grasps nearer the centre of S | U. The weight's moment about the cup grows with
-        the grasp's horizontal distance from the centre of mass (the lift keeps the grasp's
-        orientation); the seal reached `peak` of its capacity by the failed grasp at distance d
-        with the table still bearing part of the object, so a grasp bears it at most
-        d * lift_guard / peak from the centre. The new plan, or None."""
+        down (ExecutionReport.set_down), over S | U or, with `conservative` False, over S (the
+        pick that precedes sensing): with the load as far as the wrist weighed it, and only the
+        vacuum grasps that the seal model says bear the weight better, the best first.
+
+        The lift keeps the grasp's orientation, so the seal's share at the pick pose, with the
+        weight at the centre of S | U, says how a grasp bears it (the pull, the shear of a tilted
+        cup, the moment of a grasp off the centre). The share is proportional to the unknown
+        mass, which cancels against the failed grasp's: that one reached `peak` of the capacity
+        (with the table still bearing part of the object), so a grasp bears the weight at most
+        where its share is below the failed one's times lift_guard / peak. The new plan, or
+        None."""
         model, executor = run.model, run.executor
         T = np.asarray(model.T_world_object)
         centre = T[:3, :3] @ model.conservative_points().mean(axis=0) + T[:3, 3]
+        seal = run.planner.params.seal
 
-        def reach(grasp) -> float:  # the grasp's horizontal distance from the centre, metres
-            return float(
-                np.linalg.norm((T[:3, :3] @ np.asarray(grasp.contact) + T[:3, 3] - centre)[:2])
-            )
+        def share(grasp) -> float:  # the seal's share per kilogram at the pick pose
+            T_world_tool = T @ np.asarray(grasp.T_object_tool)
+            return _core.seal_utilization(_core.grasp_load(T_world_tool, centre, 1.0), seal)
 
-        failed = reach(plan.vacuum_grasp)
+        failed = share(plan.vacuum_grasp)
         limit = (
             failed * self.config.execution.lift_guard / executor.log.lift_guards[-1]["utilization"]
         )
         log.info(
-            "re-grasp: the vacuum grasps within %.1f cm of the centre (the failed one: %.1f cm)",
-            100 * limit, 100 * failed,
+            "re-grasp: the vacuum grasps whose seal bears the weight with less than %.2f of the "
+            "failed one's share", limit / failed,
         )  # fmt: skip
+
+        def bearing_better(grasps) -> list:
+            shares = [(share(g), g) for g in grasps]
+            return [
+                _core.Grasp(g.gripper, g.T_object_tool, -s, g.width, g.contact)
+                for s, g in sorted(shares, key=lambda sg: sg[0])
+                if s < limit
+            ]
+
         q_left = self._q(executor.robot)[0]
         return self._plan_again(
-            run, result, q_left, "re-grasp nearer the centre", keep=lambda g: reach(g) < limit
+            run, result, q_left, "re-grasp nearer the centre", bearing_better, conservative
         )
 
-    def _plan_again(self, run: RunContext, result, q_left, kind: str, keep=None):
+    def _plan_again(
+        self, run: RunContext, result, q_left, kind: str, select=None, conservative=None
+    ):
         """The whole task from the table, the object at the model's pose and the left arm at
-        `q_left`, with the load the wrist weighed; only the vacuum grasps `keep` accepts (all
-        without). The plan, or None."""
-        model, executor, u = run.model, run.executor, self.method.conservative
+        `q_left`, with the load the wrist weighed: placed over the method's belief, or over S
+        with `conservative` False (the pick is still the method's: a pick over S | U avoids U);
+        the vacuum grasps as `select` picks and orders them (all, as sampled, without). The
+        plan, or None."""
+        model, executor = run.model, run.executor
+        u = self.method.conservative if conservative is None else conservative
         with self._stage(result, "grasps_and_placements"):
-            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
-            if keep is not None:
-                vacuum = [g for g in vacuum if keep(g)]
+            vacuum = run.vacuum_sampler.sample(model, self.method.conservative, self.seed)
+            if select is not None:
+                vacuum = select(vacuum)
             fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
             targets = run.placements.generate(model, run.task, u)
         with self._stage(result, "planning"):
