@@ -1,0 +1,1 @@
+pipeline: {planning: {max_release_height: 0.03}}
