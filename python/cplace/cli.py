@@ -619,8 +619,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument(
         "--method",
         action="append",
-        choices=list(METHODS),
-        help="a method to run (repeat for several; default: proposed)",
+        # The pipelines, and the oracle (cplace.bench.oracle: the ceiling, not a pipeline).
+        choices=[*METHODS, "oracle"],
+        help="a method to run (repeat for several; default: proposed; oracle: the truth given)",
     )
     _add_task_set_arguments(bench, "runs/bench")
     bench.add_argument(

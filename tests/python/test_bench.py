@@ -21,6 +21,7 @@ from cplace.bench import BenchSpec, TrialConfig, read_records, run_bench
 from cplace.bench.record import read_recording, replay, tracking_errors
 from cplace.bench.report import (
     OUTCOME_COLOURS,
+    ceiling_table,
     checks_table,
     summary_markdown,
     table_i,
@@ -252,6 +253,33 @@ def test_the_checks_table_gives_the_judges_view_per_method():
     # Records without checks (older ones, or no check made) add no section.
     assert checks_table([baseline]) == []
     assert "## Adaptation checks" not in summary_markdown([baseline])
+
+
+def test_the_ceiling_gives_each_method_as_a_share_of_what_the_oracle_placed():
+    records = [
+        fake("oracle", "sugar_box", "success", "place", seed=0),
+        fake("oracle", "sugar_box", "marginal_success", "hoff-place", seed=1),
+        fake("oracle", "chips_can", "no_solution", seed=0),
+        fake("proposed", "sugar_box", "success", "place", seed=0),
+        fake("proposed", "sugar_box", "pick_failure", seed=1),
+        fake("proposed", "chips_can", "success", "place", seed=0),  # beyond the oracle's
+        fake("proposed", "chips_can", "success", "place", seed=5),  # no oracle trial: not counted
+        fake("baseline", "sugar_box", "success", "place", seed=1),
+    ]
+    records[2]["detail"] = "no plan with the true shape"
+    lines = ceiling_table(records)
+    rows = {line.split("|")[1].strip(): [c.strip() for c in line.split("|")[2:-1]]
+            for line in lines[2:] if line.startswith("| ")}  # fmt: skip
+    # Columns: tasks, S+MS, the oracle's S+MS on those tasks, the share.
+    assert rows["Proposed"] == ["3", "2", "2", "100.00"]
+    assert rows["Baseline (BL)"] == ["1", "1", "1", "100.00"]
+    assert rows["Oracle (truth)"] == ["3", "2", "2", "100.00"]
+    assert "Tasks the oracle did not place: 1 of 3." in lines
+    assert "- chips_can wide 0: no_solution (no plan with the true shape)" in lines
+    assert "## The ceiling: the oracle" in summary_markdown(records)
+    # Without oracle trials, no section (the committed summaries read as before).
+    assert ceiling_table(records[3:]) == []
+    assert "## The ceiling" not in summary_markdown(records[3:])
 
 
 def test_records_from_before_the_phases_are_reported_as_such():

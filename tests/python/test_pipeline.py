@@ -8,16 +8,20 @@ paper's 5000 (the benchmark's setting), to keep the suite short.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull, cKDTree
 
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
+from cplace.bench.oracle import OraclePipeline
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
+from cplace.pipeline import METHODS as PIPELINE_METHODS
 from cplace.pipeline import pose_error
 from cplace.sim import (
     SENSOR_PRESETS,
@@ -176,6 +180,38 @@ def test_a_lift_the_wrist_stops_before_sensing_is_grasped_again_where_the_seal_b
     assert "lost the object" not in record.detail, record.detail
     if not record.succeeded:
         assert record.outcome == "pick_failure" and "set back down" in record.detail
+
+
+def test_the_oracle_plans_with_the_true_solid_and_load_and_never_senses():
+    # The ceiling (cplace.bench.oracle), on the simulator's side of the wall: its model is the
+    # first view carved by renderings of the true mesh from all around, and its first plan,
+    # made before any weighing, already checks the true load.
+    class Shape(TrialObserver):
+        def on_start(self, world) -> None:
+            self.shape, self.T = world.judge.object_shape, world.judge.object_pose()
+
+    truth = Shape()
+    config = dataclasses.replace(trial_config("sugar_box", "wide", 0), method="oracle")
+    record, result = run_trial(config, observer=truth)
+    model = result.first_model
+    points = np.vstack([model.observed, model.unobserved])  # S | U, world frame
+    surface = truth.shape.surface_points_world(truth.T)
+    assert cKDTree(points).query(surface)[0].max() < model.resolution  # it covers the truth
+    T_object_world = np.linalg.inv(truth.T)
+    local = points @ T_object_world[:3, :3].T + T_object_world[:3, 3]
+    beyond = np.min(
+        [np.max(local @ h.equations[:, :3].T + h.equations[:, 3], axis=1)
+         for h in map(ConvexHull, truth.shape.parts)],
+        axis=0,
+    )  # fmt: skip
+    assert beyond.max() < 2 * model.resolution  # and holds nothing but it
+    assert record.sensing_actions == 0 and record.plan_calls[0]["kind"] == "over S u U"
+    assert any("cannot bear" in why for why in record.plan_calls[0]["rejections"])
+    assert record.succeeded, (record.outcome, record.detail)
+    assert_safe(record)
+    assert "oracle" not in PIPELINE_METHODS  # not a pipeline: no judge, no oracle
+    with pytest.raises(TypeError, match="judge"):
+        OraclePipeline(None, seed=0, judge=None)
 
 
 def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkeypatch):

@@ -30,7 +30,12 @@ OUTCOME_COLOURS = {
     "not_solvable": "#bdbdbd",
 }
 MODES = ("place", "sense-place", "hoff-place", "sense-hoff-place", "hand-place")
-METHOD_LABELS = {"baseline": "Baseline (BL)", "handoff": "(+) Handoff (HO)", "proposed": "Proposed"}
+METHOD_LABELS = {
+    "baseline": "Baseline (BL)",
+    "handoff": "(+) Handoff (HO)",
+    "proposed": "Proposed",
+    "oracle": "Oracle (truth)",
+}
 
 
 def _methods(records: Sequence[dict]) -> list[str]:
@@ -220,6 +225,19 @@ def summary_markdown(records: Sequence[dict]) -> str:
         *outcome_table(records),
         "",
     ]
+    ceiling = ceiling_table(records)
+    if ceiling:
+        parts += [
+            "## The ceiling: the oracle",
+            "",
+            "The oracle plans with the true shape, pose and load from the first moment, on the "
+            "same planner and executor, and never senses (`cplace.bench.oracle`; it is not a "
+            "pipeline). Each method's S+MS as a share of the oracle's, over the tasks the oracle "
+            "ran, and the tasks even the oracle did not place.",
+            "",
+            *ceiling,
+            "",
+        ]
     checks = checks_table(records)
     if checks:
         parts += [
@@ -234,6 +252,37 @@ def summary_markdown(records: Sequence[dict]) -> str:
             "",
         ]
     return "\n".join(parts)
+
+
+def ceiling_table(records: Sequence[dict]) -> list[str]:
+    """Each method's S+MS against the oracle's on the same tasks (object, opening, seed), and
+    the tasks the oracle did not place (markdown lines; none without oracle records)."""
+    oracle = {_task(r): r for r in records if r["method"] == "oracle"}
+    if not oracle:
+        return []
+    placed = {t for t, r in oracle.items() if r["outcome"] in SUCCESS}
+    lines = [
+        "| method | tasks | S+MS | oracle's S+MS | share of the oracle's % |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for m in _methods(records):
+        mine = [r for r in records if r["method"] == m and _task(r) in oracle]
+        ok = sum(r["outcome"] in SUCCESS for r in mine)
+        ceiling = sum(_task(r) in placed for r in mine)
+        lines.append(
+            f"| {METHOD_LABELS[m]} | {len(mine)} | {ok} | {ceiling} | {_percent(ok, ceiling)} |"
+        )
+    failed = sorted(t for t in oracle if t not in placed)
+    lines += ["", f"Tasks the oracle did not place: {len(failed)} of {len(oracle)}."]
+    for task in failed:
+        why = oracle[task].get("detail", "")
+        lines.append(f"- {' '.join(map(str, task))}: {oracle[task]['outcome']}"
+                     + (f" ({why})" if why else ""))  # fmt: skip
+    return lines
+
+
+def _task(record: dict) -> tuple[str, str, int]:
+    return (record["object"], record["opening"], int(record["seed"]))
 
 
 def outcomes_figure(records: Sequence[dict], path: str | Path) -> Path:

@@ -23,6 +23,7 @@ from ..pipeline import Pipeline, PipelineConfig, shape_displacement
 from ..progress import log
 from ..sim import SimulatedRobot, World, WorldConfig
 from ..sim.judge import PHASE_WORDS
+from .oracle import ORACLE, OraclePipeline
 
 Outcome = Literal[
     "success",
@@ -35,7 +36,8 @@ Outcome = Literal[
     "not_solvable",
 ]
 Mode = Literal["place", "sense-place", "hoff-place", "sense-hoff-place", "hand-place"]
-METHODS = tuple(METHOD_DESCRIPTIONS)
+# The pipelines, and the oracle (the ceiling: the truth given, on this side of the wall).
+METHODS = (*METHOD_DESCRIPTIONS, ORACLE.name)
 
 
 @dataclass(frozen=True)
@@ -121,7 +123,11 @@ def _opening_name(scene) -> str:
     return f"{width * 1000:.0f}x{length * 1000:.0f}mm"
 
 
-def make_pipeline(config: TrialConfig):
+def make_pipeline(config: TrialConfig, judge=None):
+    """The trial's pipeline; the oracle's is handed the world's `judge` (it plans with the
+    truth), which no pipeline is."""
+    if config.method == ORACLE.name:
+        return OraclePipeline(config.pipeline, seed=config.world.seed, judge=judge)
     if config.method not in METHOD_DESCRIPTIONS:
         raise ValueError(f"method: no pipeline named {config.method!r}")
     method = METHOD_DESCRIPTIONS[config.method]
@@ -218,8 +224,8 @@ def run_trial(config: TrialConfig | dict | None = None, observer: TrialObserver 
     if observer is not None and not isinstance(observer, TrialObserver):
         raise TypeError(f"observer: expected a TrialObserver, got {type(observer).__name__}")
     start = time.perf_counter()
-    pipeline = make_pipeline(config)
     with World(config.world) as world:
+        pipeline = make_pipeline(config, world.judge)
         if observer is not None:
             observer.on_start(world)
         truth = _TruthLog(world, observer)
