@@ -8,7 +8,11 @@ Trials plan on the test suite's 1500-node roadmaps (see test_pipeline.py).
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import socket
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -327,6 +331,56 @@ def test_ray_runs_the_same_trials_as_local_workers(local_run, ray_recorded_run):
     (local,) = [r for r in read_records(local_run.out) if r["seed"] == 0]
     # Recording (RGB frames, an observer writing them) does not change the trial either.
     assert same(remote) == same(local)
+
+
+@pytest.fixture(scope="module")
+def ray_cluster_run(tmp_path_factory):
+    """A Ray head started as a cluster user starts one (`ray start --head`, on the loopback
+    address), its node with a roadmap cache of its own that is empty ($CPLACE_CACHE), and one
+    trial run on it from here, where the roadmaps are cached (the parent's default cache)."""
+    pytest.importorskip("ray")
+    ray_cli = str(Path(sys.executable).with_name("ray"))
+    node_cache = tmp_path_factory.mktemp("node-cache")
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    node_env = {**os.environ, "CPLACE_CACHE": str(node_cache)}
+    subprocess.run(
+        [ray_cli, "start", "--head", "--node-ip-address=127.0.0.1", f"--port={port}",
+         "--num-cpus=1", "--include-dashboard=false", "--disable-usage-stats"],
+        env=node_env, check=True, capture_output=True, timeout=180,
+    )  # fmt: skip
+    here = pytest.MonkeyPatch()
+    here.setenv("CPLACE_CACHE", str(ROADMAP_CACHE.parent))  # BASE's cache is the default here
+    try:
+        out = tmp_path_factory.mktemp("bench") / "cluster"
+        run = run_bench(
+            spec(trials=1), out, backend="ray", address=f"127.0.0.1:{port}", progress=False
+        )
+    finally:
+        here.undo()
+        subprocess.run([ray_cli, "stop", "--force"], env=node_env, capture_output=True,
+                       timeout=180)  # fmt: skip
+    return run, node_cache / "roadmaps"
+
+
+def test_a_ray_node_with_an_empty_cache_gets_the_roadmaps_through_the_object_store(
+    local_run, ray_cluster_run
+):
+    run, node_cache = ray_cluster_run
+    assert not run.failed, run.failed
+    (remote,) = read_records(run.out)
+    (local,) = [r for r in read_records(local_run.out) if r["seed"] == 0]
+    assert same(remote) == same(local)
+    # The node's cache now holds the parent's roadmaps, byte for byte, and the trial loaded
+    # them from there: shipped, not grown again.
+    shipped = sorted(node_cache.glob("roadmap-*.ompl"))
+    assert len(shipped) == 2
+    for path in shipped:
+        assert path.read_bytes() == (ROADMAP_CACHE / path.name).read_bytes()
+    assert not list(node_cache.glob("*.tmp"))
+    log = (run.out / "logs" / "proposed-sugar_box-wide-0.log").read_text()
+    assert log.count(f"loaded from the cache {node_cache}") == 2, log
 
 
 def test_a_recording_holds_the_task_the_stream_and_the_tracker(ray_recorded_run, tmp_path):

@@ -10,6 +10,11 @@ Trials run in worker processes on this machine (the default), or on a Ray cluste
 (`backend="ray"`). Either way a worker runs `run_trial` on one configuration and sends back the
 record; only the parent writes `trials.jsonl`. Recordings (`record=True`) are written by the
 worker at `DIR/records/...`: on a cluster, give `DIR` on a file system all machines share.
+
+The roadmaps the trials share are built (or loaded) once, in the parent, before any worker
+starts. Local workers load them from the cache; on Ray the parent puts the cached files into the
+cluster's object store, which carries them to each node once, and a worker writes them into its
+node's cache when it lacks them (`_run_shipped`): a node needs no roadmap of its own.
 """
 
 from __future__ import annotations
@@ -224,6 +229,11 @@ def run_one(
 def warm_roadmaps(spec: BenchSpec) -> float:
     """Builds (or loads) the roadmaps the trials share, once, before workers start: otherwise
     every worker would build the same ones at the same time. Returns the seconds it took."""
+    return _warm(spec)[0]
+
+
+def _warm(spec: BenchSpec) -> tuple[float, list[Path]]:
+    """warm_roadmaps, and the roadmaps' files in the cache (none without a cache folder)."""
     from .. import _core
     from ..pipeline import ProposedPipeline
     from ..sim import SimulatedRobot, World
@@ -232,10 +242,33 @@ def warm_roadmaps(spec: BenchSpec) -> float:
     config = from_dict(TrialConfig, spec.config(spec.keys()[0]))
     with World(config.world) as world:
         robot = SimulatedRobot(world)
-        ProposedPipeline(config.pipeline).planner(
+        planner = ProposedPipeline(config.pipeline).planner(
             robot, _core.RobotModel.from_urdf(robot.urdf_path())
         )
-    return time.perf_counter() - start
+    files = [planner.roadmap_cache_file(arm) for arm in ("left", "right")]
+    return time.perf_counter() - start, [Path(f) for f in files if f and Path(f).is_file()]
+
+
+def _run_shipped(roadmaps: dict[str, bytes], parent_cache: str, config: dict, *job) -> dict:
+    """A Ray worker's job: the parent's roadmap files (name: bytes) written into this node's
+    roadmap cache where it lacks them, then `run_one`. The parent's default cache folder
+    (`parent_cache`) stands for this node's own default (its $CPLACE_CACHE or home); a folder
+    the configuration names is used as named."""
+    from ..pipeline.config import default_roadmap_cache
+
+    planning = config["pipeline"]["planning"]
+    if planning.get("cache_dir") == parent_cache:
+        planning["cache_dir"] = str(default_roadmap_cache())
+    if planning.get("cache_dir") and roadmaps:
+        folder = Path(planning["cache_dir"])
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, data in roadmaps.items():
+            target = folder / name
+            if not target.is_file():  # (a scratch file of its own: workers of a node race)
+                scratch = folder / f"{name}.{os.getpid()}.shipped.tmp"
+                scratch.write_bytes(data)
+                os.replace(scratch, target)
+    return run_one(config, *job)
 
 
 def _local_jobs(jobs: list[tuple], workers: int) -> Iterator:
@@ -263,8 +296,9 @@ def _local_jobs(jobs: list[tuple], workers: int) -> Iterator:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _ray_jobs(jobs: list[tuple], address: str | None) -> Iterator:
-    """(key, record or exception) as trials finish on a Ray cluster at `address`."""
+def _ray_jobs(jobs: list[tuple], address: str | None, roadmaps: Sequence[Path] = ()) -> Iterator:
+    """(key, record or exception) as trials finish on a Ray cluster at `address`, with the
+    `roadmaps` files shipped to the workers through the object store (_run_shipped)."""
     try:
         import ray
     except ImportError:
@@ -275,8 +309,12 @@ def _ray_jobs(jobs: list[tuple], address: str | None) -> Iterator:
     if started_here:
         ray.init(address=address, log_to_driver=False, include_dashboard=False)
     try:
-        remote = ray.remote(num_cpus=1, max_retries=0)(run_one)
-        pending = {remote.remote(*job): key for key, *job in jobs}
+        from ..pipeline.config import default_roadmap_cache
+
+        remote = ray.remote(num_cpus=1, max_retries=0)(_run_shipped)
+        shipped = ray.put({path.name: path.read_bytes() for path in roadmaps})
+        parent_cache = str(default_roadmap_cache())
+        pending = {remote.remote(shipped, parent_cache, *job): key for key, *job in jobs}
         while pending:
             done, _ = ray.wait(list(pending), num_returns=1)
             for ref in done:
@@ -351,8 +389,11 @@ def run_bench(
         )
         for k in todo
     ]
-    roadmap_seconds = warm_roadmaps(spec) if todo and backend == "local" else 0.0
-    results = _ray_jobs(jobs, address) if backend == "ray" else _local_jobs(jobs, workers)
+    roadmap_seconds, roadmaps = _warm(spec) if todo else (0.0, [])
+    if backend == "ray":
+        results = _ray_jobs(jobs, address, roadmaps)
+    else:
+        results = _local_jobs(jobs, workers)
     failed: dict[TrialKey, str] = {}
     ran: list[TrialKey] = []
     bar = _progress_bar(len(todo), progress)
