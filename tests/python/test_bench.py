@@ -30,6 +30,7 @@ from cplace.bench.report import (
     summary_markdown,
     table_i,
     table_ii,
+    wilson_interval,
     write_report,
 )
 from cplace.cli import main
@@ -206,8 +207,16 @@ def test_the_tables_follow_from_the_records(tmp_path):
     ]
     rows = {line.split("|")[1].strip(): line for line in table_i(records)[2:] if "|" in line}
     # Columns: baseline S, paper S, S+MS, then proposed S, paper S, S+MS.
-    cells = lambda row: [c.strip() for c in rows[row].split("|")[3:-1]]  # noqa: E731
+    cells = lambda row: [c.strip().split(" [")[0] for c in rows[row].split("|")[3:-1]]  # noqa: E731
     assert cells("sugar_box") == ["50.00", "50.00", "50.00", "50.00", "100.00", "100.00"]
+    # Each share with its 95 % Wilson interval: 1 of 2 is [9.5, 90.5] %, 2 of 2 [34.2, 100.0] %.
+    assert rows["sugar_box"].split("|")[3].strip() == "50.00 [9.5, 90.5]"
+    assert rows["sugar_box"].split("|")[-2].strip() == "100.00 [34.2, 100.0]"
+    # 5 of 10: the textbook interval [23.7, 76.3] %; none and all stay inside [0, 1].
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] <= 1.0
+    with pytest.raises(ValueError, match="successes"):
+        wilson_interval(3, 2)
     assert cells("chips_can") == ["0.00", "0.00", "0.00", "50.00", "50.00", "50.00"]
     assert cells("**Overall**") == ["25.00", "25.00", "25.00", "50.00", "75.00", "75.00"]
     quality = {
@@ -226,8 +235,14 @@ def test_the_tables_follow_from_the_records(tmp_path):
     assert quality[("Proposed", "**overall**")][:2] == ["3", "2.0"]
     assert quality[("Baseline (BL)", "**overall**")] == ["1", "16.0", "2.00 ± 0.00",
                                                          "12.00 ± 0.00", "4.00 ± 0.00"]  # fmt: skip
+    # First-view solvability: of the proposed pipeline's 3 successes, 1 took no sensing action.
+    summary = summary_markdown(records)
+    assert "Proposed 1 of 3 (33.33 [6.1, 79.2] %)" in summary
     paths = write_report(tmp_path, records)
-    assert paths["summary"].read_text() == summary_markdown(records)
+    assert paths["summary"].read_text() == summary
+    for figure in ("failures", "planning_times"):
+        with Image.open(paths[figure]) as image:
+            assert image.size[0] > 200 and image.size[1] > 200
     with Image.open(paths["outcomes"]) as image:
         picture = np.asarray(image.convert("RGB"))
     for outcome in ("success", "no_solution", "pick_failure"):
@@ -294,7 +309,7 @@ def test_records_from_before_the_phases_are_reported_as_such():
     lines = table_i([old, new])
     overall = next(line for line in lines if "**Overall**" in line)
     # Neither S is guessed for the old record; S+MS means the same in both.
-    assert [c.strip() for c in overall.split("|")[3:-1]] == ["n/a", "n/a", "100.00"]
+    assert [c.strip() for c in overall.split("|")[3:-1]] == ["n/a", "n/a", "100.00 [34.2, 100.0]"]
     assert any("1 of 2 records were written before" in line for line in lines)
     quality = next(line for line in table_ii([old, new]) if "overall" in line)
     assert quality.split("|")[4].strip() == "n/a"

@@ -4,7 +4,11 @@
   object was lowered or while it fell), the paper's S % (none while it was lowered) and S+MS %.
 - Table II: per method and solution mode, over successful trials only: instances, the median
   release height, task planning time, move time and sensing actions, as mean ± std.
-- Fig. 7 (`outcomes.png`): the split of outcomes per method and object, as stacked bars.
+- Fig. 7 (`outcomes.png`): the split of outcomes per method and object, as stacked bars;
+  `failures.png` the failures in counts, per method and object, by outcome.
+- `planning_times.png`: the distribution of planning time per method and mode (box plots).
+- Every share in Table I carries its 95 % Wilson score interval; the first-view line gives the
+  share of each method's successes that took no sensing action.
 
 `cplace report DIR` re-renders all of it from `DIR/trials.jsonl`.
 """
@@ -38,6 +42,9 @@ METHOD_LABELS = {
 }
 
 
+SHORT_LABELS = {"baseline": "BL", "handoff": "HO", "proposed": "P", "oracle": "O"}
+
+
 def _methods(records: Sequence[dict]) -> list[str]:
     present = {r["method"] for r in records}
     return [m for m in METHOD_LABELS if m in present]  # the paper's order: BL, HO, proposed
@@ -63,17 +70,39 @@ def _has_phases(record: dict) -> bool:
     return record.get("paper_outcome") is not None
 
 
+def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
+    """The Wilson score interval of a binomial share (95 % by default), as fractions."""
+    if trials <= 0 or not 0 <= successes <= trials:
+        raise ValueError(f"successes, trials: expected 0 <= successes <= trials > 0, got "
+                         f"{successes}, {trials}")  # fmt: skip
+    p = successes / trials
+    centre = (p + z * z / (2 * trials)) / (1 + z * z / trials)
+    half = (
+        z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / (1 + z * z / trials)
+    )
+    return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def _percent_ci(part: int, whole: int) -> str:
+    """`part` of `whole` in %, with its 95 % Wilson interval."""
+    if not whole:
+        return "-"
+    lo, hi = wilson_interval(part, whole)
+    return f"{_percent(part, whole)} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
 def _share(records: Sequence[dict], key: str, value: str) -> str:
-    """The share of `records` whose `key` is `value`, in %; "n/a" when any record predates
-    the field (it is never guessed)."""
+    """The share of `records` whose `key` is `value`, in % with its 95 % interval; "n/a" when
+    any record predates the field (it is never guessed)."""
     if records and not all(_has_phases(r) for r in records):
         return "n/a"
-    return _percent(sum(r[key] == value for r in records), len(records))
+    return _percent_ci(sum(r[key] == value for r in records), len(records))
 
 
 def table_i(records: Sequence[dict]) -> list[str]:
     """Task success per object and overall: per method the strict S % (no contact while lowered
-    or falling), the paper's S % (no contact while lowered) and S+MS % (markdown lines)."""
+    or falling), the paper's S % (no contact while lowered) and S+MS %, each with its 95 %
+    Wilson interval in brackets (markdown lines)."""
     methods = _methods(records)
     head = "| Object | Trials | " + " | ".join(
         f"{METHOD_LABELS[m]} S % | {METHOD_LABELS[m]} paper S % | {METHOD_LABELS[m]} S+MS %"
@@ -91,7 +120,7 @@ def table_i(records: Sequence[dict]) -> list[str]:
             cells += [
                 _share(theirs, "outcome", "success"),
                 _share(theirs, "paper_outcome", "success"),
-                _percent(succeeded, n),
+                _percent_ci(succeeded, n),
             ]
         label = "**Overall**" if name is None else name
         lines.append(f"| {label} | {trials} | " + " | ".join(cells) + " |")
@@ -104,6 +133,19 @@ def table_i(records: Sequence[dict]) -> list[str]:
             "contact at any time, so neither S is shown for them.",
         ]
     return lines
+
+
+def first_view_lines(records: Sequence[dict]) -> list[str]:
+    """First-view solvability: per method, the share of its successes that took no sensing
+    action (planned on the first view alone), with its 95 % interval (markdown lines)."""
+    cells = []
+    for m in _methods(records):
+        ok = [r for r in records if r["method"] == m and r["outcome"] in SUCCESS]
+        unsensed = sum(r["sensing_actions"] == 0 for r in ok)
+        cells.append(
+            f"{METHOD_LABELS[m]} {unsensed} of {len(ok)} ({_percent_ci(unsensed, len(ok))} %)"
+        )
+    return ["First-view solvability (successes with no sensing action): " + "; ".join(cells) + "."]
 
 
 def _median(values: Sequence[float | None]) -> str:
@@ -208,7 +250,11 @@ def summary_markdown(records: Sequence[dict]) -> str:
         "",
         "## Table I: task success",
         "",
+        "Each share with its 95 % Wilson score interval in brackets.",
+        "",
         *table_i(records),
+        "",
+        *first_view_lines(records),
         "",
         "## Table II: solution quality (successful trials only)",
         "",
@@ -287,11 +333,7 @@ def _task(record: dict) -> tuple[str, str, int]:
 
 def outcomes_figure(records: Sequence[dict], path: str | Path) -> Path:
     """Stacked bars: for every object (and overall), one bar per method split by outcome (%)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = _pyplot()
     methods = _methods(records)
     groups = [*_objects(records), "overall"]
     present = [o for o in OUTCOME_COLOURS if any(r["outcome"] == o for r in records)]
@@ -312,14 +354,29 @@ def outcomes_figure(records: Sequence[dict], path: str | Path) -> Path:
                     label=outcome if (i, j) == (0, 0) else None, edgecolor="white", linewidth=0.4,
                 )  # fmt: skip
                 bottom += share
-            axes.text(x, 101, {"baseline": "BL", "handoff": "HO", "proposed": "P"}[m],
-                      ha="center", va="bottom", fontsize=7)  # fmt: skip
+            axes.text(x, 101, SHORT_LABELS[m], ha="center", va="bottom", fontsize=7)
     axes.set_xticks(range(len(groups)), [g.replace("_", " ") for g in groups], fontsize=8)
     axes.set_ylabel("trials (%)")
     axes.set_ylim(0, 108)
-    axes.set_title("Outcomes per object and method (BL: baseline, HO: handoff, P: proposed)",
-                   fontsize=9)  # fmt: skip
+    axes.set_title(f"Outcomes per object and method ({_legend(methods)})", fontsize=9)
     axes.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    return _save(plt, figure, path)
+
+
+def _legend(methods: Sequence[str]) -> str:
+    return ", ".join(f"{SHORT_LABELS[m]}: {m}" for m in methods)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(plt, figure, path: str | Path) -> Path:
     figure.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -328,9 +385,68 @@ def outcomes_figure(records: Sequence[dict], path: str | Path) -> Path:
     return path
 
 
+def failures_figure(records: Sequence[dict], path: str | Path) -> Path:
+    """The paper's Fig. 7 in counts: for every object, one bar per method stacking its failed
+    trials by outcome."""
+    plt = _pyplot()
+    methods = _methods(records)
+    groups = _objects(records)
+    present = [o for o in OUTCOME_COLOURS if o not in SUCCESS
+               and any(r["outcome"] == o for r in records)]  # fmt: skip
+    width = 0.8 / len(methods)
+    figure, axes = plt.subplots(figsize=(2.2 + 1.6 * len(groups), 4.2), dpi=120)
+    top = 1
+    for j, m in enumerate(methods):
+        for i, group in enumerate(groups):
+            mine = [r for r in records if r["method"] == m and r["object"] == group]
+            counts = collections.Counter(r["outcome"] for r in mine)
+            x = i + (j - (len(methods) - 1) / 2) * width
+            bottom = 0
+            for outcome in present:
+                axes.bar(
+                    x, counts[outcome], width * 0.92, bottom=bottom,
+                    color=OUTCOME_COLOURS[outcome], edgecolor="white", linewidth=0.4,
+                    label=outcome if (i, j) == (0, 0) else None,
+                )  # fmt: skip
+                bottom += counts[outcome]
+            top = max(top, bottom)
+            if mine:
+                axes.text(x, bottom + 0.1, SHORT_LABELS[m], ha="center", va="bottom", fontsize=7)
+    axes.set_xticks(range(len(groups)), [g.replace("_", " ") for g in groups], fontsize=8)
+    axes.set_ylabel("failed trials")
+    axes.set_ylim(0, top * 1.15 + 0.5)
+    axes.set_title(f"Failures per object and method ({_legend(methods)})", fontsize=9)
+    if present:
+        axes.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.0, 0.5), frameon=False)
+    return _save(plt, figure, path)
+
+
+def planning_times_figure(records: Sequence[dict], path: str | Path) -> Path:
+    """Box plots of the planning time of successful trials, per method and solution mode (log
+    scale: the searches that hit a time limit sit decades above the rest)."""
+    plt = _pyplot()
+    boxes, labels = [], []
+    for m in _methods(records):
+        ok = [r for r in records if r["method"] == m and r["outcome"] in SUCCESS]
+        for mode in MODES:
+            times = [max(r["planning_time_s"], 1e-3) for r in ok if r["mode"] == mode]
+            if times:
+                boxes.append(times)
+                labels.append(f"{SHORT_LABELS[m]}\n{mode}\n(n={len(times)})")
+    figure, axes = plt.subplots(figsize=(2.0 + 0.9 * max(1, len(boxes)), 4.2), dpi=120)
+    if boxes:
+        axes.boxplot(boxes, whis=(5, 95), showfliers=True)
+        axes.set_xticks(range(1, len(boxes) + 1), labels, fontsize=7)
+        axes.set_yscale("log")
+    axes.set_ylabel("planning time (s), successful trials")
+    axes.set_title("Planning time per method and mode (whiskers: 5th-95th percentile)", fontsize=9)
+    return _save(plt, figure, path)
+
+
 def write_report(out: str | Path, records: Sequence[dict] | None = None) -> dict[str, Path]:
-    """Writes `out/summary.md` and `out/outcomes.png` from `records` (default: the folder's
-    trials.jsonl); returns their paths."""
+    """Writes `out/summary.md`, `out/outcomes.png`, `out/failures.png` and
+    `out/planning_times.png` from `records` (default: the folder's trials.jsonl); returns their
+    paths."""
     from .runner import read_records
 
     out = Path(out)
@@ -338,4 +454,9 @@ def write_report(out: str | Path, records: Sequence[dict] | None = None) -> dict
         records = read_records(out)
     summary = out / "summary.md"
     summary.write_text(summary_markdown(records), encoding="utf-8")
-    return {"summary": summary, "outcomes": outcomes_figure(records, out / "outcomes.png")}
+    return {
+        "summary": summary,
+        "outcomes": outcomes_figure(records, out / "outcomes.png"),
+        "failures": failures_figure(records, out / "failures.png"),
+        "planning_times": planning_times_figure(records, out / "planning_times.png"),
+    }
