@@ -310,7 +310,7 @@ def test_the_pipeline_side_of_the_wall_has_no_truth():
 
 def test_trial_input_is_checked():
     with pytest.raises(ValueError, match="method"):
-        TrialConfig(method="oracle")
+        TrialConfig(method="telepathy")
     with pytest.raises(TypeError, match="observer"):
         run_trial(trial_config("sugar_box"), observer=object())
     with pytest.raises(ValueError, match="opening_size"):

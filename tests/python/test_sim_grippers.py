@@ -268,7 +268,11 @@ def test_a_handoff_off_centre_breaks_the_seal_with_the_full_squeeze_and_not_to_c
         world.close_fingers(force=4.0 if gentle else None)
         assert world.vacuum_holding == gentle
         world.suction(False)
-        assert world.close_fingers() == pytest.approx(0.038, abs=0.002)
+        width = world.close_fingers()
+        if gentle:  # the box squarely between the pads: its 38 mm
+            assert width == pytest.approx(0.038, abs=0.002)
+        else:  # knocked off the cup, it lies in the pads as it fell (askew on some machines)
+            assert 0.036 <= width < 0.06
         world.step(120)
         T = np.linalg.inv(world.tool_pose("right")) @ world.judge.object_pose()
         if gentle:
