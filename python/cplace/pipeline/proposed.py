@@ -494,13 +494,13 @@ class Pipeline:
                 result.detail = "at a viewpoint, the held object was hidden or its pose in doubt"
                 continue
             if every_view and self._place_from_hand(
-                run, robot, held_grasp, tool, result, beliefs=slice(1) if for_the_load else None
+                run, robot, held_grasp, tool, result, weighed=True if for_the_load else None
             ):
                 return True
         if for_the_load and not shown:
             return False
         if (not every_view or for_the_load) and self._place_from_hand(
-            run, robot, held_grasp, tool, result, beliefs=slice(1, 2) if for_the_load else None
+            run, robot, held_grasp, tool, result, weighed=False if for_the_load else None
         ):
             return True
         self._unsolved(
@@ -510,11 +510,11 @@ class Pipeline:
         return True
 
     def _place_from_hand(
-        self, run: RunContext, robot, held_grasp, tool, result, beliefs: slice | None = None
+        self, run: RunContext, robot, held_grasp, tool, result, weighed: bool | None = None
     ) -> bool:
         """Grasps and placements over the method's belief, a plan from the hand (bearing the load
-        the wrist weighed; when none does, ignoring it: `beliefs` selects among the two of
-        `_beliefs`), executed when it exists. True when the run has ended: executed, or no
+        the wrist weighed; when none does, ignoring it; `weighed` True or False plans only the
+        one or the other), executed when it exists. True when the run has ended: executed, or no
         placement of S fits any more."""
         m, model = self.method, run.model
         u = m.conservative
@@ -527,7 +527,9 @@ class Pipeline:
             result.finger_grasps = list(fingers)
         planned = None
         candidates = list(self._beliefs(model, run.executor, "from the hand"))
-        for belief, kind in candidates[beliefs or slice(None)]:
+        if weighed is not None:
+            candidates = candidates[:1] if weighed else candidates[1:]
+        for belief, kind in candidates:
             with self._stage(result, "planning"):
                 planned = run.planner.plan_holding(
                     belief, held_grasp, fingers, targets, *self._q(robot), u
