@@ -314,6 +314,7 @@ void bind_planning(py::module_& m) {
       .def_readonly("ik_calls", &PlanStats::ik_calls)
       .def_readonly("collision_checks", &PlanStats::collision_checks)
       .def_readonly("edges_invalidated", &PlanStats::edges_invalidated)
+      .def_readonly("nodes_invalidated", &PlanStats::nodes_invalidated)
       .def_readonly("roadmap_queries", &PlanStats::roadmap_queries)
       .def_readonly("grasps_tried", &PlanStats::grasps_tried)
       .def_readonly("handoffs_tried", &PlanStats::handoffs_tried)
@@ -327,6 +328,7 @@ void bind_planning(py::module_& m) {
         t << "PlanStats(planning_time=" << s.planning_time << ", ik_calls=" << s.ik_calls
           << ", collision_checks=" << s.collision_checks
           << ", edges_invalidated=" << s.edges_invalidated
+          << ", nodes_invalidated=" << s.nodes_invalidated
           << ", roadmap_queries=" << s.roadmap_queries << ", grasps_tried=" << s.grasps_tried
           << ", handoffs_tried=" << s.handoffs_tried << ", high_releases=" << s.high_releases
           << ")";

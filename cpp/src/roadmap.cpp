@@ -83,12 +83,6 @@ Eigen::VectorXd to_vector(const ob::State* state, int dof) {
   return Eigen::Map<const Eigen::VectorXd>(values, dof);
 }
 
-std::uint64_t edge_key(int a, int b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) |
-         static_cast<std::uint32_t>(b);
-}
-
 }  // namespace
 
 void RoadmapParams::validate() const {
@@ -172,11 +166,7 @@ bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::Vect
   return false;
 }
 
-std::size_t Roadmap::num_edges() const {
-  std::size_t twice = 0;
-  for (const auto& a : adjacency_) twice += a.size();
-  return twice / 2;
-}
+std::size_t Roadmap::num_edges() const { return static_cast<std::size_t>(edge_count_); }
 
 std::vector<std::pair<int, int>> Roadmap::edges() const {
   std::vector<std::pair<int, int>> out;
@@ -281,6 +271,23 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
     }
   }
   for (auto& list : roadmap.adjacency_) std::sort(list.begin(), list.end());
+  // One id per edge, shared by its two directions.
+  roadmap.edge_id_.assign(n, {});
+  for (unsigned i = 0; i < n; ++i) {
+    const auto& list = roadmap.adjacency_[i];
+    roadmap.edge_id_[i].assign(list.size(), -1);
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const int j = list[k].first;
+      if (j > static_cast<int>(i)) {
+        roadmap.edge_id_[i][k] = roadmap.edge_count_++;
+      } else {
+        const auto& back = roadmap.adjacency_[j];
+        const auto at =
+            std::lower_bound(back.begin(), back.end(), std::make_pair(static_cast<int>(i), -1.0));
+        roadmap.edge_id_[i][k] = roadmap.edge_id_[j][at - back.begin()];
+      }
+    }
+  }
   roadmap.seconds_ = seconds_since(start);
   if (params.progress) {
     const std::size_t grown = roadmap.loaded_ ? static_cast<std::size_t>(params.nodes) : n;
@@ -290,11 +297,53 @@ Roadmap Roadmap::build_or_load(const CollisionWorld& world, int arm, const Roadm
   return roadmap;
 }
 
+namespace {
+
+bool same_object(const ObjectState& a, const ObjectState& b) {
+  return a.geometry == b.geometry && a.attached_arm == b.attached_arm &&
+         a.pose.matrix() == b.pose.matrix() && a.gripper_contact_arms == b.gripper_contact_arms &&
+         a.check_environment == b.check_environment;
+}
+
+}  // namespace
+
+bool RoadmapQueryMemo::matches(const Roadmap& roadmap, const std::vector<Eigen::VectorXd>& scene,
+                               const ObjectState& object, const MotionCheckParams& check) const {
+  if (!bound()) return true;
+  if (roadmap_ != roadmap.nodes().data() || arm_ != roadmap.arm() ||
+      scene.size() != scene_.size() || !same_object(object, object_) ||
+      check.max_joint_step != check_.max_joint_step ||
+      check.max_cartesian_step != check_.max_cartesian_step) {
+    return false;
+  }
+  for (std::size_t a = 0; a < scene.size(); ++a) {
+    if (static_cast<int>(a) == arm_) continue;
+    if (scene[a].size() != scene_[a].size() || scene[a] != scene_[a]) return false;
+  }
+  return true;
+}
+
+int RoadmapQueryMemo::end_index(const Eigen::VectorXd& q) {
+  for (std::size_t i = 0; i < ends_.size(); ++i) {
+    if (ends_[i].q == q) return static_cast<int>(i);
+  }
+  ends_.push_back({q, {}});
+  return static_cast<int>(ends_.size()) - 1;
+}
+
+std::size_t RoadmapQueryMemo::nodes_known() const {
+  return nodes_.size() - static_cast<std::size_t>(std::count(nodes_.begin(), nodes_.end(), 0));
+}
+
+std::size_t RoadmapQueryMemo::edges_known() const {
+  return edges_.size() - static_cast<std::size_t>(std::count(edges_.begin(), edges_.end(), 0));
+}
+
 RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::VectorXd& start,
                                   const Eigen::VectorXd& goal,
                                   const std::vector<Eigen::VectorXd>& scene,
-                                  const ObjectState& object,
-                                  const RoadmapQueryParams& query) const {
+                                  const ObjectState& object, const RoadmapQueryParams& query,
+                                  RoadmapQueryMemo* memo) const {
   const auto t0 = Clock::now();
   query.validate();
   RoadmapQueryResult result;
@@ -304,13 +353,33 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
   if (static_cast<int>(scene.size()) != robot.num_arms()) {
     throw std::invalid_argument("scene: expected one configuration per arm");
   }
+  const int n = static_cast<int>(nodes_.size());
+  // Verdicts (0 unknown, 1 free, -1 collides) are kept in a memo: the caller's, or this query's.
+  RoadmapQueryMemo own;
+  RoadmapQueryMemo& m = memo ? *memo : own;
+  if (!m.matches(*this, scene, object, query.check)) {
+    throw std::invalid_argument(
+        "memo: bound to another roadmap, scene, object or check density than this query's");
+  }
+  if (!m.bound()) {
+    m.roadmap_ = nodes_.data();
+    m.arm_ = arm_;
+    m.scene_ = scene;
+    m.scene_[arm_] = Eigen::VectorXd();
+    m.object_ = object;
+    m.check_ = query.check;
+    m.nodes_.assign(n, 0);
+    m.edges_.assign(edge_count_, 0);
+  }
+  std::vector<std::int8_t>& node_state = m.nodes_;
+  std::vector<std::int8_t>& edge_state = m.edges_;
+
   std::vector<Eigen::VectorXd> q = scene;
   for (const Eigen::VectorXd* end : {&start, &goal}) {
     q[arm_] = *end;
     ++result.states_checked;
     if (world.in_collision(q, object, arm_)) return result;
   }
-  const int n = static_cast<int>(nodes_.size());
   const int s = n, g = n + 1;
   const auto state = [&](int v) -> const Eigen::VectorXd& {
     return v == s ? start : v == g ? goal : nodes_[v];
@@ -327,67 +396,89 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
   connect(s);
   connect(g);
   extra[0].emplace_back(g, (start - goal).norm());
-  const auto neighbours = [&](int v, std::vector<std::pair<int, double>>& out) {
-    out.clear();
-    if (v >= n) {
-      out = extra[v - n];
-      return;
-    }
-    out = adjacency_[v];
-    for (int e = 0; e < 2; ++e) {
-      for (const auto& [u, w] : extra[e]) {
-        if (u == v) out.emplace_back(n + e, w);
-      }
-    }
+  const int end_of[2] = {m.end_index(start), m.end_index(goal)};
+  // The verdict of the edge from v to u: a roadmap edge by its id, an end's by the memo's ends.
+  const auto verdict = [&](int v, int u, int id) -> std::int8_t& {
+    if (id >= 0) return edge_state[id];
+    if (v < u) std::swap(v, u);  // v is an end; u a milestone or the other end
+    const int e = end_of[v - n];
+    if (u < n) return m.ends_[e].edges[u];
+    const int f = end_of[u - n];  // start to goal: kept by the later end
+    return m.ends_[std::max(e, f)].edges[-(std::min(e, f) + 1)];
   };
-  std::unordered_map<std::uint64_t, bool> valid;  // edge -> collision-free
-  std::vector<std::pair<int, double>> next;
+
+  std::vector<double> cost(n + 2);
+  std::vector<int> parent(n + 2), parent_edge(n + 2);
+  std::vector<char> closed(n + 2);
+  using Item = std::pair<double, int>;
   while (result.searches < query.max_searches && seconds_since(t0) < query.time_limit) {
     ++result.searches;
-    // A* from start to goal over edges not known to collide.
-    std::vector<double> cost(n + 2, std::numeric_limits<double>::infinity());
-    std::vector<int> parent(n + 2, -1);
-    std::vector<bool> closed(n + 2, false);
-    using Item = std::pair<double, int>;
+    // A* from start to goal over milestones and edges not known to collide.
+    std::fill(cost.begin(), cost.end(), std::numeric_limits<double>::infinity());
+    std::fill(parent.begin(), parent.end(), -1);
+    std::fill(closed.begin(), closed.end(), 0);
     std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
     cost[s] = 0;
     open.emplace((start - goal).norm(), s);
+    const auto relax = [&](int v, int u, double w, int id) {
+      if (u < n && node_state[u] < 0) return;
+      if (verdict(v, u, id) < 0) return;
+      if (cost[v] + w < cost[u]) {
+        cost[u] = cost[v] + w;
+        parent[u] = v;
+        parent_edge[u] = id;
+        open.emplace(cost[u] + (state(u) - goal).norm(), u);
+      }
+    };
     while (!open.empty()) {
       const int v = open.top().second;
       open.pop();
       if (closed[v]) continue;
-      closed[v] = true;
+      closed[v] = 1;
       if (v == g) break;
-      neighbours(v, next);
-      for (const auto& [u, w] : next) {
-        auto known = valid.find(edge_key(v, u));
-        if (known != valid.end() && !known->second) continue;
-        if (cost[v] + w < cost[u]) {
-          cost[u] = cost[v] + w;
-          parent[u] = v;
-          open.emplace(cost[u] + (state(u) - goal).norm(), u);
+      if (v >= n) {
+        for (const auto& [u, w] : extra[v - n]) relax(v, u, w, -1);
+        continue;
+      }
+      const auto& out = adjacency_[v];
+      for (std::size_t k = 0; k < out.size(); ++k)
+        relax(v, out[k].first, out[k].second, edge_id_[v][k]);
+      for (int e = 0; e < 2; ++e) {
+        for (const auto& [u, w] : extra[e]) {
+          if (u == v) relax(v, n + e, w, -1);
         }
       }
     }
-    if (!closed[g]) return result;  // no path over the remaining edges
+    if (!closed[g]) return result;  // no path over the remaining milestones and edges
     std::vector<int> path;
     for (int v = g; v != -1; v = parent[v]) path.push_back(v);
     std::reverse(path.begin(), path.end());
-    bool all_valid = true;
-    for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-      const std::uint64_t key = edge_key(path[i], path[i + 1]);
-      auto known = valid.find(key);
-      if (known != valid.end()) continue;
-      const bool ok = !motion_in_collision(world, arm_, state(path[i]), state(path[i + 1]), scene,
-                                           object, query.check, &result.states_checked);
-      valid[key] = ok;
-      if (!ok) {
-        ++result.edges_invalidated;
-        all_valid = false;
-        break;
+    // Its milestones first (one state each), then its edges in order.
+    bool free = true;
+    for (int v : path) {
+      if (v >= n || node_state[v] != 0) continue;
+      q[arm_] = nodes_[v];
+      ++result.states_checked;
+      node_state[v] = world.in_collision(q, object, arm_) ? -1 : 1;
+      if (node_state[v] < 0) {
+        ++result.nodes_invalidated;
+        free = false;
       }
     }
-    if (all_valid) {
+    for (std::size_t i = 1; free && i < path.size(); ++i) {
+      std::int8_t& known = verdict(path[i - 1], path[i], parent_edge[path[i]]);
+      if (known == 0) {
+        known = motion_in_collision(world, arm_, state(path[i - 1]), state(path[i]), scene, object,
+                                    query.check, &result.states_checked)
+                    ? -1
+                    : 1;
+      }
+      if (known < 0) {
+        ++result.edges_invalidated;
+        free = false;
+      }
+    }
+    if (free) {
       result.found = true;
       for (int v : path) result.path.push_back(state(v));
       return result;

@@ -175,8 +175,18 @@ std::vector<Eigen::VectorXd> Search::roadmap_path(int arm, const Eigen::VectorXd
   ++stats.roadmap_queries;
   RoadmapQueryParams q = params.query;
   q.time_limit = std::max(0.01, std::min(q.time_limit, time_left()));
-  const RoadmapQueryResult r = roadmaps[arm].query(world, from, to, scene, object, q);
+  const Roadmap& roadmap = roadmaps[arm];
+  auto memo = std::find_if(memos.begin(), memos.end(), [&](const RoadmapQueryMemo& m) {
+    return m.bound() && m.matches(roadmap, scene, object, q.check);
+  });
+  if (memo == memos.end()) {
+    if (memos.size() == kMemos) memos.pop_front();
+    memos.emplace_back();
+    memo = std::prev(memos.end());
+  }
+  const RoadmapQueryResult r = roadmap.query(world, from, to, scene, object, q, &*memo);
   stats.edges_invalidated += r.edges_invalidated;
+  stats.nodes_invalidated += r.nodes_invalidated;
   return r.found ? r.path : std::vector<Eigen::VectorXd>{};
 }
 

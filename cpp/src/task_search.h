@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -66,6 +67,9 @@ struct Search {
   LowestPoints lowest_point;
   /// The carried object's weight (PlanningObject::load; mass 0: not checked).
   ObjectLoad load;
+  /// The memos of the scenes queried most recently (at most kMemos; the oldest is dropped).
+  static constexpr std::size_t kMemos = 64;
+  std::deque<RoadmapQueryMemo> memos;
 
   /// `result` with `status` and the statistics of the search so far.
   PlanResult finish(PlanResult& result, PlanStatus status) const;
@@ -106,7 +110,9 @@ struct Search {
   /// Whether every motion between consecutive states of `path` is collision-free.
   bool path_free(int arm, const std::vector<Eigen::VectorXd>& path,
                  const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const;
-  /// A roadmap path of `arm` (empty when none within the query's and the search's budget).
+  /// A roadmap path of `arm` (empty when none within the query's and the search's budget). The
+  /// queries of one scene share a memo (`memos`): a carry queried once per placement checks each
+  /// milestone and edge once.
   std::vector<Eigen::VectorXd> roadmap_path(int arm, const Eigen::VectorXd& from,
                                             const Eigen::VectorXd& to,
                                             const std::vector<Eigen::VectorXd>& scene,

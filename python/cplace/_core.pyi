@@ -2330,6 +2330,9 @@ class PlanStats:
     def ik_calls(self) -> int:
         ...
     @property
+    def nodes_invalidated(self) -> int:
+        ...
+    @property
     def placements_tried(self) -> int:
         """
         calls of the place stage

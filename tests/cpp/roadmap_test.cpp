@@ -326,7 +326,11 @@ TEST_F(RoadmapTest, QueryDropsEdgesThroughAnObjectAndGoesAround) {
   ASSERT_TRUE(state_in_collision(kLeft, free_space.path[1], cube));
 
   const RoadmapQueryResult around = roadmap.query(*world_, start, goal, q_home_, cube);
-  EXPECT_GT(around.edges_invalidated, free_space.edges_invalidated);
+  EXPECT_GE(around.edges_invalidated, free_space.edges_invalidated);
+  // The milestone in the cube is found colliding itself (Lazy PRM checks a path's milestones
+  // before its edges), and each failed search dropped a milestone or an edge at least.
+  EXPECT_GE(around.nodes_invalidated, 1);
+  EXPECT_LE(around.searches, around.edges_invalidated + around.nodes_invalidated + 1);
   ASSERT_TRUE(around.found);
   EXPECT_GE(path_length(around.path), path_length(free_space.path) - 1e-9);
   for (std::size_t k = 1; k < around.path.size(); ++k) {
@@ -335,6 +339,72 @@ TEST_F(RoadmapTest, QueryDropsEdgesThroughAnObjectAndGoesAround) {
         motion_in_collision(*world_, kLeft, around.path[k - 1], around.path[k], q_home_, cube))
         << "segment " << k;
   }
+}
+
+TEST_F(RoadmapTest, QueriesOfOneSceneShareAMemoAndFindThePathsFoundWithoutIt) {
+  const Roadmap& roadmap = roadmaps_[kLeft];
+  const auto pairs = pairs_blocked_directly(roadmap, 3);
+  ASSERT_EQ(pairs.size(), 3u);
+  const Eigen::VectorXd& start = roadmap.nodes()[pairs[0].first];
+  const RoadmapQueryResult free_space =
+      roadmap.query(*world_, start, roadmap.nodes()[pairs[0].second], q_home_, {});
+  ASSERT_TRUE(free_space.found);
+  ASSERT_GE(free_space.path.size(), 3u);
+  // A cube on the free path, so that the queries below drop milestones and edges.
+  const ObjectState cube = cube_at(robot_->tip_pose(kLeft, free_space.path[1]).translation(), 0.10);
+  ASSERT_FALSE(state_in_collision(kLeft, start, cube));
+
+  RoadmapQueryMemo memo;
+  EXPECT_FALSE(memo.bound());
+  std::uint64_t with_memo = 0, without = 0;
+  int queries_found = 0;
+  for (const auto& [i, j] : pairs) {
+    SCOPED_TRACE("to node " + std::to_string(j));
+    const Eigen::VectorXd& goal = roadmap.nodes()[j];
+    if (state_in_collision(kLeft, goal, cube)) continue;
+    const RoadmapQueryResult alone = roadmap.query(*world_, start, goal, q_home_, cube);
+    const RoadmapQueryResult shared = roadmap.query(*world_, start, goal, q_home_, cube, {}, &memo);
+    ASSERT_EQ(shared.found, alone.found);
+    EXPECT_EQ(shared.path, alone.path);
+    EXPECT_LE(shared.states_checked, alone.states_checked);
+    with_memo += shared.states_checked;
+    without += alone.states_checked;
+    queries_found += alone.found;
+    // The same query again learns nothing new: it checks its two ends and searches once.
+    const RoadmapQueryResult again = roadmap.query(*world_, start, goal, q_home_, cube, {}, &memo);
+    EXPECT_EQ(again.path, alone.path);
+    EXPECT_EQ(again.states_checked, 2u);
+    EXPECT_EQ(again.edges_invalidated + again.nodes_invalidated, 0);
+    EXPECT_EQ(again.searches, 1);
+  }
+  EXPECT_GE(queries_found, 1);
+  EXPECT_TRUE(memo.bound());
+  EXPECT_GE(memo.nodes_known(), 1u);
+  EXPECT_GE(memo.edges_known(), 1u);
+  // The start's neighbourhood is shared by the three queries: later ones check less.
+  EXPECT_LT(with_memo, without);
+
+  // A memo belongs to one roadmap, scene, object and density.
+  const ObjectState elsewhere =
+      cube_at(cube.pose.translation() + Eigen::Vector3d(0, 0, 0.01), 0.10);
+  const Eigen::VectorXd& goal = roadmap.nodes()[pairs[0].second];
+  EXPECT_TRUE(memo.matches(roadmap, q_home_, cube, RoadmapQueryParams().check));
+  EXPECT_FALSE(memo.matches(roadmap, q_home_, elsewhere, RoadmapQueryParams().check));
+  expect_invalid([&] { roadmap.query(*world_, start, goal, q_home_, elsewhere, {}, &memo); },
+                 "memo");
+  std::vector<Eigen::VectorXd> other_arm_moved = q_home_;
+  other_arm_moved[1 - kLeft] = roadmaps_[1 - kLeft].nodes()[0];
+  expect_invalid([&] { roadmap.query(*world_, start, goal, other_arm_moved, cube, {}, &memo); },
+                 "memo");
+  RoadmapQueryParams finer;
+  finer.check.max_cartesian_step = 0.005;
+  expect_invalid([&] { roadmap.query(*world_, start, goal, q_home_, cube, finer, &memo); }, "memo");
+  const Roadmap& right = roadmaps_[1 - kLeft];
+  EXPECT_FALSE(memo.matches(right, q_home_, cube, RoadmapQueryParams().check));
+  // This arm's own entry of the scene is not part of it.
+  std::vector<Eigen::VectorXd> own_arm_moved = q_home_;
+  own_arm_moved[kLeft] = roadmap.nodes()[1];
+  EXPECT_TRUE(memo.matches(roadmap, own_arm_moved, cube, RoadmapQueryParams().check));
 }
 
 TEST_F(RoadmapTest, QueryFromAStateInCollisionFailsWithoutSearching) {

@@ -175,6 +175,7 @@ struct PlanStats {
   std::uint64_t ik_calls = 0;          ///< inverse kinematics solves
   std::uint64_t collision_checks = 0;  ///< narrow-phase checks of body pairs
   int edges_invalidated = 0;           ///< roadmap edges found in collision (lazy search)
+  int nodes_invalidated = 0;           ///< roadmap milestones found in collision (lazy search)
   int roadmap_queries = 0;             ///< shortest-path queries on the roadmaps
   int grasps_tried = 0;                ///< vacuum (or hand) picks whose pick stage ran
   int handoffs_tried = 0;              ///< handoff poses tried

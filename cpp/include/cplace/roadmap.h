@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "cplace/collision_world.h"
@@ -88,7 +89,47 @@ struct RoadmapQueryResult {
   std::vector<Eigen::VectorXd> path;  ///< start, roadmap nodes..., goal
   int searches = 0;                   ///< shortest-path searches run
   int edges_invalidated = 0;          ///< edges found in collision in this query
-  std::uint64_t states_checked = 0;   ///< states collision-checked along edges
+  int nodes_invalidated = 0;          ///< milestones found in collision in this query
+  std::uint64_t states_checked = 0;   ///< states collision-checked (milestones and along edges)
+};
+
+class Roadmap;
+
+/// What queries have found out about one roadmap in one scene: which milestones and edges collide
+/// and which are free, with the other arms and the object as they were. A planning call queries one
+/// scene many times (one carry, a query per placement tried); with a memo each milestone and edge
+/// is checked once over all of them, and a query learns nothing twice. The first query given an
+/// empty memo binds it to its roadmap, scene, object and check density; `Roadmap::query` refuses a
+/// memo bound to any other. The memo holds the object's geometry, so it cannot outlive it.
+class RoadmapQueryMemo {
+ public:
+  /// Whether a query of `roadmap` in this scene may use the memo (true for an empty memo).
+  bool matches(const Roadmap& roadmap, const std::vector<Eigen::VectorXd>& scene,
+               const ObjectState& object, const MotionCheckParams& check) const;
+  /// Whether a query has bound the memo.
+  bool bound() const { return roadmap_ != nullptr; }
+  /// Milestones and roadmap edges whose verdict is known (the queries' own edges, from their
+  /// start and goal, are kept too).
+  std::size_t nodes_known() const;
+  std::size_t edges_known() const;
+
+ private:
+  friend class Roadmap;
+  const void* roadmap_ = nullptr;  // the roadmap's milestones (their storage outlives moves)
+  int arm_ = -1;
+  std::vector<Eigen::VectorXd> scene_;  // the other arms' configurations (the arm's own empty)
+  ObjectState object_;
+  MotionCheckParams check_;
+  std::vector<std::int8_t> nodes_;  // per milestone: 0 unknown, 1 free, -1 collides
+  std::vector<std::int8_t> edges_;  // per edge (Roadmap::edge_id_): the same
+  // A query's start or goal and the verdicts of its edges: to milestone i under key i, to the
+  // end ends_[j] (j < this one's index) under key -(j + 1).
+  struct End {
+    Eigen::VectorXd q;
+    std::unordered_map<int, std::int8_t> edges;
+  };
+  std::vector<End> ends_;
+  int end_index(const Eigen::VectorXd& q);  // adds q when it is new
 };
 
 /// A PRM* roadmap of one arm.
@@ -117,14 +158,24 @@ class Roadmap {
   /// A collision-free joint path of this roadmap's arm from `start` to `goal` with the scene at
   /// `scene` (one configuration per arm; this arm's entry is ignored) and the object in `object`.
   /// Every returned segment has been checked at query.check density.
+  ///
+  /// A lazy search (Bohlin & Kavraki's Lazy PRM): the shortest path over the milestones and edges
+  /// not known to collide is checked, its milestones first, then its edges in order; what
+  /// collides is dropped and the search repeats. With `memo` (see RoadmapQueryMemo) the verdicts
+  /// of earlier queries in the same scene are used and this query's are kept; the path found is
+  /// the one found without it, but for ties and the query's limits. Throws
+  /// std::invalid_argument when `memo` was bound to another roadmap, scene, object or density.
   RoadmapQueryResult query(const CollisionWorld& world, const Eigen::VectorXd& start,
                            const Eigen::VectorXd& goal, const std::vector<Eigen::VectorXd>& scene,
-                           const ObjectState& object, const RoadmapQueryParams& query = {}) const;
+                           const ObjectState& object, const RoadmapQueryParams& query = {},
+                           RoadmapQueryMemo* memo = nullptr) const;
 
  private:
   int arm_ = 0;
   std::vector<Eigen::VectorXd> nodes_;
   std::vector<std::vector<std::pair<int, double>>> adjacency_;
+  std::vector<std::vector<int>> edge_id_;  // edge_id_[v][k]: the edge of adjacency_[v][k]
+  int edge_count_ = 0;
   bool loaded_ = false;
   double seconds_ = 0.0;
   std::string key_;
