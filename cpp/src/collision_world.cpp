@@ -294,6 +294,7 @@ struct CollisionWorld::Impl {
   std::vector<std::vector<bool>> gripper;  ///< [arm][robot body]: a gripper link of that arm
   /// [arm]: the robot bodies that move rigidly with the arm's tip, and their pose in the tip frame.
   std::vector<std::vector<std::pair<int, Eigen::Isometry3d>>> tip_bodies;
+  std::vector<std::vector<bool>> rigid_with_tip;  // [arm][body]: one of tip_bodies[arm]
   mutable std::atomic<std::uint64_t> checks{0};
 
   Impl(const RobotModel& r, const Environment& e, const CollisionWorldParams& p)
@@ -309,6 +310,16 @@ struct CollisionWorld::Impl {
                        const Eigen::Isometry3d& Tb, double margin = 0.0) const {
     const double r = a.radius + b.radius + margin;
     return ((Ta * a.centre) - (Tb * b.centre)).squaredNorm() <= r * r;
+  }
+
+  /// Whether robot body k may touch the object: a gripper link of its carrier, or of an arm about
+  /// to grasp it.
+  bool contact_allowed(const ObjectState& object, std::size_t k) const {
+    for (int arm = 0; arm < robot.num_arms(); ++arm) {
+      const bool contact = arm == object.attached_arm || (object.gripper_contact_arms >> arm) & 1u;
+      if (contact && gripper[arm][k]) return true;
+    }
+    return false;
   }
 
   /// Visits every checked pair that a moving arm affects; `visit` returns true to stop.
@@ -339,12 +350,8 @@ struct CollisionWorld::Impl {
     for (std::size_t k = 0; k < robot_bodies.size(); ++k) {
       const Body& a = robot_bodies[k];
       if (!object_moves && !(a.arm >= 0 && moves(a.arm))) continue;
-      bool allowed = false;
-      for (int arm = 0; arm < robot.num_arms(); ++arm) {
-        const bool contact = arm == carrier || (object.gripper_contact_arms >> arm) & 1u;
-        if (contact && gripper[arm][k]) allowed = true;
-      }
-      if (allowed) continue;
+      if (contact_allowed(object, k)) continue;
+      if (object.carrier_pairs_free && carrier >= 0 && rigid_with_tip[carrier][k]) continue;
       if (visit(a, links[a.link], *object_body, T_object)) return;
     }
     if (object.check_environment && object_moves) {
@@ -418,6 +425,7 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Environment& envir
   // Bodies rigid with an arm's tip: the same pose in the tip frame at the arm's lower limits, its
   // upper limits and their midpoint (any joint between them moves them apart at one of these).
   impl_->tip_bodies.resize(robot.num_arms());
+  impl_->rigid_with_tip.assign(robot.num_arms(), std::vector<bool>(n, false));
   {
     std::vector<std::vector<Eigen::Isometry3d>> poses(3);
     for (int k = 0; k < 3; ++k) {
@@ -438,7 +446,10 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Environment& envir
         for (int k = 1; k < 3; ++k) {
           rigid = rigid && (poses[k][tip].inverse() * poses[k][body.link]).isApprox(T, 1e-9);
         }
-        if (rigid) impl_->tip_bodies[a].emplace_back(b, T);
+        if (rigid) {
+          impl_->tip_bodies[a].emplace_back(b, T);
+          impl_->rigid_with_tip[a][b] = true;
+        }
       }
     }
   }
@@ -562,6 +573,28 @@ bool CollisionWorld::tip_in_collision(int arm, const Eigen::Isometry3d& T_world_
   }
   if (!hit && object.geometry && object.attached_arm == arm && object.check_environment) {
     hit = hits_environment(object_body(object), T_world_tip * object.pose);
+  }
+  impl_->checks += checks;
+  return hit;
+}
+
+bool CollisionWorld::collides_with_carrier(const ObjectState& object) const {
+  const int carrier = object.attached_arm;
+  if (!object.geometry || carrier < 0) return false;
+  if (carrier >= impl_->robot.num_arms()) {
+    throw std::invalid_argument("object.attached_arm: index " + std::to_string(carrier) +
+                                " out of range");
+  }
+  const Body obj = object_body(object);
+  std::uint64_t checks = 0;
+  bool hit = false;
+  // In the tip's frame: the bodies at their fixed offsets, the object at its grasp.
+  for (const auto& [b, T_tip_body] : impl_->tip_bodies[carrier]) {
+    if (impl_->contact_allowed(object, static_cast<std::size_t>(b))) continue;
+    const Body& body = impl_->robot_bodies[b];
+    if (!impl_->spheres_overlap(body, T_tip_body, obj, object.pose)) continue;
+    ++checks;
+    if ((hit = parts_collide(body, T_tip_body, obj, object.pose))) break;
   }
   impl_->checks += checks;
   return hit;

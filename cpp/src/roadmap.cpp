@@ -157,11 +157,18 @@ bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::Vect
   for (std::size_t i = 0; i < ts.size(); ++i) {
     if (!seen[i]) order.push_back(i);
   }
+  // The object's pairs with its carrier's tip-rigid bodies answer for every state at once.
+  ObjectState checked = object;
+  if (object.geometry && object.attached_arm == arm && !object.carrier_pairs_free) {
+    if (states_checked) ++*states_checked;
+    if (world.collides_with_carrier(object)) return true;
+    checked.carrier_pairs_free = true;
+  }
   std::vector<Eigen::VectorXd> q = scene;
   for (std::size_t i : order) {
     q[arm] = from + ts[i] * delta;
     if (states_checked) ++*states_checked;
-    if (world.in_collision(q, object, arm)) return true;
+    if (world.in_collision(q, checked, arm)) return true;
   }
   return false;
 }
@@ -380,6 +387,10 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
     ++result.states_checked;
     if (world.in_collision(q, object, arm_)) return result;
   }
+  // The start was checked whole: the carried object's pairs with the bodies rigid with this arm's
+  // tip are free in every state (CollisionWorld::collides_with_carrier), and are not checked again.
+  ObjectState checked = object;
+  if (object.geometry && object.attached_arm == arm_) checked.carrier_pairs_free = true;
   const int s = n, g = n + 1;
   const auto state = [&](int v) -> const Eigen::VectorXd& {
     return v == s ? start : v == g ? goal : nodes_[v];
@@ -459,7 +470,7 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
       if (v >= n || node_state[v] != 0) continue;
       q[arm_] = nodes_[v];
       ++result.states_checked;
-      node_state[v] = world.in_collision(q, object, arm_) ? -1 : 1;
+      node_state[v] = world.in_collision(q, checked, arm_) ? -1 : 1;
       if (node_state[v] < 0) {
         ++result.nodes_invalidated;
         free = false;
@@ -468,7 +479,7 @@ RoadmapQueryResult Roadmap::query(const CollisionWorld& world, const Eigen::Vect
     for (std::size_t i = 1; free && i < path.size(); ++i) {
       std::int8_t& known = verdict(path[i - 1], path[i], parent_edge[path[i]]);
       if (known == 0) {
-        known = motion_in_collision(world, arm_, state(path[i - 1]), state(path[i]), scene, object,
+        known = motion_in_collision(world, arm_, state(path[i - 1]), state(path[i]), scene, checked,
                                     query.check, &result.states_checked)
                     ? -1
                     : 1;

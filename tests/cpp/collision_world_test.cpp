@@ -6,6 +6,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "cplace/roadmap.h"
 #include "planning_test_util.h"
 
 namespace cplace {
@@ -35,6 +36,27 @@ class CollisionWorldTest : public ::testing::Test {
     params.acm_samples = 300;
     world_ = std::make_unique<CollisionWorld>(*robot_, test_environment(), params);
   }
+  /// The names ("link:...") of each arm's links that keep their pose in its tip frame between
+  /// two random configurations: they move with the tip.
+  std::vector<std::set<std::string>> rigid_links(std::mt19937& rng) const {
+    const auto q0 = random_q(rng);
+    const auto q1 = random_q(rng);
+    const auto links0 = robot_->link_poses(q0);
+    const auto links1 = robot_->link_poses(q1);
+    std::vector<std::set<std::string>> rigid(2);
+    for (int a = 0; a < 2; ++a) {
+      const int tip = robot_->link_index(robot_->arm(a).spec.tip_link);
+      for (const auto& name : world_->collision_links()) {
+        const int l = robot_->link_index(name);
+        if (robot_->arm_of_link(l) != a) continue;
+        const Eigen::Isometry3d T0 = links0[tip].inverse() * links0[l];
+        if (T0.isApprox(links1[tip].inverse() * links1[l], 1e-9)) rigid[a].insert("link:" + name);
+      }
+      EXPECT_FALSE(rigid[a].empty());
+    }
+    return rigid;
+  }
+
   std::vector<Eigen::VectorXd> random_q(std::mt19937& rng) const {
     std::vector<Eigen::VectorXd> q = robot_->home();
     for (int a = 0; a < 2; ++a) {
@@ -106,23 +128,8 @@ TEST_F(CollisionWorldTest, ToolTipInsideTheTableIsACollision) {
 }
 
 TEST_F(CollisionWorldTest, TipCheckIsTheToolsShareOfTheFullCheck) {
-  // Links that keep their pose in the tip frame between two random configurations move with it.
   std::mt19937 rng(11);
-  const auto q0 = random_q(rng);
-  const auto q1 = random_q(rng);
-  const auto links0 = robot_->link_poses(q0);
-  const auto links1 = robot_->link_poses(q1);
-  std::vector<std::set<std::string>> rigid(2);
-  for (int a = 0; a < 2; ++a) {
-    const int tip = robot_->link_index(robot_->arm(a).spec.tip_link);
-    for (const auto& name : world_->collision_links()) {
-      const int l = robot_->link_index(name);
-      if (robot_->arm_of_link(l) != a) continue;
-      const Eigen::Isometry3d T0 = links0[tip].inverse() * links0[l];
-      if (T0.isApprox(links1[tip].inverse() * links1[l], 1e-9)) rigid[a].insert("link:" + name);
-    }
-    EXPECT_FALSE(rigid[a].empty());
-  }
+  const auto rigid = rigid_links(rng);
   ObjectState carried;
   carried.geometry = box_geometry({0.06, 0.06, 0.06});
   carried.pose.translation() << 0, 0, 0.04;
@@ -152,6 +159,57 @@ TEST_F(CollisionWorldTest, TipCheckIsTheToolsShareOfTheFullCheck) {
   }
   EXPECT_GT(tip_hits, 10);
   EXPECT_THROW(world_->tip_in_collision(2, Eigen::Isometry3d::Identity()), std::invalid_argument);
+}
+
+TEST_F(CollisionWorldTest, ACarriedObjectCollidesWithItsCarrierInEveryStateOrInNone) {
+  std::mt19937 rng(5);
+  const auto rigid = rigid_links(rng);
+  std::uniform_real_distribution<double> offset(-0.12, 0.12);
+  int colliding = 0, free = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int a = trial % 2;
+    ObjectState carried;
+    carried.geometry = box_geometry({0.05, 0.05, 0.05});
+    carried.attached_arm = a;
+    // Beside, behind and in front of the tip: some of these overlap the wrist or the flange.
+    carried.pose.translation() << offset(rng), offset(rng), offset(rng) + 0.02;
+    const bool with_carrier = world_->collides_with_carrier(carried);
+    (with_carrier ? colliding : free) += 1;
+    ObjectState skipped = carried;
+    skipped.carrier_pairs_free = true;
+    for (int k = 0; k < 10; ++k) {
+      const auto q = random_q(rng);
+      // A pair of the object and a tip-rigid body collides in this state iff it does in all.
+      bool carrier_pair = false;
+      for (const auto& [x, y] : world_->colliding_pairs(q, carried)) {
+        carrier_pair = carrier_pair || (x == "object" && rigid[a].count(y)) ||
+                       (y == "object" && rigid[a].count(x));
+      }
+      EXPECT_EQ(carrier_pair, with_carrier) << "trial " << trial << " state " << k;
+      if (with_carrier) {
+        EXPECT_TRUE(world_->in_collision(q, carried, a));
+      } else {
+        // Skipping those pairs changes no verdict when they are free.
+        EXPECT_EQ(world_->in_collision(q, skipped, a), world_->in_collision(q, carried, a));
+      }
+    }
+    // The motion check answers for every state with the one check.
+    const auto q0 = random_q(rng);
+    auto q1 = q0;
+    q1[a] = random_q(rng)[a];
+    if (with_carrier) {
+      std::uint64_t states = 0;
+      EXPECT_TRUE(motion_in_collision(*world_, a, q0[a], q1[a], q0, carried, {}, &states));
+      EXPECT_EQ(states, 1u);
+    }
+  }
+  EXPECT_GT(colliding, 3);
+  EXPECT_GT(free, 3);
+  ObjectState standing;
+  standing.geometry = box_geometry({0.05, 0.05, 0.05});
+  EXPECT_FALSE(world_->collides_with_carrier(standing));
+  standing.attached_arm = 2;
+  EXPECT_THROW(world_->collides_with_carrier(standing), std::invalid_argument);
 }
 
 TEST_F(CollisionWorldTest, ObjectStandingAttachedAndGripperContact) {

@@ -74,6 +74,12 @@ struct ObjectState {
   /// Whether the object is checked against the static environment (off only while a pick lifts it
   /// off its support).
   bool check_environment = true;
+  /// The carried object's pairs with the bodies rigid with its carrier's tip are known to be free
+  /// (CollisionWorld::collides_with_carrier is false), and are skipped. They keep their relative
+  /// pose however the arm moves, so one check answers for every state of a motion; the motion
+  /// checks set this after that check (the held object lies against these bodies, and they were
+  /// half of the cost of a carrying query).
+  bool carrier_pairs_free = false;
 };
 
 /// Settings of the collision world.
@@ -132,6 +138,10 @@ class CollisionWorld {
   /// checked, so false says only that the tip and the object are free).
   bool tip_in_collision(int arm, const Eigen::Isometry3d& T_world_tip,
                         const ObjectState& object = {}) const;
+  /// True when the object that `object.attached_arm` carries collides with a body rigid with that
+  /// arm's tip (other than the gripper links, which may touch it): then it does so in every
+  /// configuration. False when the object is not carried.
+  bool collides_with_carrier(const ObjectState& object) const;
   /// Every checked pair in collision.
   std::vector<BodyPair> colliding_pairs(const std::vector<Eigen::VectorXd>& q,
                                         const ObjectState& object = {}) const;
