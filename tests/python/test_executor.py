@@ -300,3 +300,35 @@ def test_the_wrist_stops_a_lift_the_seal_would_not_bear_and_sets_the_object_down
         assert abs(T[:3, 0] @ T0[:3, 0]) > 0.999  # still on the same face
         pregrasp = kinematics.tip_pose("left", approach[0])[:3, 3]
         assert np.linalg.norm(executor.tool_pose("left")[:3, 3] - pregrasp) < 0.01
+
+
+# The hand's tool z along world +y (towards the held box), its fingers closing along world z.
+TOWARDS_Y = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+
+
+def test_a_handoff_approach_that_meets_the_object_stops_and_goes_back_before_the_seal_breaks(
+    holding,
+):
+    world, robot, kinematics = holding
+    executor = Executor(robot, kinematics, None, ExecutionConfig())
+    executor.held = Held("left", None, np.eye(4))
+    centre = world.judge.object_pose()[:3, 3]
+    # The hand 20 cm in front of the box, then a straight approach to 2 cm short of its centre:
+    # the box is 6 cm thick or more, so the fingertips run into its face.
+    world.move_to("right", world.solve_ik("right", pose(TOWARDS_Y, centre - [0, 0.20, 0])))
+    start = robot.joint_positions("right")
+    into = world.cartesian_path("right", pose(TOWARDS_Y, centre - [0, 0.02, 0]))
+    before = world.judge.object_pose()
+    assert executor._handoff_approach(SimpleNamespace(label="approach", arm="right"))
+    assert not executor._handoff_approach(SimpleNamespace(label="approach", arm="left"))
+    assert executor._approach_guarded("right", into, False)
+    # The cup kept the box, which hardly moved, and the hand is back where the approach began.
+    assert robot.vacuum_holding
+    after = world.judge.object_pose()
+    assert np.linalg.norm(after[:3, 3] - before[:3, 3]) < 0.01
+    assert np.allclose(robot.joint_positions("right"), start, atol=0.01)
+    # An approach that stops 5 cm short of any face gets there, feeling nothing.
+    short = world.cartesian_path("right", pose(TOWARDS_Y, centre - [0, 0.15, 0]))
+    assert not executor._approach_guarded("right", short, False)
+    assert np.allclose(robot.joint_positions("right"), short[-1], atol=0.01)
+    assert robot.vacuum_holding

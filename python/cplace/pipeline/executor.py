@@ -27,6 +27,8 @@ from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
+# The detail of the "replan" after a handoff's approach felt the object (_approach_guarded).
+APPROACH_MET_OBJECT = "the hand's approach met the object"
 # The hand's pads moved apart or together by more than this since they closed: the object turned
 # or slid between them (the grasp is no longer as made), metres.
 FIRM_WIDTH_CHANGE = 0.002
@@ -138,8 +140,9 @@ class ExecutionReport:
     """How far a plan got.
 
     status: "done" (every action executed), "stopped" (`stop_after` reached), "replan" (tracking
-    saw the object off the plan's pose before a handoff or an insertion, or the wrist weighed a
-    load the rest of the plan would overload the seal or the grip with: re-plan from here),
+    saw the object off the plan's pose before a handoff or an insertion, the wrist weighed a
+    load the rest of the plan would overload the seal or the grip with, or a handoff's approach
+    met the object (detail APPROACH_MET_OBJECT): re-plan from here),
     "pick_failure", "handoff_failure", "tracking_failure".
     """
 
@@ -689,7 +692,11 @@ class Executor:
             self.log.actions.append(
                 {"label": action.label, "type": kind, "arm": arm, "start": self.robot.time}
             )
-            if kind == "move":
+            if kind == "move" and self._handoff_approach(action):
+                if self._approach_guarded(arm, action.path, action.carrying):
+                    self.log.actions[-1]["end"] = self.robot.time
+                    return ExecutionReport("replan", i, APPROACH_MET_OBJECT)
+            elif kind == "move":
                 guard = self._lift_guard(arm, action.label)
                 self.robot.execute(
                     arm, action.path, on_frame=self._stream(action.carrying),
@@ -973,6 +980,35 @@ class Executor:
             speed_scale=self._guarded_scale(arm, path),
         )  # fmt: skip
         return contact.sensed
+
+    def _handoff_approach(self, action) -> bool:
+        """Whether `action` is a gripper's approach to the object another gripper holds."""
+        held = self.held
+        return action.label == "approach" and held is not None and action.arm != held.arm
+
+    def _approach_guarded(self, arm: str, path, carrying: bool) -> bool:
+        """A handoff's approach: slowly, guarded by the approaching arm's wrist force/torque
+        sensor. The hand's fingers pass the object with millimetres to spare, and a finger that
+        meets it, driven at full speed, pushes it off the cup (the bleach bottle's seal broke at
+        56 N within 16 ms). On a contact the hand stops and goes back to where the approach
+        began; True then (the plan is not what the object allows), False when it got there.
+        One step over the threshold is the contact: a fingertip meeting a held box read 0.7 N,
+        then 25 N, and 92 N two steps later, by when the seal had let go."""
+        contact = ContactDetector(self.robot, arm, self.config.contact_force, samples=1)
+        start = self.robot.joint_positions(arm)
+        self.robot.execute(
+            arm, path, on_frame=self._stream(carrying), guard=contact,
+            speed_scale=self._guarded_scale(arm, path),
+        )  # fmt: skip
+        if not contact.sensed:
+            return False
+        path = np.asarray(path)
+        reached = int(np.argmin(np.linalg.norm(path - self.robot.joint_positions(arm), axis=1)))
+        back = np.vstack((path[:reached][::-1], start))
+        self.robot.execute(
+            arm, back, on_frame=self._stream(carrying), speed_scale=self._guarded_scale(arm, back)
+        )
+        return True
 
     def _guarded_scale(self, arm: str, path) -> float:
         """The fraction of the velocity limits at which the tool moves along `path` no faster

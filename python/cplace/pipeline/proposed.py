@@ -35,7 +35,7 @@ from scipy.spatial.transform import Rotation
 from .. import _core
 from ..progress import RoadmapProgressBars, log
 from .config import PipelineConfig
-from .executor import ExecutionReport, Executor
+from .executor import APPROACH_MET_OBJECT, ExecutionReport, Executor
 from .method import PROPOSED, Method
 
 # Planning time is the wall clock of these stages: grasps and placements, viewpoint scores, plans.
@@ -707,7 +707,9 @@ class Pipeline:
                 if regrasp is not None:
                     plan = regrasp
                     continue
-            if report.status == "replan":
+            if report.status == "replan" and report.detail == APPROACH_MET_OBJECT:
+                report = ExecutionReport("handoff_failure", report.actions_done, report.detail)
+            elif report.status == "replan":
                 report = ExecutionReport("tracking_failure", report.actions_done,
                                          "the object kept moving in the hand")  # fmt: skip
             mode = "hoff-place" if handed_off else "hand-place" if hand_picked else plan.mode
