@@ -84,8 +84,11 @@ struct FingerGraspParams {
   double palm_width_x = 0.06;
   double palm_width_y = 0.21;
   double palm_depth = 0.06;
-  /// Clearance kept between the pushed hand and the first voxel it would touch.
-  double push_margin = 0.002;
+  /// Clearance kept between the pushed hand and the first voxel it would touch. It covers the
+  /// error of the object's pose and of S ∪ U's voxels: at the bleach bottle's handoffs up to 6 mm
+  /// of the true surface lay outside S ∪ U at the tracked pose, and with 2 mm the fingertips ran
+  /// into it (benchmark of 24 trials: the handoff baseline placed 5 with 2 mm, 7 with 6 mm).
+  double push_margin = 0.006;
   /// The grasp's width must leave this much of the opening unused.
   double width_margin = 0.005;
   /// The observed surface the fingers close on must reach at least this far into the fingers
