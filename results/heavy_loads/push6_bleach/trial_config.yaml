@@ -1,0 +1,4 @@
+pipeline:
+  grasps:
+    fingers:
+      push_margin: 0.006
