@@ -113,6 +113,15 @@ void RoadmapQueryParams::validate() const {
   check.validate();
 }
 
+bool carried_pairs_checked(const CollisionWorld& world, int arm, ObjectState& object,
+                           std::uint64_t* states_checked) {
+  if (!object.geometry || object.attached_arm != arm || object.carrier_pairs_free) return true;
+  if (states_checked) ++*states_checked;
+  if (world.collides_with_carrier(object)) return false;
+  object.carrier_pairs_free = true;
+  return true;
+}
+
 bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::VectorXd& from,
                          const Eigen::VectorXd& to, const std::vector<Eigen::VectorXd>& scene,
                          const ObjectState& object, const MotionCheckParams& check,
@@ -157,13 +166,8 @@ bool motion_in_collision(const CollisionWorld& world, int arm, const Eigen::Vect
   for (std::size_t i = 0; i < ts.size(); ++i) {
     if (!seen[i]) order.push_back(i);
   }
-  // The object's pairs with its carrier's tip-rigid bodies answer for every state at once.
   ObjectState checked = object;
-  if (object.geometry && object.attached_arm == arm && !object.carrier_pairs_free) {
-    if (states_checked) ++*states_checked;
-    if (world.collides_with_carrier(object)) return true;
-    checked.carrier_pairs_free = true;
-  }
+  if (!carried_pairs_checked(world, arm, checked, states_checked)) return true;
   std::vector<Eigen::VectorXd> q = scene;
   for (std::size_t i : order) {
     q[arm] = from + ts[i] * delta;

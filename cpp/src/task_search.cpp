@@ -160,8 +160,10 @@ std::vector<Eigen::VectorXd> Search::cartesian_line(int arm, const Eigen::Vector
 
 bool Search::path_free(int arm, const std::vector<Eigen::VectorXd>& path,
                        const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const {
+  ObjectState checked = object;  // the carried object's fixed pairs: once for the whole path
+  if (!carried_pairs_checked(world, arm, checked)) return false;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object, params.query.check)) {
+    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, checked, params.query.check)) {
       return false;
     }
   }
@@ -196,8 +198,10 @@ std::size_t Search::free_prefix(int arm, const std::vector<Eigen::VectorXd>& pat
   std::vector<Eigen::VectorXd> q = scene;
   q[arm] = path.front();
   if (world.in_collision(q, object, arm)) return 0;
+  ObjectState checked = object;  // the first state was checked whole: the fixed pairs are free
+  checked.carrier_pairs_free = checked.carrier_pairs_free || object.attached_arm == arm;
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
-    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, object, params.query.check)) {
+    if (motion_in_collision(world, arm, path[i], path[i + 1], scene, checked, params.query.check)) {
       return i + 1;
     }
   }

@@ -60,6 +60,13 @@ struct MotionCheckParams {
   void validate() const;
 };
 
+/// Readies `object` for the motion checks of `arm`: when `arm` carries it, its pairs with the
+/// bodies rigid with the tip (CollisionWorld::collides_with_carrier) are checked now, once for
+/// every state of the motions to come, and marked free (ObjectState::carrier_pairs_free). False
+/// when they collide: then every state collides. Counts the check in `*states_checked`.
+bool carried_pairs_checked(const CollisionWorld& world, int arm, ObjectState& object,
+                           std::uint64_t* states_checked = nullptr);
+
 /// True when some state of the straight joint-space motion of `arm` from `from` to `to` collides,
 /// with the other arms at `scene[other]` and the object in `object`; checked at the density of
 /// `check` (endpoints included). Counts the states checked in `*states_checked` when given.

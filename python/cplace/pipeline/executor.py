@@ -656,9 +656,7 @@ class Executor:
         while i < len(steps):
             action = steps[i]
             kind, arm = action.type, action.arm
-            risky = kind == "insert" or (
-                kind == "move" and action.label == "approach" and self.held is not None
-            )
+            risky = kind == "insert" or (kind == "move" and self._handoff_approach(action))
             if risky and self.held is not None and self.config.adapt:
                 decision = self.check_pose(action.label)
                 if decision is not None and decision.kind == "tracking_failure":
