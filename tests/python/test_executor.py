@@ -1,16 +1,18 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
+from contextlib import contextmanager
 from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from test_sim_grippers import DOWN, pose, upright
+from test_sim_grippers import DOWN, pose, rot_z, upright
 
 import cplace
 from cplace.config import from_dict
 from cplace.pipeline import ExecutionConfig
+from cplace.pipeline.adaptation import AdaptationDecision
 from cplace.pipeline.executor import ContactDetector, Executor, Held, Step, straight_line
 from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
 from cplace.sim.motion import _runs_between_corners
@@ -25,21 +27,20 @@ def test_paths_are_cut_at_sharp_corners_only():
     assert _runs_between_corners(repeated, 10.0) == [slice(0, 4), slice(3, 5)]
 
 
-@pytest.fixture
-def holding():
-    """The left arm holding the cracker box 10 cm above the table by the top face."""
+@contextmanager
+def box_in_the_cup(**mount):
+    """The left arm holding the cracker box 10 cm above the table by the top face; the camera's
+    view of the box on the table before the pick in `world.first_view`. `mount`: the camera's
+    position and target instead of the front-48 mount's."""
     # From the front-48 mount at 320 x 240 the held box shows its side; the 80 x 60 default of
     # these tests would show it as a few pixels beside the cup.
-    camera = {
-        **SENSOR_PRESETS["front-48"],
-        "width": 320,
-        "height": 240,
-        "noise": {"enabled": False},
-    }
+    camera = {**SENSOR_PRESETS["front-48"], "width": 320, "height": 240, **mount}
+    camera["noise"] = {"enabled": False}
     with World(upright("cracker_box", [0.47, 0.33], camera=camera)) as world:
         robot = SimulatedRobot(world)
         kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
         world.picked_from = world.judge.object_pose()
+        world.first_view = world.capture(rgb=False)
         top = world.picked_from[:3, 3] + [0.0, 0.0, 0.105]
         world.move_to("left", world.solve_ik("left", pose(DOWN, top + np.array([0, 0, 0.05]))))
         # The cup stops 1 cm short of the face: the seal needs the cup pressed on.
@@ -54,6 +55,12 @@ def holding():
         yield world, robot, kinematics
 
 
+@pytest.fixture
+def holding():
+    with box_in_the_cup() as held:
+        yield held
+
+
 def model_in_the_cup(world):
     """The model from a view with the object in the cup: the simulator's labels give its mask
     here (the test's set-up); the executor segments its own frames without them."""
@@ -61,6 +68,18 @@ def model_in_the_cup(world):
     return cplace.ObjectModel.from_view(
         frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
     )
+
+
+def model_from_the_table(world):
+    """The model from the first view (the box on the table, its mask the simulator's: the test's
+    set-up), moved to where the box is now."""
+    frame = world.first_view
+    model = cplace.ObjectModel.from_view(
+        frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, world.table_height
+    )
+    moved = world.judge.object_pose() @ np.linalg.inv(world.picked_from)
+    model.T_world_object = moved @ model.T_world_object
+    return model
 
 
 def test_a_guarded_descent_stops_at_the_contact_with_the_table(holding):
@@ -332,3 +351,87 @@ def test_a_handoff_approach_that_meets_the_object_stops_and_goes_back_before_the
     assert not executor._approach_guarded("right", short, False)
     assert np.allclose(robot.joint_positions("right"), short[-1], atol=0.01)
     assert robot.vacuum_holding
+
+
+def model_turned_in_the_cup(world, kinematics):
+    """The first view's model (see model_from_the_table), grown with three views of the held box
+    turned about the cup's axis by a quarter each (the masks the simulator's: the test's
+    set-up): S | U close about the box. Returns the model and the grasp T_tool_object."""
+    model = model_from_the_table(world)
+    T_tool = kinematics.tip_pose("left", world.robot.joint_positions("left"))
+    grasp = np.linalg.inv(T_tool) @ model.T_world_object
+    for turn in (0.5 * np.pi, np.pi, 1.5 * np.pi):
+        world.move_to("left", world.solve_ik("left", pose(rot_z(turn) @ DOWN, T_tool[:3, 3])))
+        frame = world.capture(rgb=False)
+        T = kinematics.tip_pose("left", world.robot.joint_positions("left")) @ grasp
+        model.update(
+            frame.depth, frame.target_mask, frame.intrinsics, frame.T_world_camera, T,
+            occluder_mask=frame.robot_mask,
+        )  # fmt: skip
+    return model, grasp
+
+
+@pytest.mark.parametrize("retry", [True, False])
+def test_a_corrected_insertion_that_meets_the_rim_backs_out_and_goes_by_the_grippers_grasp(retry):
+    """The box held over the opening, its long side along the opening's (1 cm to spare a side),
+    is lowered 12 cm into it. Before that, a wrong fit (a stand-in for the tracker's, which this
+    set-up has not) puts the box 2.5 cm to the side of where it is, and the correction moves it
+    by that much: the box meets the rim. The wrist feels it and the tool lets go of the contact
+    at once (the seal holds); then it backs out and inserts again by the gripper's grasp, which
+    goes in. Released at the contact instead (`retry_insertion` off), the box stays out."""
+    with box_in_the_cup() as (world, robot, kinematics):
+        model, grasp = model_turned_in_the_cup(world, kinematics)
+        config = ExecutionConfig(retry_insertion=retry)
+        executor = Executor(robot, kinematics, model, config)
+        executor.planner = cplace.ManipulationPlanner(
+            kinematics,
+            robot.environment(),
+            cplace.PlannerParams(roadmap_nodes=20),
+            robot.environment(with_opening=False),
+        )
+        T_tool_box = np.linalg.inv(executor.tool_pose("left")) @ world.judge.object_pose()
+        centre = world.scene.opening.T_world_opening[:3, 3]
+
+        def tool_at(height):  # the box over the opening's centre, its bottom this high
+            T_box = pose(rot_z(-0.5 * np.pi), centre + np.array([0, 0, 0.105 + height]))
+            return T_box @ np.linalg.inv(T_tool_box)
+
+        world.move_to("left", world.solve_ik("left", tool_at(0.10)))
+        world.execute("left", world.cartesian_path("left", tool_at(0.03)))
+        executor.held = Held("left", None, grasp)
+        model.T_world_object = executor.tool_pose("left") @ grasp
+        down = straight_line(kinematics, "left", robot.joint_positions("left"), 0.12)
+        up = straight_line(kinematics, "left", down[-1], -0.06)
+        plan = SimpleNamespace(
+            mode="place",
+            actions=[
+                Step("insert", "left", "insert", down, True),
+                Step("detach", "left", "release", np.zeros((0, 7)), False),
+                Step("move", "left", "retreat", up, False),
+            ],
+        )
+        aside = executor.tool_pose("left")[:3, :3].T @ [0.0, 0.025, 0.0]
+        wrong = grasp.copy()
+        wrong[:3, 3] += aside
+
+        def wrong_fit(where):
+            executor.log.decisions.append({"before": where, "kind": "correct"})
+            return AdaptationDecision("correct", 0.025, 0.0, wrong)
+
+        executor.check_pose = wrong_fit
+        report = executor.run(plan)
+        assert report.status == "done"
+        assert [d["applied"] for d in executor.log.decisions] == [True]
+        judgement = world.judge.judge_placement()
+        first = judgement.contacts[0]
+        assert (first.boundary, first.phase) == ("rim", "lowering")
+        assert not judgement.violations
+        if retry:
+            [made] = executor.log.insertion_retries
+            # Met 2.5 cm into the insertion (its bottom was 3 cm above the table), made again.
+            assert made["met_at_m"] == pytest.approx(0.03, abs=0.008)
+            assert made["applied"] and not made["contact_again"] and not report.insertion_contact
+            assert judgement.inside and judgement.outcome == "marginal_success"
+        else:
+            assert not executor.log.insertion_retries and report.insertion_contact
+            assert not judgement.inside and judgement.outcome == "placement_failure"

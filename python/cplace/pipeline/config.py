@@ -104,6 +104,12 @@ class ExecutionConfig:
     # instead while re-plans remain (the object would be released higher and fall), metres.
     max_insertion_loss: float = 0.02
     contact_force: float = 5.0  # wrist force change that ends a guarded move, newtons
+    # After a guarded move stops at a contact, the tool goes this far back at once, metres.
+    contact_relief: float = 0.002
+    # An insertion a correction re-made that meets the cell is backed out of and made again by
+    # the gripper's grasp (Executor._retry_insertion); False: the object is released at the
+    # contact, as the paper's rule has it.
+    retry_insertion: bool = True
     # At a handoff the hand first closes to contact with this squeeze a finger, newtons: its
     # fingers are coupled, so a grasp centred off the object (S | U is wider than the object)
     # pushes the object sideways with the squeeze of both, and the full squeeze broke the seal.
@@ -143,6 +149,10 @@ class ExecutionConfig:
     def __post_init__(self) -> None:
         if not self.contact_force > 0:
             raise ValueError(f"execution.contact_force: expected > 0 N, got {self.contact_force}")
+        if not 0 <= self.contact_relief <= 0.02:
+            raise ValueError(
+                f"execution.contact_relief: expected 0 to 0.02 m, got {self.contact_relief}"
+            )
         if not self.max_insertion_loss >= 0:
             raise ValueError(
                 f"execution.max_insertion_loss: expected >= 0 m, got {self.max_insertion_loss}"

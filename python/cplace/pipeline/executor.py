@@ -179,6 +179,10 @@ class ExecutionLog:
     # Each re-check of a plan's rest against the weighed load: robot clock, the highest share of
     # a capacity (safety factor included), which gripper and on which action.
     load_checks: list[dict] = field(default_factory=list)
+    # Each insertion retried after a corrected insertion met the cell: robot clock, how far
+    # into the insertion the contact came, metres, whether the retry was made (its correction
+    # in reach and free) and whether it met the cell again.
+    insertion_retries: list[dict] = field(default_factory=list)
     wall_seconds: float = 0.0
 
 
@@ -653,6 +657,9 @@ class Executor:
         if not 0 <= start <= len(steps):
             raise ValueError(f"start: expected an action index 0 to {len(steps)}, got {start}")
         i = start
+        # The grasp the held object had before a correction re-made the next insertion: if that
+        # insertion meets the cell, the correction was wrong and the retry goes by this one.
+        uncorrected = None
         while i < len(steps):
             action = steps[i]
             kind, arm = action.type, action.arm
@@ -680,6 +687,8 @@ class Executor:
                                 speed_scale=self._guarded_scale(self.held.arm, fix),
                             )  # fmt: skip
                         # The object is where the plan expects it, held as observed.
+                        if kind == "insert":
+                            uncorrected = self.held.T_tool_object
                         self.held.T_tool_object = np.asarray(decision.T_tool_object)
                         action = steps[i]
                         kind, arm = action.type, action.arm
@@ -708,7 +717,21 @@ class Executor:
                         self.log.actions[-1]["end"] = self.robot.time
                         return ExecutionReport("replan", i + 1, overload, overload=True)
             elif kind == "insert":
+                begin = self.robot.joint_positions(arm)
                 contact = self._insert(arm, action.path)
+                if (
+                    contact
+                    and uncorrected is not None
+                    and self.config.retry_insertion
+                    and self._gripper_holds()
+                ):
+                    retry = self._retry_insertion(steps, i, begin, uncorrected)
+                    if retry is not None:
+                        steps[i:] = retry
+                        action = steps[i]
+                        contact = self._insert(arm, action.path)
+                    self.log.insertion_retries[-1]["contact_again"] = contact
+                uncorrected = None
             elif kind == "attach":
                 width = None
                 if arm == self.vacuum_arm:
@@ -972,12 +995,77 @@ class Executor:
         """Straight down along the planned insertion until its end (the planner's release: as
         deep as the robot allows, see PlannerParams.max_release_height) or a contact sensed by
         the wrist force/torque sensor."""
-        contact = ContactDetector(self.robot, arm, self.config.contact_force)
+        contact = ContactDetector(self.robot, arm, self.config.contact_force, samples=1)
+        begin = self.robot.joint_positions(arm)
         self.robot.execute(
             arm, path, on_frame=self._stream(True), guard=contact,
             speed_scale=self._guarded_scale(arm, path),
         )  # fmt: skip
+        if contact.sensed:
+            self._relieve(arm, begin, carrying=True)
         return contact.sensed
+
+    def _relieve(self, arm: str, begin, carrying: bool) -> None:
+        """The reflex after a guarded move stopped at a contact: the tool goes straight back
+        `contact_relief` towards where the move began, at once. Held where it stopped, the arm
+        (position-controlled, stiff) kept pressing: the cracker box's insertion stopped at the
+        rim's first 87 N (one physics step), held 1.5 times the seal's capacity, and the seal
+        broke 30 ms later."""
+        tip = self.kinematics.tip_pose(arm, self.robot.joint_positions(arm))
+        away = self.kinematics.tip_pose(arm, begin)[:3, 3] - tip[:3, 3]
+        norm = float(np.linalg.norm(away))
+        if norm <= 1e-6:
+            return
+        target = tip.copy()
+        target[:3, 3] += away * min(1.0, self.config.contact_relief / norm)
+        line = self.kinematics.cartesian_path(arm, self._measured(arm), target, CORRECTION_STEP)
+        if len(line) > 1:
+            self.robot.execute(
+                arm, np.asarray(line[1:]), on_frame=self._stream(carrying), speed_scale=1.0
+            )
+
+    def _retry_insertion(self, steps: list, i: int, begin, uncorrected):
+        """An insertion that a correction re-made met the cell (the wrist felt it): the two
+        hypotheses of where the object is in the hand were the tracker's, which the correction
+        followed and the contact refutes, and the gripper's, which the plan was made with. The
+        arm backs out along its insertion to where it began and inserts again by the gripper's:
+        the correction that puts the object, held as before the first one, where the plan
+        expects it. Released at the contact instead (the paper's rule), an object that met the
+        rim stayed on it, and the vacuum tool's shaft touched it on the retreat. Returns the
+        re-made steps from `i` on, or None when that correction is out of reach or collides
+        (the insertion then goes as it went). Logged in `log.insertion_retries`."""
+        held = self.held
+        arm = held.arm
+        stopped = self.tool_pose(arm)[:3, 3]
+        self._back_out(arm, steps[i].path, begin, carrying=True)
+        entry = {
+            "time_s": float(self.robot.time),
+            "met_at_m": float(np.linalg.norm(stopped - self.tool_pose(arm)[:3, 3])),
+            "applied": False,
+        }
+        self.log.insertion_retries.append(entry)
+        by_gripper = AdaptationDecision("correct", float("nan"), float("nan"), uncorrected)
+        corrected = self.correct(steps, i, by_gripper)
+        if corrected is None:
+            return None
+        fix, made, _ = corrected
+        if len(fix):
+            self.robot.execute(
+                arm, fix, on_frame=self._stream(True), speed_scale=self._guarded_scale(arm, fix)
+            )
+        held.T_tool_object = np.asarray(uncorrected)
+        entry["applied"] = True
+        return made
+
+    def _back_out(self, arm: str, path, begin, carrying: bool) -> None:
+        """After a guarded move along `path` stopped at a contact: back along it, slowly, to
+        `begin` (the configuration it started from)."""
+        path = np.asarray(path)
+        reached = int(np.argmin(np.linalg.norm(path - self.robot.joint_positions(arm), axis=1)))
+        back = np.vstack((path[:reached][::-1], begin))
+        self.robot.execute(
+            arm, back, on_frame=self._stream(carrying), speed_scale=self._guarded_scale(arm, back)
+        )
 
     def _handoff_approach(self, action) -> bool:
         """Whether `action` is a gripper's approach to the object another gripper holds."""
@@ -1000,12 +1088,8 @@ class Executor:
         )  # fmt: skip
         if not contact.sensed:
             return False
-        path = np.asarray(path)
-        reached = int(np.argmin(np.linalg.norm(path - self.robot.joint_positions(arm), axis=1)))
-        back = np.vstack((path[:reached][::-1], start))
-        self.robot.execute(
-            arm, back, on_frame=self._stream(carrying), speed_scale=self._guarded_scale(arm, back)
-        )
+        self._relieve(arm, start, carrying)
+        self._back_out(arm, path, start, carrying)
         return True
 
     def _guarded_scale(self, arm: str, path) -> float:
