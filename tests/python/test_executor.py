@@ -11,9 +11,16 @@ from test_sim_grippers import DOWN, pose, rot_z, upright
 
 import cplace
 from cplace.config import from_dict
-from cplace.pipeline import ExecutionConfig
+from cplace.pipeline import ExecutionConfig, PipelineConfig, ProposedPipeline
 from cplace.pipeline.adaptation import AdaptationDecision
-from cplace.pipeline.executor import ContactDetector, Executor, Held, Step, straight_line
+from cplace.pipeline.executor import (
+    NO_SEAL,
+    ContactDetector,
+    Executor,
+    Held,
+    Step,
+    straight_line,
+)
 from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
 from cplace.sim.motion import _runs_between_corners
 
@@ -435,3 +442,46 @@ def test_a_corrected_insertion_that_meets_the_rim_backs_out_and_goes_by_the_grip
         else:
             assert not executor.log.insertion_retries and report.insertion_contact
             assert not judgement.inside and judgement.outcome == "placement_failure"
+
+
+def test_a_cup_that_does_not_seal_goes_back_and_the_next_grasp_is_clear_of_its_patch():
+    """The cup pressed on the cracker box's top edge, half of it over the side, does not seal:
+    the executor says so with the object where it stood and the cup back at the pre-grasp pose,
+    so that the task can be planned again; the pipeline's next grasps keep clear of that patch."""
+    with World(upright("cracker_box", [0.47, 0.33])) as world:
+        robot = SimulatedRobot(world)
+        kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
+        T0 = world.judge.object_pose()
+        edge = T0[:3, 3] + np.array([0.03, 0.0, 0.105])  # the top face is 6 cm across x
+        above = np.array([0.0, 0.0, 0.01])
+        world.move_to("left", world.solve_ik("left", pose(DOWN, edge + 5 * above)))
+        approach = world.cartesian_path("left", pose(DOWN, edge + above))
+        pregrasp = robot.joint_positions("left")
+        contact = np.array([0.03, 0.0, 0.105])  # object frame (the box's canonical one)
+        grasp = cplace.Grasp("vacuum", np.linalg.inv(T0) @ pose(DOWN, edge), 0.0, 0.0, contact)
+        executor = Executor(robot, kinematics, None, ExecutionConfig())
+        executor.picked_from = T0
+        plan = SimpleNamespace(
+            mode="pick",
+            actions=[
+                Step("move", "left", "approach", np.vstack((pregrasp, approach)), False),
+                Step("attach", "left", "attach", np.zeros((0, 7)), False, grasp),
+            ],
+        )
+        report = executor.run(plan)
+        assert report.status == "pick_failure" and report.detail == NO_SEAL and report.set_down
+        assert executor.held is None and not robot.vacuum_holding
+        [unsealed] = executor.log.unsealed
+        assert np.allclose(unsealed["contact"], contact)
+        assert np.allclose(robot.joint_positions("left"), pregrasp, atol=0.01)
+        T = world.judge.object_pose()
+        assert np.linalg.norm(T[:3, 3] - T0[:3, 3]) < 0.005 and T[2, 2] > 0.999
+    # The pipeline's filter of the next grasps: a cup's diameter (3 cm) from the failed patch.
+    pipeline = ProposedPipeline(PipelineConfig())
+    run = SimpleNamespace(executor=executor)
+    grasps = [
+        cplace.Grasp("vacuum", np.eye(4), 0.0, 0.0, contact + offset)
+        for offset in ([0, 0, 0], [-0.02, 0.02, 0], [0, 0.031, 0], [-0.03, -0.03, 0])
+    ]
+    kept = pipeline._clear_of_unsealed(run)(grasps)
+    assert [g.contact.tolist() for g in kept] == [g.contact.tolist() for g in grasps[2:]]

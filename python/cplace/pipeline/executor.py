@@ -29,6 +29,7 @@ from .tracking import InHandTracker
 FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
 # The detail of the "replan" after a handoff's approach felt the object (_approach_guarded).
 APPROACH_MET_OBJECT = "the hand's approach met the object"
+NO_SEAL = "the vacuum did not seal"
 # The hand's pads moved apart or together by more than this since they closed: the object turned
 # or slid between them (the grasp is no longer as made), metres.
 FIRM_WIDTH_CHANGE = 0.002
@@ -154,8 +155,9 @@ class ExecutionReport:
     decision: AdaptationDecision | None = None
     insertion_contact: bool = False
     overload: bool = False  # a "replan" for the load the wrist weighed, not for tracking
-    # A "pick_failure" whose lift the seal guard stopped: the object is back on the table where
-    # it was picked, the arm at the pre-grasp pose (ExecutionConfig.lift_guard).
+    # A "pick_failure" after which the object stands on the table where it was picked and the
+    # arm is at the pre-grasp pose: the seal guard stopped the lift and set the object back down
+    # (ExecutionConfig.lift_guard), or the cup did not seal (detail NO_SEAL).
     set_down: bool = False
 
 
@@ -173,6 +175,8 @@ class ExecutionLog:
     # The wrist's weighings: robot clock, mass, centre of mass (object frame), located or not.
     weighings: list[dict] = field(default_factory=list)
     set_downs: int = 0  # the object put back where it was picked, for a re-grasp
+    # Each pick whose cup did not seal: robot clock and the grasp's contact (object frame).
+    unsealed: list[dict] = field(default_factory=list)
     # Each lift the seal guard stopped: robot clock, the action, the grasp's score and the
     # share of the seal's capacity (its data sheet's) the wrist measured.
     lift_guards: list[dict] = field(default_factory=list)
@@ -737,7 +741,7 @@ class Executor:
                 if arm == self.vacuum_arm:
                     if not self.robot.suction(True) and not self._press(arm):
                         self.robot.suction(False)
-                        return ExecutionReport("pick_failure", i, "the vacuum did not seal")
+                        return self._unsealed(steps, i, action.grasp)
                 else:  # a hand pick (mode "hand-place"): the hand closes on the object
                     width = self.robot.close_fingers()
                     if width < FINGERS_EMPTY_WIDTH:
@@ -952,6 +956,27 @@ class Executor:
         if not self._put_back(arm, path[: reached + 1][::-1], approach, self.picked_from):
             return ExecutionReport("pick_failure", i, "the vacuum lost the object")
         return ExecutionReport("pick_failure", i, detail, set_down=True)
+
+    def _unsealed(self, steps: list, i: int, grasp) -> ExecutionReport:
+        """The cup, pressed on at action `i` (the attach), did not seal: the vacuum's own sensor
+        says so, and the object still stands where the model has it (the cup touched it with at
+        most the guarded push). The cup goes back along its approach to the pre-grasp pose, and
+        the report lets the task be planned again from the table with another grasp
+        (`set_down`, detail NO_SEAL). Logged in `log.unsealed`."""
+        arm = steps[i].arm
+        approach = next(
+            (st.path for st in steps[:i][::-1] if st.label == "approach" and st.arm == arm), None
+        )
+        self.log.unsealed.append(
+            {
+                "time": float(self.robot.time),
+                "contact": None if grasp is None else np.asarray(grasp.contact).tolist(),
+            }
+        )
+        if approach is None or not len(approach):
+            return ExecutionReport("pick_failure", i, NO_SEAL)
+        self._back_out(arm, approach, approach[0], carrying=False)
+        return ExecutionReport("pick_failure", i, NO_SEAL, set_down=True)
 
     def _put_back(self, arm: str, down, approach, T_world_object=None) -> bool:
         """The object on the vacuum lowered onto the table along the joint path `down` (slowly),

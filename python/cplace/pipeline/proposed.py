@@ -35,7 +35,7 @@ from scipy.spatial.transform import Rotation
 from .. import _core
 from ..progress import RoadmapProgressBars, log
 from .config import PipelineConfig
-from .executor import APPROACH_MET_OBJECT, ExecutionReport, Executor
+from .executor import APPROACH_MET_OBJECT, NO_SEAL, ExecutionReport, Executor
 from .method import PROPOSED, Method
 
 # Planning time is the wall clock of these stages: grasps and placements, viewpoint scores, plans.
@@ -421,7 +421,7 @@ class Pipeline:
             # The wrist stopped the lift and the object is back on the table: the pick over S
             # again, nearer the centre (as after the lift of a complete plan, _execute).
             regrasps += 1
-            plan = self._regrasp_nearer(run, result, plan, conservative=False)
+            plan = self._regrasp(run, result, plan, report, conservative=False)
             if plan is None:
                 break
         if report.status != "stopped":
@@ -431,20 +431,32 @@ class Pipeline:
 
     def _task_agnostic_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first feasible vacuum grasp on the first view, chosen without the task."""
-        model = run.model
+        model, executor = run.model, run.executor
         with self._stage(result, "grasps_and_placements"):
             vacuum = run.vacuum_sampler.sample(model, self.method.conservative, self.seed)
         result.vacuum_grasps = list(vacuum)
-        with self._stage(result, "planning"):
-            picked = run.planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
-        self._record(result, "pick", picked)
-        if not picked.solved:
-            result.status = "no_solution"
-            result.detail = "no feasible pick"
-            return None
-        if not self._show(picked.plan, run.executor, model, result):
-            return None
-        return picked.plan.vacuum_grasp
+        for attempt in range(self.config.execution.max_replans + 1):
+            if attempt > 0:  # the cup did not seal: another grasp, clear of where it failed
+                vacuum = self._clear_of_unsealed(run)(vacuum)
+            with self._stage(result, "planning"):
+                picked = run.planner.plan_pick(self.planning_object(model), vacuum, *self._q(robot))
+            self._record(result, "pick", picked)
+            if not picked.solved:
+                result.status = "no_solution"
+                result.detail = "no feasible pick"
+                if attempt > 0:
+                    result.detail += f" clear of where the cup did not seal ({attempt})"
+                    self._finish(result, None, executor, model)
+                return None
+            executor.adopt(picked.plan)
+            report = executor.run(picked.plan)
+            result.executed_plans.append((picked.plan, report.actions_done))
+            if report.status in ("done", "stopped"):
+                return picked.plan.vacuum_grasp
+            if not (report.set_down and report.detail == NO_SEAL):
+                break
+        self._finish(result, report, executor, model)
+        return None
 
     def _sense_and_place(
         self, run: RunContext, robot, held_grasp, result: PipelineResult, for_the_load=False
@@ -703,7 +715,7 @@ class Pipeline:
                 continue
             if report.set_down and replans < self.config.execution.max_replans:
                 replans += 1
-                regrasp = self._regrasp_nearer(run, result, plan)
+                regrasp = self._regrasp(run, result, plan, report)
                 if regrasp is not None:
                     plan = regrasp
                     continue
@@ -776,6 +788,35 @@ class Pipeline:
             return self._plan_again(run, result, q_pregrasp, "re-grasp")
         finally:
             model.T_world_object = T_now
+
+    def _regrasp(self, run: RunContext, result, plan, report, conservative: bool | None = None):
+        """The whole task planned again from the table after a pick that left the object where
+        it stood (`report.set_down`): elsewhere on it when the cup did not seal, nearer its
+        centre when the seal guard stopped the lift. The new plan, or None."""
+        if report.detail == NO_SEAL:
+            q_left = self._q(run.executor.robot)[0]
+            return self._plan_again(
+                run, result, q_left, "re-grasp elsewhere", self._clear_of_unsealed(run),
+                conservative,
+            )  # fmt: skip
+        return self._regrasp_nearer(run, result, plan, conservative)
+
+    def _clear_of_unsealed(self, run: RunContext):
+        """A filter of vacuum grasps: those whose cup lies clear of every patch where a cup did
+        not seal in this run (contacts more than the cup's diameter apart: a patch the sampler
+        misjudged on S, its neighbours share most of its surface)."""
+        failed = [
+            np.asarray(u["contact"]) for u in run.executor.log.unsealed if u["contact"] is not None
+        ]
+        apart = 2.0 * self.config.grasps.vacuum.seal_fit_radius
+
+        def clear(grasps) -> list:
+            return [
+                g for g in grasps
+                if all(np.linalg.norm(np.asarray(g.contact) - c) > apart for c in failed)
+            ]  # fmt: skip
+
+        return clear
 
     def _regrasp_nearer(self, run: RunContext, result, plan, conservative: bool | None = None):
         """The whole task planned again from the table after the seal guard set the object back
