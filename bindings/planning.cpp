@@ -396,15 +396,16 @@ void bind_planning(py::module_& m) {
           [](const ManipulationPlanner& p, const py::object& model,
              const std::vector<Grasp>& vacuum_grasps, const std::vector<Grasp>& finger_grasps,
              const std::vector<Placement>& placements, const py::object& q_left,
-             const py::object& q_right, bool conservative) {
+             const py::object& q_right, bool conservative,
+             const std::optional<std::vector<Grasp>>& hand_pick_grasps) {
             const PlanningObject object = planning_object(model);
             const auto q = arm_configurations(p, q_left, q_right);
             py::gil_scoped_release release;
             return p.plan(object, vacuum_grasps, finger_grasps, placements, q[0], q[1],
-                          conservative);
+                          conservative, hand_pick_grasps ? &*hand_pick_grasps : nullptr);
           },
           "model"_a, "vacuum_grasps"_a, "finger_grasps"_a, "placements"_a, "q_left"_a, "q_right"_a,
-          "conservative"_a = true)
+          "conservative"_a = true, "hand_pick_grasps"_a = py::none())
       .def(
           "plan_holding",
           [](const ManipulationPlanner& p, const py::object& model, const Grasp& held,

@@ -210,15 +210,19 @@ PlanResult ManipulationPlanner::plan(const PlanningObject& object,
                                      const std::vector<Grasp>& finger_grasps,
                                      const std::vector<Placement>& placements,
                                      const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
-                                     bool conservative) const {
+                                     bool conservative,
+                                     const std::vector<Grasp>* hand_pick_grasps) const {
   check_planning_object(object);
   robot_.check_configuration(kLeft, q_left, "q_left");
   robot_.check_configuration(kRight, q_right, "q_right");
   check_grasps(vacuum_grasps, GripperKind::kVacuum, "vacuum_grasps");
   check_grasps(finger_grasps, GripperKind::kFingers, "finger_grasps");
+  if (hand_pick_grasps != nullptr) {
+    check_grasps(*hand_pick_grasps, GripperKind::kFingers, "hand_pick_grasps");
+  }
   check_placements(placements);
   return search(object, vacuum_grasps, nullptr, finger_grasps, placements, q_left, q_right,
-                conservative, false);
+                conservative, false, hand_pick_grasps);
 }
 
 PlanResult ManipulationPlanner::plan_holding(const PlanningObject& object, const Grasp& held,
@@ -247,13 +251,11 @@ PlanResult ManipulationPlanner::plan_pick(const PlanningObject& object,
   return search(object, vacuum_grasps, nullptr, {}, {}, q_left, q_right, true, true);
 }
 
-PlanResult ManipulationPlanner::search(const PlanningObject& object,
-                                       const std::vector<Grasp>& vacuum_grasps, const Grasp* held,
-                                       const std::vector<Grasp>& finger_grasps,
-                                       const std::vector<Placement>& placements,
-                                       const Eigen::VectorXd& q_left,
-                                       const Eigen::VectorXd& q_right, bool conservative,
-                                       bool pick_only) const {
+PlanResult ManipulationPlanner::search(
+    const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps, const Grasp* held,
+    const std::vector<Grasp>& finger_grasps, const std::vector<Placement>& placements,
+    const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right, bool conservative,
+    bool pick_only, const std::vector<Grasp>* hand_pick_grasps) const {
   using detail::Pick;
   detail::Search search(robot_, *world_, roadmaps_, params_);
   search.load = object.load;
@@ -279,6 +281,10 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   }
   const auto vacuum = detail::best_first(bearable, params_.max_grasps);
   const auto fingers = detail::best_first(finger_grasps, std::numeric_limits<int>::max());
+  const auto hand_picks =
+      hand_pick_grasps == nullptr
+          ? fingers
+          : detail::best_first(*hand_pick_grasps, std::numeric_limits<int>::max());
   std::vector<std::pair<const Grasp*, Pick>> picks;
 
   // The lowest release wins (PlannerParams::max_release_height): a solution that releases within
@@ -336,7 +342,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // the cup cannot seal on.
   const auto hand_pick_place = [&] {
     int tried = 0;
-    for (const Grasp* f : fingers) {
+    for (const Grasp* f : hand_picks) {
       if (search.out_of_time() || tried == params_.max_grasps) return false;
       ++tried;
       ++search.stats.grasps_tried;
@@ -430,7 +436,14 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
   // pick–handoff–place: the left arm picks, hands the object to the right arm, which places it.
   // A direct solution that lets go too high spent the release search's budget on direct
   // placements; handoffs, the other way to let go lower, get a budget of their own.
-  if (fingers.empty() || search.time_left() <= 0.0) return conclude();
+  const auto by_hand_or_conclude = [&] {
+    if (!best && conservative && params_.hand_picks && !search.out_of_time() && hand_pick_place()) {
+      return finish(PlanStatus::kSolved);
+    }
+    return conclude();
+  };
+  if (search.time_left() <= 0.0) return conclude();
+  if (fingers.empty()) return by_hand_or_conclude();
   search.renew(params_.release_search_placements);
   // The picks in the grasps' order, a deferred grasp's still to be made (nullopt).
   std::vector<std::pair<const Grasp*, std::optional<Pick>>> order;
@@ -440,12 +453,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
     }
     if (i < picks.size()) order.emplace_back(picks[i].first, std::move(picks[i].second));
   }
-  if (order.empty()) {  // no vacuum pick at all: no handoff either
-    if (!best && conservative && params_.hand_picks && hand_pick_place()) {
-      return finish(PlanStatus::kSolved);
-    }
-    return conclude();
-  }
+  if (order.empty()) return by_hand_or_conclude();  // no vacuum pick: no handoff either
   // The lowest release each finger grasp allows at any placement, by the hand and the object
   // alone (PlaceStage::release_bound, found once per grasp when a solution is in hand): a grasp
   // that cannot let go lower than the bar is not worth a handoff's inverse kinematics.
@@ -559,10 +567,7 @@ PlanResult ManipulationPlanner::search(const PlanningObject& object,
       }
     }
   }
-  if (!best && conservative && params_.hand_picks && !search.out_of_time()) {
-    if (hand_pick_place()) return finish(PlanStatus::kSolved);
-  }
-  return conclude();
+  return by_hand_or_conclude();
 }
 
 PlanResult ManipulationPlanner::plan_move_holding(const PlanningObject& object, const Grasp& held,

@@ -2470,7 +2470,7 @@ class ManipulationPlanner:
         """
         The checked pairs in collision at (q_left, q_right), with the object (S | U, or S) standing at its pose or carried by `attached_to` (where it is now): why a candidate was rejected.
         """
-    def plan(self, model: typing.Any, vacuum_grasps: collections.abc.Sequence[Grasp], finger_grasps: collections.abc.Sequence[Grasp], placements: collections.abc.Sequence[Placement], q_left: typing.Any, q_right: typing.Any, conservative: bool = True) -> PlanResult:
+    def plan(self, model: typing.Any, vacuum_grasps: collections.abc.Sequence[Grasp], finger_grasps: collections.abc.Sequence[Grasp], placements: collections.abc.Sequence[Placement], q_left: typing.Any, q_right: typing.Any, conservative: bool = True, hand_pick_grasps: collections.abc.Sequence[Grasp] | None = None) -> PlanResult:
         ...
     def plan_holding(self, model: typing.Any, held: Grasp, finger_grasps: collections.abc.Sequence[Grasp], placements: collections.abc.Sequence[Placement], q_left: typing.Any, q_right: typing.Any, conservative: bool = True) -> PlanResult:
         """

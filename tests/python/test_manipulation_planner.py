@@ -452,3 +452,31 @@ def test_a_handoff_takes_what_the_seal_cannot_carry(setup):
     refused = weak.plan(box, [top_vacuum_grasp()], bottom_finger_grasps(), candidates, *home(robot))
     assert not refused.solved
     assert refused.stats.rejections["handoff: the grip cannot bear the object"] > 0
+
+
+def top_finger_grasps() -> list[cplace.Grasp]:
+    """Fingers around the box's top end from above, tool z pointing down, turned by quarters."""
+    down = np.diag([1.0, -1.0, -1.0, 1.0])
+    return [
+        cplace.Grasp(
+            "fingers", translation(0, 0, 0.035) @ rotation_z(k * np.pi / 2) @ down, 1.0, BOX[0]
+        )
+        for k in range(4)
+    ]
+
+
+def test_the_hand_picks_with_its_own_grasps_when_given_them(setup):
+    """Without a vacuum grasp only the hand can pick. The finger grasps from below (a handoff's)
+    would put the hand into the table; given the grasps from above as the hand's picks, it picks
+    with one of those and places the box (mode "hand-place")."""
+    robot, planner, _ = setup
+    args = (box_standing(), [], bottom_finger_grasps(), placements(False), *home(robot))
+    assert planner.plan(*args).status != cplace.PlanStatus.SOLVED
+    picks = top_finger_grasps()
+    result = planner.plan(*args, hand_pick_grasps=picks)
+    assert result.status == cplace.PlanStatus.SOLVED and result.plan.mode == "hand-place"
+    used = result.plan.finger_grasp.T_object_tool
+    assert any(np.allclose(used, g.T_object_tool) for g in picks)
+    assert {a.arm for a in result.plan.actions} == {"right"}  # the cup never moves
+    with pytest.raises(ValueError, match="hand_pick_grasps"):
+        planner.plan(*args, hand_pick_grasps=[top_vacuum_grasp()])

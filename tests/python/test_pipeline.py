@@ -182,6 +182,34 @@ def test_a_lift_the_wrist_stops_before_sensing_is_grasped_again_where_the_seal_b
         assert record.outcome == "pick_failure" and "set back down" in record.detail
 
 
+def test_a_ring_too_thin_for_the_cup_is_picked_by_the_hand_with_its_fingers_above_the_table(
+    tmp_path,
+):
+    # The ring (a torus of 6 cm radius, its tube 2.8 cm thick) lying on the table: no patch of
+    # it seals under the cup. The hand's grasps across the tube sampled for handoffs reach below
+    # it, into the table; those sampled with the table top as an obstacle keep the fingertips
+    # above it, and the hand picks the ring and places it (mode "hand-place").
+    from cplace.objects.irregular import code_shape, write_obj
+
+    shape = code_shape("ring")
+    config = trial_config("ring", "wide", 0)
+    config = dataclasses.replace(
+        config,
+        world=dataclasses.replace(
+            config.world,
+            object=dataclasses.replace(
+                config.world.object, mesh=str(write_obj(shape, tmp_path / "ring.obj")),
+                size=float(max(shape.extents)), mass=shape.mass,
+            ),
+        ),
+    )  # fmt: skip
+    record, result = run_trial(config)
+    assert not result.vacuum_grasps
+    assert record.succeeded and record.mode == "hand-place", (record.outcome, record.detail)
+    assert_safe(record)
+    assert [c["kind"] for c in record.plan_calls] == ["over S u U"]
+
+
 def test_the_oracle_plans_with_the_true_solid_and_load_and_never_senses():
     # The ceiling (cplace.bench.oracle), on the simulator's side of the wall: its model is the
     # first view carved by renderings of the true mesh from all around, and its first plan,

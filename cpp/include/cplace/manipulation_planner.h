@@ -231,11 +231,16 @@ class ManipulationPlanner {
 
   /// Plans a pick–place or pick–handoff–place of the object. `conservative`: plan over S ∪ U;
   /// otherwise over S for every action after the pick (the pick itself is always over S ∪ U).
-  /// "not_solvable" when `placements` is empty.
+  /// "not_solvable" when `placements` is empty. `hand_pick_grasps`: the finger grasps of the
+  /// hand's pick from the table (PlannerParams::hand_picks), sampled with the table top as an
+  /// obstacle: a grasp of the object in the air for a handoff may reach below its support, and a
+  /// ring too thin for the cup had no hand pick whose fingers cleared the table. nullptr: the
+  /// finger grasps serve the hand's picks too.
   PlanResult plan(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
                   const std::vector<Grasp>& finger_grasps, const std::vector<Placement>& placements,
                   const Eigen::VectorXd& q_left, const Eigen::VectorXd& q_right,
-                  bool conservative = true) const;
+                  bool conservative = true,
+                  const std::vector<Grasp>* hand_pick_grasps = nullptr) const;
 
   /// Plans the rest of the task when an arm already holds the object with `held` (after a sensing
   /// action, or to re-plan after tracking saw the object slip): a vacuum grasp is the left arm's,
@@ -273,7 +278,8 @@ class ManipulationPlanner {
   PlanResult search(const PlanningObject& object, const std::vector<Grasp>& vacuum_grasps,
                     const Grasp* held, const std::vector<Grasp>& finger_grasps,
                     const std::vector<Placement>& placements, const Eigen::VectorXd& q_left,
-                    const Eigen::VectorXd& q_right, bool conservative, bool pick_only) const;
+                    const Eigen::VectorXd& q_right, bool conservative, bool pick_only,
+                    const std::vector<Grasp>* hand_pick_grasps = nullptr) const;
 
   RobotModel robot_;
   PlannerParams params_;

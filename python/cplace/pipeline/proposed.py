@@ -174,6 +174,22 @@ class GravityRankedVacuumSampler:
         return self.sampler.tool_points(grasp)
 
 
+def table_top_points(model, table_height: float, spacing: float = 0.005) -> np.ndarray:
+    """Points of the table top under and around the object (in the model's object frame, at its
+    pose): the obstacle a hand that picks the object from the table must keep its fingers above
+    (FingerGraspSampler's `obstacles`). The square reaches a palm's width (21 cm) beyond S | U's
+    footprint on every side."""
+    T = np.asarray(model.T_world_object)
+    points = model.conservative_points("world")
+    reach = 0.21
+    low, high = points[:, :2].min(axis=0) - reach, points[:, :2].max(axis=0) + reach
+    xs = np.arange(low[0], high[0] + 0.5 * spacing, spacing)
+    ys = np.arange(low[1], high[1] + 0.5 * spacing, spacing)
+    X, Y = np.meshgrid(xs, ys)
+    world = np.column_stack((X.ravel(), Y.ravel(), np.full(X.size, float(table_height))))
+    return (world - T[:3, 3]) @ T[:3, :3]
+
+
 class Pipeline:
     """The loop of perception and manipulation planning that runs a `Method` (which belief,
     which pick, which views, handoffs or not) on a robot interface.
@@ -366,6 +382,7 @@ class Pipeline:
             vacuum = run.vacuum_sampler.sample(model, u, self.seed)
             fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
             targets = run.placements.generate(model, run.task, u)
+            hand_picks = self._hand_pick_grasps(run, robot, u)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
         log.info(
             "grasps and placements over %s: %d vacuum, %d finger grasps; %d placements",
@@ -373,10 +390,21 @@ class Pipeline:
         )  # fmt: skip
         with self._stage(result, "planning"):
             planned = run.planner.plan(
-                self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u
-            )
+                self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u,
+                hand_picks,
+            )  # fmt: skip
         self._record(result, "over S u U" if u else "over S", planned)
         return planned, vacuum
+
+    def _hand_pick_grasps(self, run: RunContext, robot, conservative: bool):
+        """The finger grasps of a pick by the hand from the table, sampled with the table top as
+        an obstacle (`table_top_points`); None where the planner tries no hand pick (not over
+        S | U, a method without the hand, PlannerParams.hand_picks off)."""
+        if not (conservative and self.method.handoffs and run.planner.params.hand_picks):
+            return None
+        model = run.model
+        table = table_top_points(model, robot.table_height)
+        return run.finger_sampler.sample(model, True, self.seed, table)
 
     def _task_aware_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first plan over the method's belief, executed when it exists (modes "place",
@@ -878,10 +906,11 @@ class Pipeline:
                 vacuum = select(vacuum)
             fingers = run.finger_sampler.sample(model, u, self.seed) if self.method.handoffs else []
             targets = run.placements.generate(model, run.task, u)
+            hand_picks = self._hand_pick_grasps(run, executor.robot, u)
         with self._stage(result, "planning"):
             planned = run.planner.plan(
                 self.planning_object(model, executor), vacuum, fingers, targets,
-                q_left, self._q(executor.robot)[1], u,
+                q_left, self._q(executor.robot)[1], u, hand_picks,
             )  # fmt: skip
         self._record(result, kind, planned)
         return planned.plan if planned.solved else None
