@@ -174,14 +174,15 @@ class GravityRankedVacuumSampler:
         return self.sampler.tool_points(grasp)
 
 
-def table_top_points(model, table_height: float, spacing: float = 0.005) -> np.ndarray:
+def table_top_points(model, table_height: float, spacing: float = 0.01) -> np.ndarray:
     """Points of the table top under and around the object (in the model's object frame, at its
     pose): the obstacle a hand that picks the object from the table must keep its fingers above
-    (FingerGraspSampler's `obstacles`). The square reaches a palm's width (21 cm) beyond S | U's
-    footprint on every side."""
+    (FingerGraspSampler's `obstacles`). The square reaches half the palm's width (21 cm) and a
+    little beyond S | U's footprint on every side; `spacing` below a finger's thickness (12 mm)
+    puts a point under every fingertip."""
     T = np.asarray(model.T_world_object)
     points = model.conservative_points("world")
-    reach = 0.21
+    reach = 0.12
     low, high = points[:, :2].min(axis=0) - reach, points[:, :2].max(axis=0) + reach
     xs = np.arange(low[0], high[0] + 0.5 * spacing, spacing)
     ys = np.arange(low[1], high[1] + 0.5 * spacing, spacing)
