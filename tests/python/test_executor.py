@@ -181,6 +181,40 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     assert executor.check_pose("insert").kind == "tracking_failure"
 
 
+def test_an_object_hidden_at_the_check_is_where_the_sealed_cup_says(holding):
+    """Tracked well while the camera saw it, then hidden (no frame since shows it: the arm over a
+    small object hides it from the camera), the box is where the cup holds it:
+    the plan stands on the gripper's word. Hidden, with the seal gone, it is a tracking
+    failure."""
+    world, robot, kinematics = holding
+    model = model_in_the_cup(world)
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor.held = Held(
+        "left", None, np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    )
+    executor._start_tracking()
+    for _ in range(3):
+        executor._track(robot.capture())
+    assert not executor.held.tracker.results[-1].lost
+    capture = robot.capture
+
+    def nothing_seen(*args, **kwargs):  # no return in any pixel
+        frame = capture(*args, **kwargs)
+        return replace(frame, depth=np.zeros_like(frame.depth))
+
+    robot.capture = nothing_seen
+    # Hidden for longer than the track's window (the sphere for 3 s of its carry).
+    for _ in range(executor.config.track_window_frames + 1):
+        executor._track(robot.capture())
+    decision = executor.check_pose("insert")
+    entry = executor.log.decisions[-1]
+    assert decision.kind == "keep" and entry["hidden"] and entry["predicted"]
+    assert entry["fits"] == 0
+    robot.suction(False)
+    decision = executor.check_pose("insert")
+    assert decision.kind == "tracking_failure" and executor.log.decisions[-1]["hidden"]
+
+
 def test_the_shape_displacement_ignores_turns_a_symmetric_shape_cannot_show():
     from cplace.pipeline import shape_displacement
 

@@ -351,10 +351,11 @@ class Executor:
         another (S | U moves by at most `ignore_translation` between them) are believed,
         whatever the gripper says. Fits that disagree, or no fit at all, are not: then the
         gripper's word stands ("keep", logged as predicted) while the track was good during
-        the motion here, else it is a tracking failure. The gripper's word is that of a firm
-        grasp (`_firm`): the sealed cup, or the hand whose pads are as far apart as when they
-        closed (before the hand was coupled and squeezed with its full force, a 36 mm slip in
-        its pads, kept, put a sugar box on the rim: 2 safety violations)."""
+        the motion here or the object is hidden (no frame of the check shows it, and the last
+        that did was tracked well), else it is a tracking failure. The gripper's word is that
+        of a firm grasp (`_firm`): the sealed cup, or the hand whose pads are as far apart as
+        when they closed (before the hand was coupled and squeezed with its full force, a 36 mm
+        slip in its pads, kept, put a sugar box on the rim: 2 safety violations)."""
         held = self.held
         if held is None or held.tracker is None:
             return None
@@ -383,11 +384,21 @@ class Executor:
             for f in fits
         )
         predicted = False
+        # Hidden: no frame of the check shows the object (the arm over it hides it from the
+        # camera: a 10 cm sphere under the cup over the opening showed no pixel), and the last
+        # frame that did was tracked well. Nothing says it moved.
+        few = self.config.tracker.min_segment_points
+        seen = [r for r in tracker.results if r.segment_points >= few]
+        hidden = (
+            all(r.segment_points < few for r in tracker.results[recent:])
+            and bool(seen)
+            and not seen[-1].lost
+        )
         if fits and consistent:
             decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
         else:
             window = tracker.results[max(0, recent - self.config.track_window_frames) : recent]
-            if self._firm() and any(not r.lost for r in window):
+            if self._firm() and (hidden or any(not r.lost for r in window)):
                 predicted = True
                 decision = AdaptationDecision("keep", float("nan"), float("nan"))
             else:
@@ -397,6 +408,7 @@ class Executor:
                 "before": where,
                 "kind": decision.kind,
                 "predicted": predicted,
+                "hidden": hidden,
                 "fits": len(fits),
                 "translation_error_m": decision.translation_error,
                 "rotation_error_deg": float(np.degrees(decision.rotation_error)),
