@@ -1031,7 +1031,9 @@ class Executor:
     def _insert(self, arm: str, path) -> bool:
         """Straight down along the planned insertion until its end (the planner's release: as
         deep as the robot allows, see PlannerParams.max_release_height) or a contact sensed by
-        the wrist force/torque sensor."""
+        the wrist force/torque sensor: one physics step over `contact_force` (the rim's first
+        step read 55-87 N), after which the tool lets go of the contact (`_relieve`). Whether
+        it met something."""
         contact = ContactDetector(self.robot, arm, self.config.contact_force, samples=1)
         begin = self.robot.joint_positions(arm)
         self.robot.execute(
@@ -1099,6 +1101,9 @@ class Executor:
         `begin` (the configuration it started from)."""
         path = np.asarray(path)
         reached = int(np.argmin(np.linalg.norm(path - self.robot.joint_positions(arm), axis=1)))
+        # `begin` as measured: a controller at a joint limit overshoots it by a hair.
+        k = self.kinematics
+        begin = np.clip(begin, k.lower_limits(arm), k.upper_limits(arm))
         back = np.vstack((path[:reached][::-1], begin))
         self.robot.execute(
             arm, back, on_frame=self._stream(carrying), speed_scale=self._guarded_scale(arm, back)
