@@ -160,7 +160,10 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
         result = real(frame, T_world_tool, segment, robot_points)
         T = np.array(result.T_world_object)
         T[0, 3] += 0.02 * (next(jumps) % 2)
-        fake = SimpleNamespace(T_world_object=T, fitness=result.fitness, lost=result.lost)
+        fake = SimpleNamespace(
+            T_world_object=T, fitness=result.fitness, lost=result.lost,
+            segment_points=result.segment_points,
+        )  # fmt: skip
         tracker.results[-1] = fake
         return fake
 
