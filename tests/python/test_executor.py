@@ -497,7 +497,6 @@ def test_a_cup_that_does_not_seal_goes_back_and_the_next_grasp_is_clear_of_its_p
         contact = np.array([0.03, 0.0, 0.105])  # object frame (the box's canonical one)
         grasp = cplace.Grasp("vacuum", np.linalg.inv(T0) @ pose(DOWN, edge), 0.0, 0.0, contact)
         executor = Executor(robot, kinematics, None, ExecutionConfig())
-        executor.picked_from = T0
         plan = SimpleNamespace(
             mode="pick",
             actions=[

@@ -388,11 +388,11 @@ class Executor:
         # camera: a 10 cm sphere under the cup over the opening showed no pixel), and the last
         # frame that did was tracked well. Nothing says it moved.
         few = self.config.tracker.min_segment_points
-        seen = [r for r in tracker.results if r.segment_points >= few]
+        last_seen = next((r for r in reversed(tracker.results) if r.segment_points >= few), None)
         hidden = (
             all(r.segment_points < few for r in tracker.results[recent:])
-            and bool(seen)
-            and not seen[-1].lost
+            and last_seen is not None
+            and not last_seen.lost
         )
         if fits and consistent:
             decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
@@ -734,7 +734,7 @@ class Executor:
                         return ExecutionReport("replan", i + 1, overload, overload=True)
             elif kind == "insert":
                 begin = self.robot.joint_positions(arm)
-                contact = self._insert(arm, action.path)
+                contact = self._insert(arm, action.path, begin)
                 if (
                     contact
                     and uncorrected is not None
@@ -745,7 +745,7 @@ class Executor:
                     if retry is not None:
                         steps[i:] = retry
                         action = steps[i]
-                        contact = self._insert(arm, action.path)
+                        contact = self._insert(arm, action.path, self.robot.joint_positions(arm))
                     self.log.insertion_retries[-1]["contact_again"] = contact
                 uncorrected = None
             elif kind == "attach":
@@ -1028,14 +1028,13 @@ class Executor:
             return False
         return self._put_back(held.arm, paths["lift_off"][::-1], paths["approach"])
 
-    def _insert(self, arm: str, path) -> bool:
+    def _insert(self, arm: str, path, begin) -> bool:
         """Straight down along the planned insertion until its end (the planner's release: as
         deep as the robot allows, see PlannerParams.max_release_height) or a contact sensed by
         the wrist force/torque sensor: one physics step over `contact_force` (the rim's first
         step read 55-87 N), after which the tool lets go of the contact (`_relieve`). Whether
-        it met something."""
+        it met something. `begin`: the arm's configuration where the insertion starts."""
         contact = ContactDetector(self.robot, arm, self.config.contact_force, samples=1)
-        begin = self.robot.joint_positions(arm)
         self.robot.execute(
             arm, path, on_frame=self._stream(True), guard=contact,
             speed_scale=self._guarded_scale(arm, path),
