@@ -98,6 +98,8 @@ void bind_grasp_sampler(py::module_& m) {
        param("shaft_length", &V::shaft_length, "shaft length"),
        param("flange_radius", &V::flange_radius, "flange radius"),
        param("flange_length", &V::flange_length, "flange length"),
+       param("tool_clearance_angle", &V::tool_clearance_angle,
+             "half-angle of the cone by which S u U clears the shaft and flange (radians)"),
        param("max_per_face", &V::max_per_face, "cap per face of the enclosing box")});
   using F = FingerGraspParams;
   bind_params<F>(m, "FingerGraspParams",

@@ -186,22 +186,29 @@ void bind_placement(py::module_& m) {
 
   py::class_<Placement>(m, "Placement", "A candidate target pose of the object in the receptacle.")
       .def(py::init([](const py::object& T_world_object, int down_axis,
-                       const Eigen::Vector3d& clearance) {
+                       const Eigen::Vector3d& clearance, double floor_clearance) {
              if (down_axis < 0 || down_axis > 5) {
                throw py::value_error("down_axis: expected 0..5 (+x, -x, +y, -y, +z, -z)");
              }
              if (!clearance.allFinite()) throw py::value_error("clearance: must be finite");
+             if (!std::isfinite(floor_clearance) || floor_clearance < 0.0) {
+               throw py::value_error("floor_clearance: expected a finite distance >= 0 (metres)");
+             }
              Placement p;
              p.T_world_object = pose_from_array(T_world_object, "T_world_object");
              p.down_axis = down_axis;
              p.clearance = clearance;
+             p.floor_clearance = floor_clearance;
              return p;
            }),
-           "T_world_object"_a, "down_axis"_a = 0, "clearance"_a = Eigen::Vector3d::Zero())
+           "T_world_object"_a, "down_axis"_a = 0, "clearance"_a = Eigen::Vector3d::Zero(),
+           "floor_clearance"_a = 0.0)
       .def_property_readonly("T_world_object",
                              [](const Placement& p) { return pose_to_array(p.T_world_object); })
       .def_readonly("down_axis", &Placement::down_axis)
       .def_readonly("clearance", &Placement::clearance)
+      .def_readonly("floor_clearance", &Placement::floor_clearance,
+                    "how far below T_world_object the object rests (an opening's floor), metres")
       .def("__repr__", [](const Placement& p) {
         const Eigen::Vector3d t = p.T_world_object.translation();
         std::ostringstream s;

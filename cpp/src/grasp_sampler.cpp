@@ -224,6 +224,8 @@ void VacuumGraspParams::validate() const {
   require(positive(shaft_length), "shaft_length", "> 0");
   require(positive(flange_radius), "flange_radius", "> 0");
   require(positive(flange_length), "flange_length", "> 0");
+  require(tool_clearance_angle >= 0.0 && tool_clearance_angle < 1.5, "tool_clearance_angle",
+          "in [0, 1.5) radians");
   require(max_per_face >= 0, "max_per_face", ">= 0");
 }
 
@@ -299,17 +301,19 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
 
   // The tool in its frame: coaxial cylinders behind the cup face (z <= 0), which rests on the
   // outer faces of the patch's voxels. A voxel blocks it when its centre lies within a cylinder
-  // grown by half a voxel and more than half a voxel behind the cup face.
+  // grown by half a voxel and more than half a voxel behind the cup face; behind the cup, the
+  // cylinders grow further by the clearance cone (tool_clearance_angle).
   const double h = 0.5 * res;
   const double cup_end = -p.cup_length, shaft_end = cup_end - p.shaft_length;
   const double tool_end = shaft_end - p.flange_length;
-  const double reach = -tool_end + p.flange_radius + res;
+  const double cone = std::tan(p.tool_clearance_angle);
+  const double reach = -tool_end * (1.0 + cone) + p.flange_radius + res;
   auto blocked = [&](double qx, double qy, double qz) {
     if (qz > -h || qz < tool_end - h) return false;
     const double r2 = qx * qx + qy * qy;
     const double radius = qz >= cup_end     ? p.cup_collision_radius
-                          : qz >= shaft_end ? p.shaft_radius
-                                            : p.flange_radius;
+                          : qz >= shaft_end ? p.shaft_radius + cone * -qz
+                                            : p.flange_radius + cone * -qz;
     return r2 <= (radius + h) * (radius + h);
   };
 

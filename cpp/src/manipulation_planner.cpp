@@ -265,7 +265,7 @@ PlanResult ManipulationPlanner::search(
 
   const CollisionGeometryPtr carry = conservative ? object.conservative : object.optimistic;
   const detail::PickStage pick(search, object, q_left, q_right);
-  const detail::PlaceStage place(search, carry);
+  const detail::PlaceStage place(search, carry, object.optimistic);
   const detail::HandoffStage handoff(search, carry, q_right);
 
   // Grasps best first. The limits count only grasps whose gripper bears the object: the seal at

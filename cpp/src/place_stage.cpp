@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -5,18 +6,22 @@
 
 namespace cplace::detail {
 
-PlaceStage::PlaceStage(Search& search, CollisionGeometryPtr carried)
-    : search_(search), carried_(std::move(carried)) {}
+PlaceStage::PlaceStage(Search& search, CollisionGeometryPtr carried, CollisionGeometryPtr observed)
+    : search_(search), carried_(std::move(carried)), observed_(std::move(observed)) {
+  if (!observed_) observed_ = carried_;
+}
 
 PlaceStage::Descent PlaceStage::descent(const Eigen::Isometry3d& T_tool_object,
                                         const Placement& placement) const {
   Descent d;
-  d.T_tool_release =
-      raised(placement.T_world_object, search_.params.release_height) * T_tool_object.inverse();
-  const double raise = search_.preplace_raise(placement, carried_);
+  // The descent's deepest end: the object `release_height` above where it rests, on the
+  // receptacle's floor (the placement is the receptacle's centre, the paper's B_place).
+  const Eigen::Isometry3d T_rest = raised(placement.T_world_object, -placement.floor_clearance);
+  d.T_tool_release = raised(T_rest, search_.params.release_height) * T_tool_object.inverse();
+  const double raise = search_.preplace_raise(placement, carried_) + placement.floor_clearance;
   d.T_tool_preplace = raised(d.T_tool_release, raise - search_.params.release_height);
   d.table_top = search_.table_top(placement.T_world_object.translation());
-  d.floor = search_.lowest_point(carried_, placement.T_world_object);
+  d.floor = search_.lowest_point(carried_, T_rest);
   return d;
 }
 
@@ -64,6 +69,22 @@ const char* PlaceStage::unreachable(int arm, const Eigen::Isometry3d& T_tool_obj
   return why;
 }
 
+bool PlaceStage::falls_clear(const std::vector<Eigen::VectorXd>& scene, const ObjectState& released,
+                             double height, ObjectState& landed) const {
+  landed = released;
+  // On its way down it may graze the receptacle's walls (the judge's business, not the
+  // robot's): only the robot is checked against it.
+  landed.check_environment = false;
+  const double step = search_.params.cartesian_step;
+  const int steps = height > 0.0 ? static_cast<int>(std::ceil(height / step - 1e-9)) : 0;
+  for (int k = 1; k <= steps; ++k) {
+    landed.pose = released.pose;
+    landed.pose.translation().z() -= std::min(height, k * step);
+    if (!search_.state_free(scene, landed)) return false;
+  }
+  return true;
+}
+
 bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen::VectorXd& q_other,
                             const Eigen::Isometry3d& T_tool_object, const Placement& placement,
                             std::vector<Action>& out, double max_release_height,
@@ -105,25 +126,31 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
       search_.reject("place: collision at the pre-place pose");
       continue;
     }
-    auto insert = search_.cartesian_line(arm, q_pre, T_tool_release);
-    if (insert.empty()) {
+    // Down as far as the arm follows the line (the paper: until a joint limit) and fits through
+    // the opening; released there, the object drops the rest of the way, which it may only do
+    // once it is inside the opening.
+    auto insert = search_.cartesian_line(arm, q_pre, T_tool_release, true);
+    if (insert.size() < 2) {
       search_.reject("place: no straight insertion");
       continue;
     }
-    // Down as far as the arm fits through the opening; released there, the object drops the
-    // rest of the way, which it may only do once it is inside the opening.
+    const bool whole =
+        (search_.robot.tip_pose(arm, insert.back()).translation() - T_tool_release.translation())
+            .norm() < 0.5 * search_.params.cartesian_step;
     const std::size_t free = search_.free_prefix(arm, insert, scene, held);
-    if (free < insert.size()) {
+    const bool blocked = free < insert.size();
+    if (blocked || !whole) {
       const auto back_off = static_cast<std::size_t>(
           std::ceil(search_.params.insertion_clearance / search_.params.cartesian_step - 1e-9));
-      insert.resize(free > back_off ? free - back_off : 0);
+      if (blocked) insert.resize(free > back_off ? free - back_off : 0);
       const bool deep_enough =
           insert.size() >= 2 &&
           search_.lowest_point(carried_,
                                search_.robot.tip_pose(arm, insert.back()) * T_tool_object) <=
               d.table_top - search_.params.insertion_depth;
       if (!deep_enough) {
-        search_.reject("place: insertion blocked above the opening");
+        search_.reject(blocked ? "place: insertion blocked above the opening"
+                               : "place: the arm cannot follow the insertion into the opening");
         continue;
       }
     }
@@ -137,10 +164,24 @@ bool PlaceStage::operator()(int arm, const Eigen::VectorXd& q_from, const Eigen:
       continue;
     }
     released.gripper_contact_arms = 1u << arm;
+    // Released, the object falls past the gripper before the retreat has begun: a cup tilted in
+    // a hollow of the object let it fall against the vacuum tool's shaft (the development set's
+    // blob_010: 1 cm of fall over S ∪ U, 3 cm in truth, 8 mm across the shaft). The true object
+    // holds S, so it falls at most as far as S's lowest point lies above the floor; the retreat
+    // then leaves it where it landed.
+    scene[arm] = insert.back();
+    const double longest_fall =
+        std::max(height, search_.lowest_point(observed_, released.pose) - d.floor);
+    ObjectState landed;
+    if (!falls_clear(scene, released, longest_fall, landed)) {
+      search_.reject("place: the object would fall against the gripper");
+      continue;
+    }
     auto retreat = search_.cartesian_line(arm, insert.back(),
                                           along_tool_z(search_.robot.tip_pose(arm, insert.back()),
                                                        -search_.params.approach_distance));
-    if (retreat.empty() || !search_.path_free(arm, retreat, scene, released)) {
+    if (retreat.empty() || !search_.path_free(arm, retreat, scene, released) ||
+        !search_.path_free(arm, retreat, scene, landed)) {
       search_.reject("place: retreat fails");
       continue;
     }

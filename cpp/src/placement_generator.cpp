@@ -152,6 +152,7 @@ std::vector<Placement> PlacementGenerator::generate(const OrientedBox& box,
     placement.down_axis = 2 * static_cast<int>(down) + (rotation(2, down) < 0.0 ? 0 : 1);
     placement.clearance << 0.5 * slack.x(), 0.5 * slack.y(),
         opening ? 0.5 * task.opening.depth - 0.5 * extents.z() : slack.z();
+    placement.floor_clearance = opening ? 0.5 * slack.z() : 0.0;
     out.push_back(placement);
   }
   return out;

@@ -653,7 +653,7 @@ std::uint64_t RobotModel::ik_solver_calls() const { return impl_->ik_calls.load(
 std::vector<Eigen::VectorXd> RobotModel::cartesian_path(int arm_id, const Eigen::VectorXd& q0,
                                                         const Eigen::Isometry3d& T_world_tip_goal,
                                                         double step, const IkParams& params,
-                                                        double max_joint_jump) const {
+                                                        double max_joint_jump, bool partial) const {
   if (!(step > 0.0) || !std::isfinite(step)) {
     throw std::invalid_argument("step: expected a positive length in metres");
   }
@@ -676,7 +676,10 @@ std::vector<Eigen::VectorXd> RobotModel::cartesian_path(int arm_id, const Eigen:
     T.linear() = turns ? r0.slerp(t, r1).toRotationMatrix() : T0.linear();
     T.translation() = (1 - t) * T0.translation() + t * T1.translation();
     auto s = inverse_kinematics(arm_id, T, p, &path.back());
-    if (s.empty() || (s[0] - path.back()).cwiseAbs().maxCoeff() > max_joint_jump) return {};
+    if (s.empty() || (s[0] - path.back()).cwiseAbs().maxCoeff() > max_joint_jump) {
+      if (partial) return path;
+      return {};
+    }
     path.push_back(s[0]);
   }
   return path;

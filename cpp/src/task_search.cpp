@@ -151,9 +151,9 @@ std::vector<Eigen::VectorXd> Search::ik(int arm, const Eigen::Isometry3d& T,
 }
 
 std::vector<Eigen::VectorXd> Search::cartesian_line(int arm, const Eigen::VectorXd& q0,
-                                                    const Eigen::Isometry3d& T1) {
+                                                    const Eigen::Isometry3d& T1, bool partial) {
   const std::uint64_t before = robot.ik_solver_calls();
-  auto path = robot.cartesian_path(arm, q0, T1, params.cartesian_step, params.ik);
+  auto path = robot.cartesian_path(arm, q0, T1, params.cartesian_step, params.ik, 0.2, partial);
   stats.ik_calls += robot.ik_solver_calls() - before;
   return path;
 }

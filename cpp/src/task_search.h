@@ -104,9 +104,10 @@ struct Search {
   std::vector<Eigen::VectorXd> ik(int arm, const Eigen::Isometry3d& T,
                                   const Eigen::VectorXd* seed = nullptr);
   /// Joint path of `arm` moving its tool on a straight line from its pose at `q0` to `T1`
-  /// (RobotModel::cartesian_path at the planner's step); empty when a step fails or jumps.
+  /// (RobotModel::cartesian_path at the planner's step); empty when a step fails or jumps, or
+  /// with `partial` the line as far as the arm follows it.
   std::vector<Eigen::VectorXd> cartesian_line(int arm, const Eigen::VectorXd& q0,
-                                              const Eigen::Isometry3d& T1);
+                                              const Eigen::Isometry3d& T1, bool partial = false);
   /// Whether every motion between consecutive states of `path` is collision-free.
   bool path_free(int arm, const std::vector<Eigen::VectorXd>& path,
                  const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const;
@@ -184,8 +185,10 @@ class PickStage {
 /// axis.
 class PlaceStage {
  public:
-  /// `carried`: the geometry the carried object is checked with (S ∪ U, or S when planning over S).
-  PlaceStage(Search& search, CollisionGeometryPtr carried);
+  /// `carried`: the geometry the carried object is checked with (S ∪ U, or S when planning over
+  /// S); `observed`: S, whose lowest point bounds how far the released object falls (null: the
+  /// carried geometry, an object known whole).
+  PlaceStage(Search& search, CollisionGeometryPtr carried, CollisionGeometryPtr observed = nullptr);
   /// Appends the place's actions (transfer, insert, release, retreat) to `out`; false when no
   /// pre-place configuration leads to a release at `placement` from at most `max_release_height`
   /// above it (the carried geometry's lowest point over the placement's, metres; checked before
@@ -205,6 +208,11 @@ class PlaceStage {
   /// same checks in the same order; nullptr when it would go on.
   const char* unreachable(int arm, const Eigen::Isometry3d& T_tool_object,
                           const Placement& placement) const;
+  /// The released object where it lands: `released` lowered `height` straight down (`landed`).
+  /// Whether it falls there clear of the robot at `scene` (the releasing arm's contact links
+  /// excepted), checked every `cartesian_step` of the fall.
+  bool falls_clear(const std::vector<Eigen::VectorXd>& scene, const ObjectState& released,
+                   double height, ObjectState& landed) const;
 
  private:
   /// The placement's straight descent, and what its checks compare with.
@@ -222,6 +230,7 @@ class PlaceStage {
 
   Search& search_;
   CollisionGeometryPtr carried_;
+  CollisionGeometryPtr observed_;
 };
 
 /// The exchange at a handoff pose: the right arm's straight approach to its finger grasp, and

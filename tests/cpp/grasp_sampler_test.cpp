@@ -234,6 +234,62 @@ TEST_F(VacuumGraspSamplerTest, ToolVolumeHoldsNoVoxelOfTheConservativeEstimate) 
   }
 }
 
+/// A step: a low block (10 x 10 x 4 cm) against a wall block (4 x 10 x 16 cm) along +x, seen from
+/// above the low block's side; both are the target (the model's mask).
+std::unique_ptr<ObjectModel> view_of_step() {
+  const Shape low = Shape::standing(Shape::box({0.10, 0.10, 0.04}), kTable, 0.50, 0.0, 0.0);
+  const Shape wall = Shape::standing(Shape::box({0.04, 0.10, 0.16}), kTable, 0.57, 0.0, 0.0);
+  const auto k = CameraIntrinsics::from_vertical_fov(320, 240, 60.0);
+  const Eigen::Isometry3d camera =
+      orbit_camera({0.52, 0.0, kTable + 0.05}, 0.7, M_PI, 55 * kDegree);
+  const auto one = Scene{kTable, {low, wall}}.render(k, camera);
+  const auto other = Scene{kTable, {wall, low}}.render(k, camera);
+  const MaskImage both = (one.mask.array() + other.mask.array()).min(1).matrix();
+  return std::make_unique<ObjectModel>(
+      ObjectModel::from_view(k, one.depth, both, camera, kTable, ObjectModelParams()));
+}
+
+/// The deepest intrusion (metres, > 0: inside) of S ∪ U's voxel centres into the cone about the
+/// shaft and flange behind the cup that `angle` opens (VacuumGraspParams::tool_clearance_angle).
+double cone_intrusion(const Grasp& g, const Points& occupied, const VacuumGraspParams& p,
+                      double angle) {
+  const double cup_end = -p.cup_length, shaft_end = cup_end - p.shaft_length;
+  const double tool_end = shaft_end - p.flange_length;
+  double deepest = -std::numeric_limits<double>::infinity();
+  for (const Eigen::Vector3d& q : in_tool_frame(g, occupied)) {
+    if (q.z() >= cup_end || q.z() < tool_end) continue;
+    const double radius =
+        (q.z() >= shaft_end ? p.shaft_radius : p.flange_radius) + std::tan(angle) * -q.z();
+    deepest = std::max(deepest, radius - std::hypot(q.x(), q.y()));
+  }
+  return deepest;
+}
+
+TEST_F(VacuumGraspSamplerTest, BehindTheCupTheToolClearsAWallByTheClearanceCone) {
+  // Beside a wall the object may turn about its seal by tool_clearance_angle (on the bellows,
+  // or as it settles once released) without touching the shaft: no voxel of S ∪ U lies in the
+  // cone about the shaft. Without the cone, cups right beside the wall are accepted.
+  const auto model = view_of_step();
+  const Points occupied = model->conservative_points();
+  VacuumGraspParams p;
+  p.max_per_face = 0;
+  const auto kept = VacuumGraspSampler(p).sample(*model, true, 3);
+  ASSERT_FALSE(kept.empty());
+  for (const Grasp& g : kept) {
+    EXPECT_LE(cone_intrusion(g, occupied, p, p.tool_clearance_angle), 0.0)
+        << "grasp at " << g.contact.transpose();
+  }
+  VacuumGraspParams no_cone = p;
+  no_cone.tool_clearance_angle = 0.0;
+  const auto all = VacuumGraspSampler(no_cone).sample(*model, true, 3);
+  const auto inside = std::count_if(all.begin(), all.end(), [&](const Grasp& g) {
+    return cone_intrusion(g, occupied, p, p.tool_clearance_angle) > 0.0;
+  });
+  EXPECT_GT(inside, 0) << "no grasp of the step lies within the cone of its wall";
+  // The same samples: the cone only takes grasps away.
+  EXPECT_LE(kept.size() + static_cast<std::size_t>(inside), all.size());
+}
+
 TEST_F(VacuumGraspSamplerTest, GraspsAreRankedByDistanceToTheConservativeCentroid) {
   const ObjectModel& model = *corner().model;
   const auto grasps = VacuumGraspSampler().sample(model, true, 1);
@@ -548,6 +604,8 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.flange_radius = 0.0; }, "flange_radius"},
       {[](auto& p) { p.flange_length = 0.0; }, "flange_length"},
       {[](auto& p) { p.max_per_face = -1; }, "max_per_face"},
+      {[](auto& p) { p.tool_clearance_angle = -0.1; }, "tool_clearance_angle"},
+      {[&](auto& p) { p.tool_clearance_angle = nan; }, "tool_clearance_angle"},
   };
   for (const auto& [change, name] : vacuum) {
     VacuumGraspParams params;

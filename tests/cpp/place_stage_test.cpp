@@ -43,12 +43,17 @@ TEST_F(PlaceStageTest, InsertsTheCarriedBoxStraightDownIntoTheOpening) {
     EXPECT_LT(T.translation().z(), previous_z + 1e-6);
     previous_z = T.translation().z();
   }
-  // Released at the target's x, y and orientation, above it by no more than the fall that a
-  // shortened insertion allows, and with the box's lowest point inside the opening.
+  // Released at the target's x, y and orientation, above where it rests on the receptacle's
+  // floor by no more than the fall that a shortened insertion allows, and with the box's lowest
+  // point inside the opening. The top grasp's tool follows the box into the opening: the box
+  // goes below the receptacle's centre (the placement), to release_height over the floor.
   const Eigen::Isometry3d released = held_pose(kLeft, insert.back(), p.T_tool_object);
   EXPECT_LT((released.translation() - placed->T_world_object.translation()).head<2>().norm(), 2e-3);
   EXPECT_TRUE(released.linear().isApprox(placed->T_world_object.linear(), 2e-3));
-  EXPECT_GE(released.translation().z(), placed->T_world_object.translation().z() - 1e-3);
+  const double rest_z = placed->T_world_object.translation().z() - placed->floor_clearance;
+  EXPECT_GT(placed->floor_clearance, 0.0);
+  EXPECT_GE(released.translation().z(), rest_z - 1e-3);
+  EXPECT_LT(released.translation().z(), placed->T_world_object.translation().z());
   const double lowest = search.lowest_point(box_.conservative, released);
   EXPECT_LT(lowest, kTableTop - params_.insertion_depth + 1e-6);
 }
@@ -70,12 +75,14 @@ TEST_F(PlaceStageTest, ReportsTheReleaseHeightAndRejectsAPlacementThatReleasesHi
     }
   }
   ASSERT_NE(placed, nullptr);
-  // The box's drop: its lowest point at the release over its lowest point at the placement.
+  // The box's drop: its lowest point at the release over the receptacle's floor (its lowest
+  // point where it rests there).
   const Eigen::Isometry3d released = held_pose(kLeft, actions[1].path.back(), p.T_tool_object);
-  EXPECT_NEAR(height,
-              search.lowest_point(box_.conservative, released) -
-                  search.lowest_point(box_.conservative, placed->T_world_object),
-              1e-9);
+  const double floor = kTableTop - opening_.depth;
+  EXPECT_NEAR(
+      search.lowest_point(box_.conservative, placed->T_world_object) - placed->floor_clearance,
+      floor, 1e-9);
+  EXPECT_NEAR(height, search.lowest_point(box_.conservative, released) - floor, 1e-9);
   EXPECT_GE(height, 0.0);
   // Asked for a release lower than that one, the same placement is given up before its roadmap
   // query, and nothing is appended.
@@ -165,6 +172,43 @@ TEST_F(PlaceStageTest, RejectsAPlacementOutOfReach) {
   EXPECT_FALSE(place(kLeft, p.q_lift, q_home_[kRight], p.T_tool_object, far, actions));
   EXPECT_TRUE(actions.empty());
   EXPECT_EQ(search.stats.rejections.count("place: no IK at the pre-place pose"), 1u);
+}
+
+TEST_F(PlaceStageTest, AReleasedObjectOverTheTiltedShaftFallsOntoItOneBesideItFallsClear) {
+  // The vacuum tool tilted 45° (its axis down and along +x), and a slab of 1 x 4 x 2 cm hovering
+  // 1 cm over the middle of the shaft: where it is released it touches nothing, but it falls onto
+  // the shaft within its first 2 cm of fall. The same slab 3 cm to the side of the shaft falls
+  // past it.
+  auto search = this->search();
+  Eigen::Isometry3d T_tip = testing::translation(0.45, 0.20, 1.00);
+  T_tip.linear() = Eigen::AngleAxisd(M_PI - M_PI / 4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const auto solutions = search.ik(kLeft, T_tip, &q_home_[kLeft]);
+  ASSERT_FALSE(solutions.empty()) << "no IK for the tilted tool";
+  const std::vector<Eigen::VectorXd> scene{solutions.front(), q_home_[kRight]};
+  const Eigen::Isometry3d tip = robot_->tip_pose(kLeft, scene[kLeft]);
+  const Eigen::Vector3d axis = tip.linear().col(2);
+  ASSERT_NEAR(axis.z(), -std::cos(M_PI / 4), 1e-3);
+  // The shaft's top surface lies r / sin 45° above its axis; the slab's bottom 1 cm over that.
+  const Eigen::Vector3d middle = tip.translation() - 0.07 * axis;
+  const double shaft_top = 0.01 / std::sin(M_PI / 4);
+  ObjectState released;
+  released.geometry = box_geometry(Eigen::Vector3d(0.01, 0.04, 0.02));
+  released.gripper_contact_arms = 1u << kLeft;
+  released.pose =
+      testing::translation(middle.x(), middle.y(), middle.z() + shaft_top + 0.005 + 0.01 + 0.01);
+  const detail::PlaceStage place(search, box_.conservative);
+  ASSERT_TRUE(search.state_free(scene, released)) << "the slab touches the tool where released";
+  ObjectState landed;
+  EXPECT_TRUE(place.falls_clear(scene, released, 0.0, landed));
+  EXPECT_FALSE(place.falls_clear(scene, released, 0.05, landed));
+  EXPECT_LT(landed.pose.translation().z(), released.pose.translation().z() - 1e-3);
+  EXPECT_GT(landed.pose.translation().z(), released.pose.translation().z() - 0.02 - 1e-9);
+  // Beside the shaft (3 cm along y), it falls 5 cm and lands 5 cm lower, clear of the robot.
+  ObjectState beside = released;
+  beside.pose.translation().y() += 0.03 + 0.02;
+  EXPECT_TRUE(place.falls_clear(scene, beside, 0.05, landed));
+  EXPECT_NEAR(landed.pose.translation().z(), beside.pose.translation().z() - 0.05, 1e-12);
+  EXPECT_FALSE(landed.check_environment);  // the receptacle's walls are the judge's business
 }
 
 }  // namespace

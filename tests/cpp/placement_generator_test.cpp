@@ -56,6 +56,9 @@ TEST(PlacementGenerator, KeepsTheOrientationsThatFitAndCentresTheBox) {
     EXPECT_NEAR(p.clearance.x(), (0.12 - extent.x()) / 2, 1e-12);
     EXPECT_NEAR(p.clearance.y(), (0.22 - extent.y()) / 2, 1e-12);
     EXPECT_NEAR(p.clearance.z(), 0.15 - extent.z() / 2, 1e-12);
+    // Lowered by its floor clearance, the box rests on the receptacle's floor.
+    EXPECT_NEAR(p.T_world_object.translation().z() - p.floor_clearance - extent.z() / 2,
+                0.75 - 0.30, 1e-12);
     ASSERT_GE(p.down_axis, 0);
     ASSERT_LE(p.down_axis, 5);
     // down_axis names the box axis that points down: 2k for +axis k, 2k + 1 for -axis k.
@@ -120,6 +123,7 @@ TEST(PlacementTask, OnATableRegionTheBoxRestsOnTheTopInsideTheFootprint) {
     }
     EXPECT_NEAR(lowest, 0.75, 1e-9);
     EXPECT_TRUE(std::isinf(p.clearance.z()));
+    EXPECT_EQ(p.floor_clearance, 0.0);  // it rests where it is placed
   }
   // The footprint's corners: on the table top, 25 cm apart along the region's axes.
   const auto corners = task.corners_world();

@@ -157,6 +157,18 @@ TEST_F(RobotModelTest, CartesianPathMovesTheTipOnAStraightLine) {
   far.translation().x() += 2.0;
   EXPECT_TRUE(robot.cartesian_path(0, q0, far, 0.01).empty());
   EXPECT_THROW(robot.cartesian_path(0, q0, goal, 0.0), std::invalid_argument);
+  // Partial: the line as far as the arm follows it, on the line and short of the goal.
+  const auto reached = robot.cartesian_path(0, q0, far, 0.01, {}, 0.2, true);
+  ASSERT_GE(reached.size(), 2u);
+  EXPECT_EQ(reached.front(), q0);
+  const Eigen::Vector3d out = (far.translation() - start.translation()).normalized();
+  const Eigen::Vector3d end = robot.tip_pose(0, reached.back()).translation() - start.translation();
+  EXPECT_LT((end - end.dot(out) * out).norm(), 2e-4);
+  EXPECT_GT(end.dot(out), 0.05);
+  EXPECT_LT(end.dot(out), 2.0 - 0.5);
+  for (const auto& q : reached) EXPECT_TRUE(robot.within_limits(0, q));
+  // ... and the whole line where the arm follows all of it.
+  EXPECT_EQ(robot.cartesian_path(0, q0, goal, 0.005, {}, 0.2, true), path);
 }
 
 TEST_F(RobotModelTest, ReadsTheRobotDescriptionBesideTheUrdf) {

@@ -73,7 +73,11 @@ def assert_released_above_target(robot, result):
     target = result.plan.placement.T_world_object
     np.testing.assert_allclose(T[:3, :3], target[:3, :3], atol=2e-3)
     np.testing.assert_allclose(T[:2, 3], target[:2, 3], atol=2e-3)
-    assert target[2, 3] - 1e-3 <= T[2, 3]
+    # At or above where the box rests on the receptacle's floor (the placement is the
+    # receptacle's centre; the insertion goes down until the robot is stopped).
+    placement = result.plan.placement
+    assert placement.floor_clearance > 0
+    assert target[2, 3] - placement.floor_clearance - 1e-3 <= T[2, 3]
     # Inside the opening: the box's lowest point below the table top.
     assert T[2, 3] - 0.5 * np.abs(T[:3, :3]) @ BOX @ [0, 0, 1] < TABLE_TOP
 
@@ -364,22 +368,24 @@ def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
         assert result.solved, result.stats
         assert planner.verify(result.plan, box, *home(robot)) == ""
         # The plan's release height is the box's drop: its lowest point at the release over
-        # its lowest point at the placement.
+        # the receptacle's floor, where it rests (the placement lowered by its floor clearance).
         released = lowest_point(released_object_pose(robot, result), CRACKER)
-        placed = lowest_point(result.plan.placement.T_world_object, CRACKER)
-        assert result.plan.release_height == pytest.approx(released - placed, abs=1e-6)
+        placement = result.plan.placement
+        resting = lowest_point(placement.T_world_object, CRACKER) - placement.floor_clearance
+        assert resting == pytest.approx(TABLE_TOP - NARROW.depth, abs=1e-9)
+        assert result.plan.release_height == pytest.approx(released - resting, abs=1e-6)
         return result
 
     first = plan(np.inf, [])  # the first direct placement found, whatever its height
-    direct = plan(0.03, [])  # the lowest direct placement the search finds
-    chosen = plan(0.03, fingers)
+    direct = plan(0.05, [])  # the lowest direct placement the search finds
+    chosen = plan(0.05, fingers)
     assert first.plan.mode == direct.plan.mode == "place"
     assert direct.plan.release_height <= first.plan.release_height
     # Held sideways by the cup the box cannot go deep: a direct placement drops it from high.
     assert direct.plan.release_height > 0.1 and direct.stats.high_releases >= 1
     # The handoff lets go lower than any direct placement from the same pick, within the limit.
     assert chosen.plan.mode == "hoff-place"
-    assert chosen.plan.release_height <= min(0.03, direct.plan.release_height)
+    assert chosen.plan.release_height <= min(0.05, direct.plan.release_height)
 
 
 def carried_loads(robot, plan, load: cplace.ObjectLoad):

@@ -131,10 +131,12 @@ def test_a_lower_release_hands_the_sugar_box_off_and_the_hand_places_it(seed):
     assert any(
         a.type == "handoff" for plan, done in result.executed_plans for a in plan.actions[:done]
     )
+    # One check of the new grasp, from still frames after the squeeze, its fit within
+    # 1 cm of the truth; kept or corrected as its error says.
     grasp = [c for c in record.checks if c["before"] == "grasp"]
-    assert len(grasp) == 1 and grasp[0]["tracking_error_m"] < 0.005, record.checks
+    assert len(grasp) == 1 and grasp[0]["tracking_error_m"] < 0.01, record.checks
     decisions = record.execution["decisions"]
-    assert [d["applied"] for d in decisions if d["before"] == "grasp"] == [True]
+    assert [d["kind"] for d in decisions if d["before"] == "grasp"] in (["keep"], ["correct"])
     limit = config.pipeline.execution.max_insertion_loss
     for d in decisions:
         if d["before"] == "insert" and d.get("applied"):

@@ -47,6 +47,11 @@ struct VacuumGraspParams {
   double shaft_length = 0.12;
   double flange_radius = 0.03;
   double flange_length = 0.01;
+  /// Behind the cup, S ∪ U must clear the shaft and the flange by a cone of this half-angle about
+  /// the cup's face (radians): the object may turn this far about its seal, on the bellows while
+  /// it is held or as it settles once released, without touching the tool. A blob held in a hollow
+  /// 7 mm from the shaft tipped 4° as it landed and touched the shaft 9 cm up.
+  double tool_clearance_angle = 0.17453292519943295;  // 10°
   /// At most this many grasps per face of the enclosing box of S ∪ U (0: no cap), so that the set
   /// spreads over the object.
   int max_per_face = 80;

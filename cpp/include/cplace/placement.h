@@ -124,6 +124,10 @@ struct Placement {
   /// frame) and, for an opening, between the box top and the table top (z; negative when it
   /// sticks out), for a region of the table top below its height (infinity: none), metres.
   Eigen::Vector3d clearance = Eigen::Vector3d::Zero();
+  /// How far below T_world_object the object comes to rest, metres: for an opening, the drop from
+  /// the receptacle's centre to its floor (the enclosing box's clearance to it; the paper's
+  /// insertion lowers the object until the robot is stopped, not to the centre); 0 on the table.
+  double floor_clearance = 0.0;
 };
 
 }  // namespace cplace

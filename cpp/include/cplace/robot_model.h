@@ -151,11 +151,13 @@ class RobotModel {
   /// of at most `step` metres, each solved by inverse kinematics seeded with the previous
   /// configuration (one solver start per step, `params`' tolerances). `q0` comes first. Empty when
   /// a step has no solution or moves some joint by more than `max_joint_jump` radians (a branch
-  /// change of the arm, not a straight motion).
+  /// change of the arm, not a straight motion); with `partial`, the path up to that step instead
+  /// (as far as the arm can follow the line: `q0` alone when it cannot start).
   std::vector<Eigen::VectorXd> cartesian_path(int arm, const Eigen::VectorXd& q0,
                                               const Eigen::Isometry3d& T_world_tip_goal,
                                               double step, const IkParams& params = {},
-                                              double max_joint_jump = 0.2) const;
+                                              double max_joint_jump = 0.2,
+                                              bool partial = false) const;
 
   /// Solver calls made by inverse_kinematics so far (all copies of this model).
   std::uint64_t ik_solver_calls() const;

@@ -735,6 +735,18 @@ class Pipeline:
                     # No plan bears the weighed load: plan as if it were unknown (no worse
                     # than not weighing).
                     planned = self._replan_from_hand(run, result, weighed=False)
+                if not planned.solved and getattr(report.decision, "kind", "") == "correct":
+                    # No plan from the tracked pose: the plan goes on from where it stopped, as
+                    # its last chance, with the executor's local correction (checked by the
+                    # planner's collision model) where one exists. Ended here instead, the run
+                    # kept the object in the hand (3 of 108 trials of the development set).
+                    log.info("re-plan after tracking found nothing: the plan goes on, corrected")
+                    result.detail = (
+                        f"re-plan after tracking ({report.detail}) found nothing: went on corrected"
+                    )
+                    replans = self.config.execution.max_replans
+                    start = report.actions_done
+                    continue
                 if not planned.solved:
                     result.status = "no_solution"
                     result.detail = f"re-plan after tracking ({report.detail}) found nothing"
