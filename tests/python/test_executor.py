@@ -213,6 +213,13 @@ def test_an_object_hidden_at_the_check_is_where_the_sealed_cup_says(holding):
     entry = executor.log.decisions[-1]
     assert decision.kind == "keep" and entry["hidden"] and entry["predicted"]
     assert entry["fits"] == 0
+    # Hidden from the grasp on (no frame ever showed it in the cup): the same.
+    executor._start_tracking()
+    for _ in range(3):
+        executor._track(robot.capture())
+    decision = executor.check_pose("insert")
+    entry = executor.log.decisions[-1]
+    assert decision.kind == "keep" and entry["hidden"] and entry["predicted"]
     robot.suction(False)
     decision = executor.check_pose("insert")
     assert decision.kind == "tracking_failure" and executor.log.decisions[-1]["hidden"]

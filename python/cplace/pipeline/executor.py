@@ -386,13 +386,12 @@ class Executor:
         predicted = False
         # Hidden: no frame of the check shows the object (the arm over it hides it from the
         # camera: a 10 cm sphere under the cup over the opening showed no pixel), and the last
-        # frame that did was tracked well. Nothing says it moved.
+        # frame that did was tracked well, or none did since the grasp (a wide mug under the
+        # cup, hidden from the lift on). Nothing says it moved.
         few = self.config.tracker.min_segment_points
         last_seen = next((r for r in reversed(tracker.results) if r.segment_points >= few), None)
-        hidden = (
-            all(r.segment_points < few for r in tracker.results[recent:])
-            and last_seen is not None
-            and not last_seen.lost
+        hidden = all(r.segment_points < few for r in tracker.results[recent:]) and (
+            last_seen is None or not last_seen.lost
         )
         if fits and consistent:
             decision = adapt_to_tracking(T_tool, held.T_tool_object, fits[-1], thresholds, shape)
