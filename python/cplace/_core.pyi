@@ -690,7 +690,7 @@ class Placement:
     """
     A candidate target pose of the object in the receptacle.
     """
-    def __init__(self, T_world_object: typing.Any, down_axis: typing.SupportsInt | typing.SupportsIndex = 0, clearance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ...) -> None:
+    def __init__(self, T_world_object: typing.Any, down_axis: typing.SupportsInt | typing.SupportsIndex = 0, clearance: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"] = ..., floor_clearance: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -703,6 +703,11 @@ class Placement:
     @property
     def down_axis(self) -> int:
         ...
+    @property
+    def floor_clearance(self) -> float:
+        """
+        how far below T_world_object the object rests (an opening's floor), metres
+        """
 class SuctionSealParams:
     """
     What the bellows suction cup needs to seal on a surface (metres, radians): the one model of the grasp sampler (on S) and the simulated cup (on the true surface).
@@ -850,10 +855,11 @@ class VacuumGraspParams:
       shaft_length = 0.12: shaft length
       flange_radius = 0.03: flange radius
       flange_length = 0.01: flange length
+      tool_clearance_angle = 0.17453292519943295: half-angle of the cone by which S u U clears the shaft and flange (radians)
       max_per_face = 80: cap per face of the enclosing box
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'seal', 'surface_noise', 'seal_margin', 'seal_fit_radius', 'seal_edge_margin', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'max_per_face')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'seal', 'surface_noise', 'seal_margin', 'seal_fit_radius', 'seal_edge_margin', 'normal_radius', 'cup_collision_radius', 'cup_length', 'shaft_radius', 'shaft_length', 'flange_radius', 'flange_length', 'tool_clearance_angle', 'max_per_face')
     def __copy__(self) -> VacuumGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> VacuumGraspParams:
@@ -862,7 +868,7 @@ class VacuumGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 400, seal: SuctionSealParams | dict = ..., surface_noise: float = 0.0005, seal_margin: float = 0.001, seal_fit_radius: float = 0.015, seal_edge_margin: float = 0.006, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, max_per_face: int = 80) -> None:
+    def __init__(self, *, num_samples: int = 400, seal: SuctionSealParams | dict = ..., surface_noise: float = 0.0005, seal_margin: float = 0.001, seal_fit_radius: float = 0.015, seal_edge_margin: float = 0.006, normal_radius: float = 0.012, cup_collision_radius: float = 0.011, cup_length: float = 0.01, shaft_radius: float = 0.01, shaft_length: float = 0.12, flange_radius: float = 0.03, flange_length: float = 0.01, tool_clearance_angle: float = 0.17453292519943295, max_per_face: int = 80) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -985,6 +991,14 @@ class VacuumGraspParams:
         """
     @surface_noise.setter
     def surface_noise(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def tool_clearance_angle(self) -> float:
+        """
+        half-angle of the cone by which S u U clears the shaft and flange (radians)
+        """
+    @tool_clearance_angle.setter
+    def tool_clearance_angle(self, arg1: typing.Any) -> None:
         ...
 class FingerGraspParams:
     """
