@@ -732,7 +732,7 @@ class Executor:
                         self.log.actions[-1]["end"] = self.robot.time
                         return ExecutionReport("replan", i + 1, overload, overload=True)
             elif kind == "insert":
-                begin = self.robot.joint_positions(arm)
+                begin = self._measured(arm)
                 contact = self._insert(arm, action.path, begin)
                 if (
                     contact
@@ -744,7 +744,7 @@ class Executor:
                     if retry is not None:
                         steps[i:] = retry
                         action = steps[i]
-                        contact = self._insert(arm, action.path, self.robot.joint_positions(arm))
+                        contact = self._insert(arm, action.path, self._measured(arm))
                     self.log.insertion_retries[-1]["contact_again"] = contact
                 uncorrected = None
             elif kind == "attach":
@@ -1096,12 +1096,9 @@ class Executor:
 
     def _back_out(self, arm: str, path, begin, carrying: bool) -> None:
         """After a guarded move along `path` stopped at a contact: back along it, slowly, to
-        `begin` (the configuration it started from)."""
+        `begin` (the configuration it started from, within the limits: `_measured`)."""
         path = np.asarray(path)
         reached = int(np.argmin(np.linalg.norm(path - self.robot.joint_positions(arm), axis=1)))
-        # `begin` as measured: a controller at a joint limit overshoots it by a hair.
-        k = self.kinematics
-        begin = np.clip(begin, k.lower_limits(arm), k.upper_limits(arm))
         back = np.vstack((path[:reached][::-1], begin))
         self.robot.execute(
             arm, back, on_frame=self._stream(carrying), speed_scale=self._guarded_scale(arm, back)
@@ -1121,7 +1118,7 @@ class Executor:
         One step over the threshold is the contact: a fingertip meeting a held box read 0.7 N,
         then 25 N, and 92 N two steps later, by when the seal had let go."""
         contact = ContactDetector(self.robot, arm, self.config.contact_force, samples=1)
-        start = self.robot.joint_positions(arm)
+        start = self._measured(arm)
         self.robot.execute(
             arm, path, on_frame=self._stream(carrying), guard=contact,
             speed_scale=self._guarded_scale(arm, path),
