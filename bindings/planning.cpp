@@ -246,7 +246,10 @@ void bind_planning(py::module_& m) {
        param("roadmap_build_resolution", &P::roadmap_build_resolution,
              "joint-space step of the edge checks while a roadmap is grown, radians"),
        param("seal", &P::seal, "what the suction seal bears (every carried configuration)"),
-       param("grip", &P::grip, "what the finger grip bears (every carried configuration)")});
+       param("grip", &P::grip, "what the finger grip bears (every carried configuration)"),
+       param("load_check_step", &P::load_check_step,
+             "largest joint step between the states where a carried path's load is checked, "
+             "rad")});
 
   py::class_<PlanningObject>(m, "PlanningObject",
                              "The object for the planner: geometry of S ∪ U and of S, and pose.")

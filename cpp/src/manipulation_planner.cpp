@@ -69,6 +69,7 @@ void PlannerParams::validate() const {
   }
   positive(cartesian_step, "cartesian_step");
   positive(roadmap_build_resolution, "roadmap_build_resolution");
+  positive(load_check_step, "load_check_step");
   if (support_clearance >= lift_height) {
     throw std::invalid_argument("support_clearance must be below lift_height");
   }

@@ -88,9 +88,20 @@ bool Search::bears(int arm, const Eigen::Isometry3d& T_world_tool,
 bool Search::bears_along(int arm, const std::vector<Eigen::VectorXd>& path,
                          const Eigen::Isometry3d& T_tool_object) const {
   if (load.mass <= 0.0) return true;
-  return std::all_of(path.begin(), path.end(), [&](const Eigen::VectorXd& q) {
+  const auto holds = [&](const Eigen::VectorXd& q) {
     return bears(arm, robot.tip_pose(arm, q), T_tool_object);
-  });
+  };
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (!holds(path[i])) return false;
+    if (i == 0) continue;
+    // Between the waypoints, as the arm moves: linearly in joint space.
+    const Eigen::VectorXd step = path[i] - path[i - 1];
+    const int n = static_cast<int>(std::ceil(step.cwiseAbs().maxCoeff() / params.load_check_step));
+    for (int k = 1; k < n; ++k) {
+      if (!holds(path[i - 1] + step * (static_cast<double>(k) / n))) return false;
+    }
+  }
+  return true;
 }
 
 std::vector<const Grasp*> best_first(const std::vector<Grasp>& grasps, int limit) {

@@ -97,7 +97,8 @@ struct Search {
   /// (PlannerParams::seal, grip); true while the mass is unknown.
   bool bears(int arm, const Eigen::Isometry3d& T_world_tool,
              const Eigen::Isometry3d& T_tool_object) const;
-  /// ... at every state of the arm's `path`.
+  /// ... at every state of the arm's `path` as the arm follows it: its waypoints and the
+  /// states between them, at most PlannerParams::load_check_step apart in each joint.
   bool bears_along(int arm, const std::vector<Eigen::VectorXd>& path,
                    const Eigen::Isometry3d& T_tool_object) const;
   /// Inverse kinematics of `arm` at `T` (seeded restarts offset by the calls so far).

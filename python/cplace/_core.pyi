@@ -2000,9 +2000,10 @@ class PlannerParams:
       roadmap_build_resolution = 0.05: joint-space step of the edge checks while a roadmap is grown, radians
       seal = SealCapacity(holding_force=30.0, shear_coefficient=0.8, moment_capacity=1.0, safety_factor=1.5): what the suction seal bears (every carried configuration)
       grip = GripCapacity(grip_force=70.0, friction=0.5, pad_radius=0.018, safety_factor=1.5): what the finger grip bears (every carried configuration)
+      load_check_step = 0.05: largest joint step between the states where a carried path's load is checked, rad
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'hand_picks', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip')
+    _fields: typing.ClassVar[tuple] = ('roadmap_nodes', 'cache_dir', 'seed', 'time_limit', 'approach_distance', 'lift_height', 'support_clearance', 'release_height', 'preplace_clearance', 'insertion_depth', 'insertion_clearance', 'max_release_height', 'release_search_placements', 'max_grasps', 'max_finger_grasps', 'handoff_samples', 'hand_picks', 'handoff_centre', 'handoff_half_extent', 'cartesian_step', 'ik', 'query', 'world', 'roadmap_build_resolution', 'seal', 'grip', 'load_check_step')
     def __copy__(self) -> PlannerParams:
         ...
     def __deepcopy__(self, arg0: dict) -> PlannerParams:
@@ -2011,7 +2012,7 @@ class PlannerParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, hand_picks: bool = True, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05, seal: SealCapacity | dict = ..., grip: GripCapacity | dict = ...) -> None:
+    def __init__(self, *, roadmap_nodes: int = 5000, cache_dir: str = '', seed: int = 0, time_limit: float = 30.0, approach_distance: float = 0.06, lift_height: float = 0.1, support_clearance: float = 0.005, release_height: float = 0.01, preplace_clearance: float = 0.02, insertion_depth: float = 0.03, insertion_clearance: float = 0.003, max_release_height: float = ..., release_search_placements: int = 300, max_grasps: int = 100, max_finger_grasps: int = 10, handoff_samples: int = 12, hand_picks: bool = True, handoff_centre: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., handoff_half_extent: tuple[float, float, float] | numpy.ndarray[typing.Any, numpy.dtype[typing.Any]] = ..., cartesian_step: float = 0.005, ik: IkParams | dict = ..., query: RoadmapQueryParams | dict = ..., world: CollisionWorldParams | dict = ..., roadmap_build_resolution: float = 0.05, seal: SealCapacity | dict = ..., grip: GripCapacity | dict = ..., load_check_step: float = 0.05) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -2118,6 +2119,14 @@ class PlannerParams:
         """
     @lift_height.setter
     def lift_height(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def load_check_step(self) -> float:
+        """
+        largest joint step between the states where a carried path's load is checked, rad
+        """
+    @load_check_step.setter
+    def load_check_step(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_finger_grasps(self) -> int:

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <optional>
+#include <random>
+
 #include "task_search_fixture.h"
 
 namespace cplace {
@@ -68,6 +71,53 @@ TEST_F(PickStageTest, RefusesAGraspWhoseSealCannotBearTheObject) {
   EXPECT_EQ(search.stats.ik_calls, 0u);  // refused before any inverse kinematics
   // From above the seal bears it (pull 14.7 N: 0.74 with the factor).
   EXPECT_TRUE(pick(top_vacuum_grasp()).has_value());
+}
+
+TEST_F(PickStageTest, ACarriedPathsLoadIsCheckedBetweenItsWaypoints) {
+  // The 1.5 kg box held from above: 0.74 of the seal with the factor while the cup points down,
+  // over 1 once it tilts by about 8 degrees (the moment of the weight, 5 cm under the cup). The
+  // arm moves linearly in joint space between waypoints: two lifted configurations that both
+  // bear it can be joined by a step along which the tool tilts further.
+  auto search = this->search();
+  search.load.mass = 1.5;
+  const detail::PickStage pick(search, box_, q_home_[kLeft], q_home_[kRight]);
+  const auto picked = pick(top_vacuum_grasp());
+  ASSERT_TRUE(picked.has_value());
+  const Eigen::Isometry3d& T_held = picked->T_tool_object;
+  const auto bears_at = [&](const Eigen::VectorXd& q) {
+    return search.bears(kLeft, robot_->tip_pose(kLeft, q), T_held);
+  };
+  const auto bears_between = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int k = 0; k <= 200; ++k) {
+      if (!bears_at(a + (b - a) * (k / 200.0))) return false;
+    }
+    return true;
+  };
+  const Eigen::VectorXd q_a = picked->q_lift;
+  ASSERT_TRUE(bears_at(q_a));
+  std::mt19937 rng(7);
+  std::normal_distribution<double> joint(0.0, 0.5);
+  std::optional<Eigen::VectorXd> q_b;
+  for (int attempt = 0; attempt < 5000 && !q_b; ++attempt) {
+    Eigen::VectorXd q = q_a;
+    for (int j = 0; j < q.size(); ++j) q[j] += joint(rng);
+    if (robot_->within_limits(kLeft, q) && bears_at(q) && !bears_between(q_a, q)) q_b = q;
+  }
+  ASSERT_TRUE(q_b.has_value()) << "no step whose ends bear the box and whose middle does not";
+  EXPECT_FALSE(search.bears_along(kLeft, {q_a, *q_b}, T_held));
+  EXPECT_FALSE(search.bears_along(kLeft, {*q_b, q_a}, T_held));
+  // A step whose every state bears passes, however long: the check follows the motion.
+  std::optional<Eigen::VectorXd> q_c;
+  for (int attempt = 0; attempt < 5000 && !q_c; ++attempt) {
+    Eigen::VectorXd q = q_a;
+    for (int j = 0; j < q.size(); ++j) q[j] += joint(rng);
+    if (robot_->within_limits(kLeft, q) && (q - q_a).cwiseAbs().maxCoeff() > 0.5 &&
+        bears_between(q_a, q)) {
+      q_c = q;
+    }
+  }
+  ASSERT_TRUE(q_c.has_value());
+  EXPECT_TRUE(search.bears_along(kLeft, {q_a, *q_c}, T_held));
 }
 
 TEST_F(PickStageTest, GivesUpAGraspThroughTheTableAndSaysWhy) {

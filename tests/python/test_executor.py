@@ -1,6 +1,7 @@
 """Execution on the simulated robot with its own sensing: corner stops of joint paths, the guarded
 descent that ends at a contact felt by the wrist force/torque sensor, the pressed vacuum seal."""
 
+import itertools
 from contextlib import contextmanager
 from dataclasses import replace
 from types import SimpleNamespace
@@ -19,6 +20,7 @@ from cplace.pipeline.executor import (
     Executor,
     Held,
     Step,
+    joint_states,
     straight_line,
 )
 from cplace.sim import SENSOR_PRESETS, SimulatedRobot, World, WorldConfig
@@ -243,6 +245,58 @@ def test_the_shape_displacement_ignores_turns_a_symmetric_shape_cannot_show():
         shape_displacement(np.eye(4), moved, np.zeros((0, 3)))
 
 
+def test_a_path_is_checked_at_the_states_the_arm_passes_between_its_waypoints():
+    path = np.array([[0.0, 0.0], [0.3, -0.1], [0.3, -0.1], [0.0, 0.02]])
+    states = joint_states(path, 0.05)
+    # Every waypoint, in order, and between them steps of at most 0.05 rad on their segments.
+    assert [i for i, q in enumerate(states) if any(np.allclose(q, w) for w in path)] == [
+        0, 6, 7, 13
+    ]  # fmt: skip
+    assert np.max(np.abs(np.diff(states, axis=0))) <= 0.05 + 1e-12
+    for a, b in itertools.pairwise(states[:7]):
+        assert np.allclose(np.cross(np.r_[b - a, 0], np.r_[path[1] - path[0], 0]), 0)
+    assert len(joint_states(path[:1], 0.05)) == 1
+
+
+def test_after_the_lift_the_tool_turns_weighs_and_turns_back_to_locate_the_centre_of_mass(
+    holding,
+):
+    """The cracker box on the cup, 10 cm over the table: the reading after the lift-off gives
+    the line along gravity through its centre of mass, not the point (its height on the line is
+    the model's centroid's). After the lift the tool turns, the wrist weighs again and the tool
+    turns back: the two readings put the centre within 1 cm of the truth, the arm is back where
+    it was and the seal holds. With the turn off, the line only. (The model is the first
+    view's: the turn is checked with it carried, as the pipeline's.)"""
+    world, robot, kinematics = holding
+    model = model_from_the_table(world)
+    T_tool_object = np.linalg.inv(kinematics.tip_pose("left", robot.joint_positions("left")))
+    T_tool_object = T_tool_object @ model.T_world_object
+    planner = cplace.ManipulationPlanner(
+        kinematics,
+        robot.environment(),
+        cplace.PlannerParams(roadmap_nodes=20),
+        robot.environment(with_opening=False),
+    )
+    off = Executor(robot, kinematics, model, ExecutionConfig(weigh_tilt_deg=0.0))
+    off.held, off.planner = Held("left", None, T_tool_object), planner
+    assert off._weigh("left", "lift_off") and not off._weigh("left", "lift")
+    assert [w["located"] for w in off.log.weighings] == [False]
+
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor.held, executor.planner = Held("left", None, T_tool_object), planner
+    q0 = robot.joint_positions("left")
+    assert executor._weigh("left", "lift_off")
+    assert executor._weigh("left", "lift")
+    first, turned = executor.log.weighings
+    assert not first["located"] and turned["located"] and turned["tilt"]
+    T_world_object = executor.tool_pose("left") @ T_tool_object
+    com = T_world_object[:3, :3] @ executor.object_load().center_of_mass + T_world_object[:3, 3]
+    assert np.linalg.norm(com - world.scene.object_inertial_pose()[:3, 3]) < 0.01
+    assert np.max(np.abs(robot.joint_positions("left") - q0)) < 0.01
+    assert robot.vacuum_holding and world.vacuum_drops == 0
+    assert not executor._weigh("left", "lift")  # located: the lift adds nothing more
+
+
 def test_the_rest_of_a_plan_is_checked_against_the_seal_with_the_weighed_load(holding):
     """The box weighed after the lift; a carry that turns the cup's axis sideways would overload
     a seal of a third of the default's pull-off (the box's weight as shear, its centre 10 cm off
@@ -268,6 +322,11 @@ def test_the_rest_of_a_plan_is_checked_against_the_seal_with_the_weighed_load(ho
 
     assert "seal would be overloaded" in executor.overload(carry(q_side), plan)
     assert executor.overload(carry(q_down), plan) == ""
+    # Statically, the sideways carry uses 0.9 of that seal (no safety factor), the one down 0.4:
+    # the first goes slowly (past `slow_carry_load`, 0.5), the second at the robot's speed.
+    slow = executor.config.heavy_carry_speed
+    assert executor._carry_scale("left", True, carry(q_side)[0].path) == slow
+    assert executor._carry_scale("left", True, carry(q_down)[0].path) is None
     # Without the object the same carry is no load; with the check off, nothing is weighed.
     assert (
         executor.overload([Step("move", "left", "transfer", np.array([q, q_side]), False)], plan)

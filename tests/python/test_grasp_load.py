@@ -114,3 +114,42 @@ def _box_view():
     T_camera = look_at(np.array([0.3, 0.0, table + 0.6]), T_box[:3, 3])
     depth, ids = raster.render(camera, T_camera, [box, floor], np.stack([T_box, T_floor]))
     return depth, ids == 0, camera, T_camera, table
+
+
+@pytest.mark.parametrize("fallback", [1.2, 1.5])
+def test_a_weighed_load_is_planned_with_the_margin_then_a_reduced_one_then_unchecked(fallback):
+    """The pipeline's plans from the hand with a load the wrist weighed: the planner's safety
+    factor (1.5) first, then `fallback_safety_factor` (the mass it tells the planner scaled so
+    that every share of the seal's capacity is the one with that factor), then the load
+    unchecked. A fallback factor not below the planner's has no tier of its own."""
+    from types import SimpleNamespace
+
+    from cplace.pipeline import ExecutionConfig, PipelineConfig, ProposedPipeline
+
+    model = cplace.ObjectModel.from_view(*_box_view())
+    config = PipelineConfig(execution=ExecutionConfig(fallback_safety_factor=fallback))
+    pipeline = ProposedPipeline(config)
+    load = cplace.ObjectLoad(mass=1.2, center_of_mass=(0.0, 0.01, 0.02))
+    tiers = list(pipeline._beliefs(model, SimpleNamespace(object_load=lambda: load), "from"))
+    kinds = [kind for _, kind in tiers]
+    expected = ["from", "from, reduced margin", "from, load unchecked"]
+    assert kinds == (expected if fallback < 1.5 else [expected[0], expected[2]])
+    seal = config.planning.seal
+    cup = tool_at((0.6, 0.0, -0.8), (0.0, 1.0, 0.0), (0.5, 0.0, 1.0))
+    com = (0.5, 0.03, 0.93)
+    for belief, kind in tiers[:-1]:
+        factor = fallback if kind.endswith("reduced margin") else seal.safety_factor
+        reference = with_factor(seal, factor)
+        np.testing.assert_allclose(belief.load.center_of_mass, load.center_of_mass)
+        assert cplace.seal_utilization(
+            cplace.grasp_load(cup, com, belief.load.mass), seal
+        ) == pytest.approx(cplace.seal_utilization(cplace.grasp_load(cup, com, 1.2), reference))
+    unchecked = tiers[-1][0]
+    assert unchecked is model  # S | U as it is, no load
+
+
+def with_factor(seal, factor):
+    return cplace.SealCapacity(
+        holding_force=seal.holding_force, shear_coefficient=seal.shear_coefficient,
+        moment_capacity=seal.moment_capacity, safety_factor=factor,
+    )  # fmt: skip

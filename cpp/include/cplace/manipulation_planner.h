@@ -101,6 +101,11 @@ struct PlannerParams {
   /// keeps the object's weight (PlanningObject::load) within them.
   SealCapacity seal;
   GripCapacity grip;
+  /// A carried path's load is checked at its waypoints and between them, at most this far
+  /// apart in any joint (radians): the arm moves linearly in joint space between waypoints, and
+  /// between two far-apart roadmap nodes the tool can turn the object far past what both ends
+  /// bear.
+  double load_check_step = 0.05;
 
   void validate() const;
 };

@@ -66,9 +66,9 @@ class OraclePipeline(Pipeline):
         result.model_history[-1] = (result.model_history[-1][0], result.first_model)
         return model, executor
 
-    def planning_object(self, model, executor=None):
+    def planning_object(self, model, executor=None, safety_factor=None):
         # Every plan, the first included, carries the true load.
-        return super().planning_object(model, executor or self._executor)
+        return super().planning_object(model, executor or self._executor, safety_factor)
 
     def _beliefs(self, model, executor, kind: str):
         yield self.planning_object(model, executor), kind  # never the load unchecked

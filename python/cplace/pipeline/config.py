@@ -125,14 +125,31 @@ class ExecutionConfig:
     # weighed, is slow too.
     heavy_load: float = 8.0  # newtons
     heavy_carry_speed: float = 0.2  # fraction of the joint velocity limits
+    # A carry on the vacuum whose weighed load would use more than this share of the seal's
+    # capacity somewhere on the path (statically, the data sheet's: no safety factor) goes at
+    # `heavy_carry_speed` too: at speed, the arm's accelerations and the bellows' swing added up
+    # to 1.05 of the capacity on a carry of the mustard bottle whose static share was 0.63.
+    slow_carry_load: float = 0.5
     # The wrist weighs the object (WristLoadEstimator) with the arm still after the lift and at
     # each viewpoint: it waits this long for the arm and the bellows to settle, then averages
     # this many readings one physics step apart. The rest of the plan is re-checked against the
     # seal and the grip with what it measured, and re-planned when they would be overloaded.
     weigh_settle_time: float = 0.3  # seconds
     weigh_samples: int = 8
+    # Readings at one orientation give the centre of mass's line along gravity, not its height
+    # on it (the viewpoints turn the object about the vertical only): after the lift the tool
+    # turns by this much about a horizontal axis, weighs again and turns back (degrees; more
+    # than load.MIN_SPREAD_DEG locates the point; 0: no turn, the point nearest S | U's
+    # centroid).
+    weigh_tilt_deg: float = 25.0
     # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
     weigh_load: bool = True
+    # When no plan bears the weighed load with the planner's safety factor (the seal's, 1.5 by
+    # default), plans are tried with this one before the load goes unchecked: the static share
+    # of the capacity it allows (1 / factor) is carried slowly (`slow_carry_load`), which leaves
+    # the arm's accelerations small. Not below 1 (the data sheet); at or above the planner's
+    # factor, no such tier.
+    fallback_safety_factor: float = 1.2
     # The lift-off and the lift of an object on the vacuum are guarded by the wrist: past this
     # share of the seal's capacity (the planner's seal model without its safety factor), the
     # lift stops while the table still bears part of the object, the object is set back down
@@ -185,6 +202,20 @@ class ExecutionConfig:
         if not 1 <= self.weigh_samples <= 1000:
             raise ValueError(
                 f"execution.weigh_samples: expected 1 to 1000, got {self.weigh_samples}"
+            )
+        if not self.fallback_safety_factor >= 1:
+            raise ValueError(
+                f"execution.fallback_safety_factor: expected >= 1, got "
+                f"{self.fallback_safety_factor}"
+            )
+        if not self.slow_carry_load > 0:
+            raise ValueError(
+                f"execution.slow_carry_load: expected a share of the seal's capacity > 0 (or "
+                f"inf), got {self.slow_carry_load}"
+            )
+        if not 0 <= self.weigh_tilt_deg <= 45:
+            raise ValueError(
+                f"execution.weigh_tilt_deg: expected 0 to 45 degrees, got {self.weigh_tilt_deg}"
             )
         if not 0 < self.heavy_carry_speed <= 1:
             raise ValueError(

@@ -10,6 +10,7 @@ the held object, minus the robot's own body rendered at its measured joints and 
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Callable
@@ -22,7 +23,7 @@ from .. import _core
 from ..progress import log
 from .adaptation import AdaptationDecision, adapt_to_tracking, pose_error, shape_displacement
 from .config import ExecutionConfig
-from .load import GRAVITY, WristLoadEstimator
+from .load import GRAVITY, MIN_MASS, WristLoadEstimator, rotation_about
 from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
@@ -51,6 +52,18 @@ def straight_line(kinematics, arm: str, q0, distance: float, step: float = 0.002
     return path[1:] if len(path) else None
 
 
+def joint_states(path, max_step: float) -> np.ndarray:
+    """The states a joint path passes through as the arm follows it (linearly in joint space
+    between waypoints): its waypoints and, between them, states at most `max_step` radians apart
+    in each joint (the planner's `Search::bears_along`)."""
+    path = np.atleast_2d(np.asarray(path, dtype=np.float64))
+    out = [path[:1]]
+    for a, b in itertools.pairwise(path):
+        n = max(1, math.ceil(float(np.max(np.abs(b - a))) / max_step))
+        out.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
+    return np.concatenate(out)
+
+
 class ContactDetector:
     """A guard that senses contact with the wrist force/torque sensor during a slow straight
     move: the reading is averaged over the motion's first `ignore_time` seconds (the start-up
@@ -76,6 +89,15 @@ class ContactDetector:
         return self.sensed
 
 
+def data_sheet(seal) -> _core.SealCapacity:
+    """The seal's capacity as the cup's data sheet gives it: `seal` (`cplace.SealCapacity`)
+    with its safety factor set to 1."""
+    return _core.SealCapacity(
+        holding_force=seal.holding_force, shear_coefficient=seal.shear_coefficient,
+        moment_capacity=seal.moment_capacity, safety_factor=1.0,
+    )  # fmt: skip
+
+
 class SealGuard:
     """A guard on the lift of an object on the vacuum cup: the wrist's reading, less the
     gripper's own weight, is the load the object puts on the seal as it leaves the table (a
@@ -86,10 +108,7 @@ class SealGuard:
 
     def __init__(self, executor: Executor, arm: str, capacity, limit: float, samples: int = 3):
         self.executor, self.arm, self.limit, self.samples = executor, arm, float(limit), samples
-        self.capacity = _core.SealCapacity(
-            holding_force=capacity.holding_force, shear_coefficient=capacity.shear_coefficient,
-            moment_capacity=capacity.moment_capacity, safety_factor=1.0,
-        )  # fmt: skip
+        self.capacity = data_sheet(capacity)
         self.peak, self._over, self.tripped = 0.0, 0, False
 
     def __call__(self) -> bool:
@@ -103,6 +122,8 @@ class SealGuard:
 
 
 WEIGH_INTERVAL = 0.01  # seconds between the wrist readings averaged into one
+WEIGH_TILT_AXES = 8  # horizontal axes the tool may turn about to weigh at a second orientation
+WEIGH_TILT_STEP_DEG = 2.0  # the turn's steps (each one solved by the arm's IK), degrees
 
 
 @dataclass(frozen=True)
@@ -496,7 +517,7 @@ class Executor:
                 # As deep as the robot allows from here (the planner's rule): the insertion ends
                 # `insertion_clearance` before the first waypoint that would collide (ended at
                 # it, a top-held cup's tool touched the table: the arm lags by millimetres).
-                free = self._free_prefix(line, decision, carried)
+                free = self._free_prefix(line, decision.T_tool_object, carried)
                 if free < len(line):
                     back = self.planner.params.insertion_clearance / CORRECTION_STEP
                     free = max(0, free - math.ceil(back))
@@ -505,17 +526,17 @@ class Executor:
                     return None
                 reached = self.kinematics.tip_pose(arm, line[-1])[:3, 3] - target[:3, 3]
                 shortened = float(np.linalg.norm(reached))
-            elif self._free_prefix(line, decision, carried) < len(line):
+            elif self._free_prefix(line, decision.T_tool_object, carried) < len(line):
                 return None
             made[k] = replace(step, path=line)
             q_planned, q = step.path[-1], line[-1]
-        if self._free_prefix(correction.path, decision, True) < len(correction.path):
+        if self._free_prefix(correction.path, decision.T_tool_object, True) < len(correction.path):
             return None
         return correction.path[1:], made, shortened
 
-    def _free_prefix(self, path: np.ndarray, decision: AdaptationDecision, carried: bool) -> int:
+    def _free_prefix(self, path: np.ndarray, T_tool_object, carried: bool) -> int:
         """How many waypoints of the holding arm's `path` are collision-free from the start, the
-        other arm where it is: with the object (S | U) carried at the observed grasp, or (a
+        other arm where it is: with the object (S | U) carried at `T_tool_object`, or (a
         retreat after the release or the handoff) the robot against the cell and itself."""
         held = self.held
         other = "right" if held.arm == "left" else "left"
@@ -526,7 +547,7 @@ class Executor:
                 q_left, q_right = (q, q_other) if held.arm == "left" else (q_other, q)
                 if carried:
                     self.model.T_world_object = (
-                        self.kinematics.tip_pose(held.arm, q) @ decision.T_tool_object
+                        self.kinematics.tip_pose(held.arm, q) @ T_tool_object
                     )
                     hit = self.planner.colliding_pairs(q_left, q_right, self.model, held.arm)
                 else:
@@ -722,7 +743,8 @@ class Executor:
                 guard = self._lift_guard(arm, action.label)
                 self.robot.execute(
                     arm, action.path, on_frame=self._stream(action.carrying),
-                    speed_scale=self._carry_scale(arm, action.carrying), guard=guard,
+                    speed_scale=self._carry_scale(arm, action.carrying, action.path),
+                    guard=guard,
                 )  # fmt: skip
                 if guard is not None and guard.tripped:
                     return self._stop_lift(steps, i, guard)
@@ -817,15 +839,26 @@ class Executor:
         )
 
     def _weigh(self, arm: str, label: str) -> bool:
-        """After the first motion with the object in the cup (the lift) and at a viewpoint, the
-        arm still: a wrist reading for the load's estimate (the first gives the weight and the
-        line through the centre of mass, one at another orientation the point). Whether it
-        took one."""
+        """After the first motion with the object in the cup (the lift-off) and at a viewpoint,
+        the arm still: a wrist reading for the load's estimate (the first gives the weight and
+        the line through the centre of mass, one at another orientation the point); after the
+        lift, while the point is not located, one at a turn of the tool (_weigh_tilted).
+        Whether it took one."""
         held = self.held
         if held is None or not held.arm == arm == self.vacuum_arm:
             return False
+        if held.load is not None and label == "lift":
+            estimate = self.weigher.estimate()
+            return estimate is not None and not estimate.located and self._weigh_tilted(arm)
         if held.load is not None and label != "to_view":
             return False
+        self._read_wrist(arm)
+        held.load = self.load.mass * float(np.linalg.norm(GRAVITY))
+        return True
+
+    def _read_wrist(self, arm: str, tilt: str = "") -> None:
+        """One weighing with the arm still: the wrist's readings averaged into the estimator,
+        the load estimated again and logged (`tilt`: the turn it was taken at, if any)."""
         self.robot.wait(self.config.weigh_settle_time)
         readings = []
         for k in range(self.config.weigh_samples):
@@ -834,13 +867,84 @@ class Executor:
             readings.append(self.robot.wrist_wrench(arm))
         self.weigher.add(np.mean(readings, axis=0), self.tool_pose(arm))
         self.load, located = self._estimate_load()
-        held.load = self.load.mass * float(np.linalg.norm(GRAVITY))
         self.log.weighings.append(
             {"time": self.robot.time, "mass_kg": self.load.mass,
              "center_of_mass": [float(c) for c in self.load.center_of_mass],
-             "located": located}
+             "located": located, **({"tilt": tilt} if tilt else {})}
         )  # fmt: skip
-        return True
+
+    def _weigh_tilted(self, arm: str) -> bool:
+        """The readings at one orientation (the lift's) give the weight and the line along
+        gravity through the centre of mass, not the point on it: the tool turns by
+        `weigh_tilt_deg` about a horizontal axis through its origin (the cup's face), the wrist
+        weighs again and the tool turns back, and the two readings locate the point (issue 18).
+
+        Of eight horizontal axes, the turns are tried in the order of the seal's load they
+        would cause at worst (the centre anywhere on the line inside S | U; the cup's data
+        sheet, no safety factor), those above `lift_guard` not at all; the first whose path
+        the planner's model finds collision-free (S | U carried) is made, slowly and guarded as
+        the lift is. Whether it weighed at the turn."""
+        angle = math.radians(self.config.weigh_tilt_deg)
+        held, model = self.held, self.model
+        if angle <= 0 or self.planner is None or model is None or not model.num_conservative:
+            return False
+        estimate = self.weigher.estimate()
+        if estimate.mass < MIN_MASS:
+            return False
+        q0 = self._measured(arm)
+        T0 = self.kinematics.tip_pose(arm, q0)
+        T_held = T0 @ np.asarray(held.T_tool_object)
+        # The measured line (vertical, world frame) and where S | U bounds the centre on it.
+        com = (T0 @ np.append(estimate.com_tool, 1.0))[:3]
+        heights = (T_held[:3, :3] @ model.conservative_points().T + T_held[:3, 3:])[2]
+        ends = [com + np.array([0.0, 0.0, h - com[2]]) for h in (heights.min(), heights.max())]
+        capacity = data_sheet(self.planner.params.seal)
+        turns = []
+        for k in range(WEIGH_TILT_AXES):
+            phi = 2.0 * math.pi * k / WEIGH_TILT_AXES
+            axis = np.array([math.cos(phi), math.sin(phi), 0.0])
+            R = rotation_about(axis, angle)
+            T1 = T0.copy()
+            T1[:3, :3] = R @ T0[:3, :3]
+            worst = max(
+                _core.seal_utilization(
+                    _core.grasp_load(T1, T0[:3, 3] + R @ (p - T0[:3, 3]), estimate.mass),
+                    capacity,
+                )
+                for p in ends
+            )
+            if worst <= self.config.lift_guard:
+                turns.append((worst, k, axis))
+        for _, k, axis in sorted(turns, key=lambda t: t[:2]):
+            path = self._turn_path(arm, q0, axis, angle)
+            if path is None or self._free_prefix(path, held.T_tool_object, True) < len(path):
+                continue
+            guard = SealGuard(self, arm, self.planner.params.seal, self.config.lift_guard)
+            scale = self.config.heavy_carry_speed
+            self.robot.execute(arm, path[1:], on_frame=self._stream(True),
+                               speed_scale=scale, guard=guard)  # fmt: skip
+            if not guard.tripped:
+                self._read_wrist(arm, tilt=f"{self.config.weigh_tilt_deg:g} deg about axis {k}")
+            back = np.vstack([self._measured(arm), path[::-1]])
+            self.robot.execute(arm, back[1:], on_frame=self._stream(True), speed_scale=scale)
+            return not guard.tripped
+        return False
+
+    def _turn_path(self, arm: str, q0, axis, angle: float) -> np.ndarray | None:
+        """Joint waypoints from `q0` turning the tool in place by `angle` (radians) about the
+        world `axis` through its origin, in steps of at most `WEIGH_TILT_STEP_DEG` (q0 first);
+        None when the arm cannot follow."""
+        T0 = self.kinematics.tip_pose(arm, q0)
+        n = max(1, math.ceil(math.degrees(abs(angle)) / WEIGH_TILT_STEP_DEG))
+        path = [np.asarray(q0, dtype=np.float64)]
+        for i in range(1, n + 1):
+            T = T0.copy()
+            T[:3, :3] = rotation_about(axis, angle * i / n) @ T0[:3, :3]
+            step = self.kinematics.cartesian_path(arm, path[-1], T, CORRECTION_STEP)
+            if not len(step):
+                return None
+            path.append(step[-1])
+        return np.array(path)
 
     def _estimate_load(self):
         """The load from the wrist's readings with the current grasp (`cplace.ObjectLoad`,
@@ -872,7 +976,6 @@ class Executor:
         load, planner = self.object_load(), self.planner
         if load is None or planner is None:
             return ""
-        params = planner.params
         T_tool_object = {self.vacuum_arm: np.asarray(self.held.T_tool_object)}
         worst = (0.0, "", "")
         for step in steps:
@@ -882,16 +985,8 @@ class Executor:
             if step.type not in ("move", "insert") or not step.carrying or T_held is None:
                 continue
             seal = step.arm == self.vacuum_arm
-            for q in step.path:
-                T_tool = self.kinematics.tip_pose(step.arm, q)
-                com = (T_tool @ T_held @ np.append(load.center_of_mass, 1.0))[:3]
-                w = _core.grasp_load(T_tool, com, load.mass)
-                used = (
-                    _core.seal_utilization(w, params.seal)
-                    if seal
-                    else _core.grip_utilization(w, params.grip)
-                )
-                worst = max(worst, (used, "seal" if seal else "grip", step.label))
+            used = self.path_utilization(step.arm, step.path, T_held, load)
+            worst = max(worst, (used, "seal" if seal else "grip", step.label))
         used, what, where = worst
         self.log.load_checks.append({"time": self.robot.time, "utilization": used,
                                      "gripper": what, "action": where})  # fmt: skip
@@ -902,13 +997,41 @@ class Executor:
             f"{load.mass:.2f} kg weighed"
         )
 
-    def _carry_scale(self, arm: str, carrying: bool) -> float | None:
-        """On the vacuum, a load not weighed yet (the lift) and a heavy load are carried slowly;
-        otherwise the robot's own speed."""
+    def path_utilization(self, arm: str, path, T_tool_object, load, capacity=None) -> float:
+        """The highest share of its gripper's capacity (the seal's on the vacuum arm, the grip's
+        on the other) that `load` (`cplace.ObjectLoad`, object frame) held at `T_tool_object`
+        uses at the states `arm` passes through along `path` (`joint_states`); `capacity`: the
+        planner's (its safety factor included) unless given."""
+        params = self.planner.params
+        seal = arm == self.vacuum_arm
+        if capacity is None:
+            capacity = params.seal if seal else params.grip
+        utilization = _core.seal_utilization if seal else _core.grip_utilization
+        worst = 0.0
+        for q in joint_states(path, params.load_check_step):
+            T_tool = self.kinematics.tip_pose(arm, q)
+            com = T_tool[:3, :3] @ (T_tool_object[:3, :3] @ load.center_of_mass)
+            com += T_tool[:3, :3] @ T_tool_object[:3, 3] + T_tool[:3, 3]
+            worst = max(worst, utilization(_core.grasp_load(T_tool, com, load.mass), capacity))
+        return worst
+
+    def _carry_scale(self, arm: str, carrying: bool, path=None) -> float | None:
+        """On the vacuum, a load not weighed yet (the lift), a heavy load and one that `path`
+        would load the seal with past `slow_carry_load` of its capacity (the data sheet's,
+        statically: the carry's accelerations add to it) are carried slowly; otherwise the
+        robot's own speed."""
         held = self.held
         if carrying and held is not None and held.arm == arm == self.vacuum_arm:
             if held.load is None or self.heavy():
                 return self.config.heavy_carry_speed
+            load = self.object_load()
+            if path is not None and load is not None and self.planner is not None:
+                T_held = np.asarray(held.T_tool_object)
+                capacity = data_sheet(self.planner.params.seal)
+                if self.path_utilization(arm, path, T_held, load, capacity) > (
+                    self.config.slow_carry_load
+                ):
+                    return self.config.heavy_carry_speed
         return None
 
     def _press(self, arm: str) -> bool:

@@ -218,5 +218,11 @@ class WristLoadEstimator:
         return LoadEstimate(mass, com, n, located, residual)
 
 
+def rotation_about(axis, angle: float) -> np.ndarray:
+    """The 3x3 rotation by `angle` radians about the unit vector `axis` (Rodrigues)."""
+    k = _skew(np.asarray(axis, dtype=np.float64))
+    return np.eye(3) + math.sin(angle) * k + (1.0 - math.cos(angle)) * k @ k
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])

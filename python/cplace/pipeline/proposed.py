@@ -334,24 +334,37 @@ class Pipeline:
             tools["task"] = tools["task"].with_orientation(orientation)
         return RunContext(model=model, executor=executor, **tools)
 
-    def planning_object(self, model, executor: Executor | None = None):
+    def planning_object(
+        self, model, executor: Executor | None = None, safety_factor: float | None = None
+    ):
         """What the planner is told the object is: the model (S and S | U), or S alone when
         the method believes S is the whole object; with the load the executor's wrist weighed
-        (before the lift the load is unknown, and the seal's and the grip's loads unchecked)."""
+        (before the lift the load is unknown, and the seal's and the grip's loads unchecked).
+        `safety_factor`: the load checked with this factor in place of the planner's seal's
+        (the shares of the seal's and the grip's capacities are linear in the mass: the mass
+        told to the planner is the weighed one times this factor over the planner's)."""
         load = executor.object_load() if executor is not None else None
         if self.method.conservative and load is None:
             return model
         planned = _core.PlanningObject.from_model(model, conservative=self.method.conservative)
         if load is not None:
+            if safety_factor is not None:
+                scale = safety_factor / self.config.planning.seal.safety_factor
+                load = _core.ObjectLoad(mass=load.mass * scale, center_of_mass=load.center_of_mass)
             planned.load = load
         return planned
 
     def _beliefs(self, model, executor: Executor, kind: str):
         """(planning object, plan-call kind) to plan with in turn: with the load the wrist
-        weighed, then, when that found nothing, without it (no plan bears the load: the best the
-        robot has is one that ignores it, no worse than not weighing)."""
+        weighed; when that found nothing, with it at the seal's and the grip's reduced safety
+        factor (`ExecutionConfig.fallback_safety_factor`; such carries go slowly, see
+        `slow_carry_load`); then without it (no plan bears the load: the best the robot has is
+        one that ignores it, no worse than not weighing)."""
         yield self.planning_object(model, executor), kind
         if executor.object_load() is not None:
+            factor = self.config.execution.fallback_safety_factor
+            if factor < self.config.planning.seal.safety_factor:
+                yield self.planning_object(model, executor, factor), kind + ", reduced margin"
             yield self.planning_object(model), kind + ", load unchecked"
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
@@ -732,8 +745,8 @@ class Pipeline:
                     start = report.actions_done
                     continue
                 if not planned.solved and executor.object_load() is not None:
-                    # No plan bears the weighed load: plan as if it were unknown (no worse
-                    # than not weighing).
+                    # No plan bears the weighed load: with the reduced margin, then as if it
+                    # were unknown (no worse than not weighing).
                     planned = self._replan_from_hand(run, result, weighed=False)
                 if not planned.solved and getattr(report.decision, "kind", "") == "correct":
                     # No plan from the tracked pose: the plan goes on from where it stopped, as
@@ -793,10 +806,13 @@ class Pipeline:
 
     def _replan_from_hand(self, run: RunContext, result, weighed: bool):
         """A plan from the hand from the pose tracking observed (the executor moved the model
-        there), with the load the wrist weighed (`weighed`) or with it unchecked."""
+        there), with the load the wrist weighed (`weighed`) or else with the fallbacks of
+        `_beliefs` (the reduced margin, then the load unchecked)."""
         model, executor = run.model, run.executor
         held = executor.held
         u = self.method.conservative
+        beliefs = list(self._beliefs(model, executor, "re-plan"))
+        planned = None
         with self._stage(result, "planning"):
             fingers = (
                 run.finger_sampler.sample(model, u, self.seed)
@@ -806,11 +822,14 @@ class Pipeline:
             targets = self._for_the_load(
                 run.placements.generate(model, run.task, u), executor, held.grasp
             )
-            planned = run.planner.plan_holding(
-                self.planning_object(model, executor if weighed else None),
-                held.grasp, fingers, targets, *self._q(executor.robot), u,
-            )  # fmt: skip
-        self._record(result, "re-plan" if weighed else "re-plan, load unchecked", planned)
+        for belief, kind in beliefs[:1] if weighed else beliefs[1:] or beliefs:
+            with self._stage(result, "planning"):
+                planned = run.planner.plan_holding(
+                    belief, held.grasp, fingers, targets, *self._q(executor.robot), u
+                )
+            self._record(result, kind, planned)
+            if planned.solved:
+                break
         return planned
 
     def _replan_with_load(self, run: RunContext, result, plan, actions_done: int):
