@@ -265,8 +265,9 @@ def test_after_the_lift_the_tool_turns_weighs_and_turns_back_to_locate_the_centr
     the line along gravity through its centre of mass, not the point (its height on the line is
     the model's centroid's). After the lift the tool turns, the wrist weighs again and the tool
     turns back: the two readings put the centre within 1 cm of the truth, the arm is back where
-    it was and the seal holds. With the turn off, the line only. (The model is the first
-    view's: the turn is checked with it carried, as the pipeline's.)"""
+    it was and the seal holds. With the turn off, or for a load that is not heavy, the line
+    only. (The box counts as heavy here; the model is the first view's: the turn is checked
+    with it carried, as the pipeline's.)"""
     world, robot, kinematics = holding
     model = model_from_the_table(world)
     T_tool_object = np.linalg.inv(kinematics.tip_pose("left", robot.joint_positions("left")))
@@ -277,12 +278,14 @@ def test_after_the_lift_the_tool_turns_weighs_and_turns_back_to_locate_the_centr
         cplace.PlannerParams(roadmap_nodes=20),
         robot.environment(with_opening=False),
     )
-    off = Executor(robot, kinematics, model, ExecutionConfig(weigh_tilt_deg=0.0))
-    off.held, off.planner = Held("left", None, T_tool_object), planner
-    assert off._weigh("left", "lift_off") and not off._weigh("left", "lift")
-    assert [w["located"] for w in off.log.weighings] == [False]
+    heavy = 2.0  # newtons: the box weighs about 4
+    for config in (ExecutionConfig(weigh_tilt_deg=0.0, heavy_load=heavy), ExecutionConfig()):
+        off = Executor(robot, kinematics, model, config)
+        off.held, off.planner = Held("left", None, T_tool_object), planner
+        assert off._weigh("left", "lift_off") and not off._weigh("left", "lift")
+        assert [w["located"] for w in off.log.weighings] == [False]
 
-    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor = Executor(robot, kinematics, model, ExecutionConfig(heavy_load=heavy))
     executor.held, executor.planner = Held("left", None, T_tool_object), planner
     q0 = robot.joint_positions("left")
     assert executor._weigh("left", "lift_off")

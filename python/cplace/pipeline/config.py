@@ -137,10 +137,12 @@ class ExecutionConfig:
     weigh_settle_time: float = 0.3  # seconds
     weigh_samples: int = 8
     # Readings at one orientation give the centre of mass's line along gravity, not its height
-    # on it (the viewpoints turn the object about the vertical only): after the lift the tool
-    # turns by this much about a horizontal axis, weighs again and turns back (degrees; more
-    # than load.MIN_SPREAD_DEG locates the point; 0: no turn, the point nearest S | U's
-    # centroid).
+    # on it (the viewpoints turn the object about the vertical only): after the lift of a heavy
+    # load (`heavy_load`) the tool turns by this much about a horizontal axis, weighs again and
+    # turns back (degrees; more than load.MIN_SPREAD_DEG locates the point; 0: no turn, the
+    # point nearest S | U's centroid). Lighter loads are not turned: the turn's frames updated
+    # the model of the cracker box 20 times instead of 3 in one trial, whose S then fit no
+    # placement, and their seal has margin wherever the centre lies.
     weigh_tilt_deg: float = 25.0
     # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
     weigh_load: bool = True

@@ -842,14 +842,16 @@ class Executor:
         """After the first motion with the object in the cup (the lift-off) and at a viewpoint,
         the arm still: a wrist reading for the load's estimate (the first gives the weight and
         the line through the centre of mass, one at another orientation the point); after the
-        lift, while the point is not located, one at a turn of the tool (_weigh_tilted).
-        Whether it took one."""
+        lift, while the point is not located and the load is heavy (`heavy_load`: the seal's
+        margin is small, and where the centre lies decides what it bears), one at a turn of the
+        tool (_weigh_tilted). Whether it took one."""
         held = self.held
         if held is None or not held.arm == arm == self.vacuum_arm:
             return False
         if held.load is not None and label == "lift":
             estimate = self.weigher.estimate()
-            return estimate is not None and not estimate.located and self._weigh_tilted(arm)
+            located = estimate is None or estimate.located
+            return not located and self.heavy() and self._weigh_tilted(arm)
         if held.load is not None and label != "to_view":
             return False
         self._read_wrist(arm)
