@@ -851,7 +851,7 @@ class Executor:
         if held.load is not None and label == "lift":
             estimate = self.weigher.estimate()
             located = estimate is None or estimate.located
-            return not located and self.heavy() and self._weigh_tilted(arm)
+            return not located and self.heavy() and self._weigh_tilted(arm, estimate)
         if held.load is not None and label != "to_view":
             return False
         self._read_wrist(arm)
@@ -875,7 +875,7 @@ class Executor:
              "located": located, **({"tilt": tilt} if tilt else {})}
         )  # fmt: skip
 
-    def _weigh_tilted(self, arm: str) -> bool:
+    def _weigh_tilted(self, arm: str, estimate) -> bool:
         """The readings at one orientation (the lift's) give the weight and the line along
         gravity through the centre of mass, not the point on it: the tool turns by
         `weigh_tilt_deg` about a horizontal axis through its origin (the cup's face), the wrist
@@ -890,8 +890,7 @@ class Executor:
         held, model = self.held, self.model
         if angle <= 0 or self.planner is None or model is None or not model.num_conservative:
             return False
-        estimate = self.weigher.estimate()
-        if estimate.mass < MIN_MASS:
+        if estimate.mass < MIN_MASS:  # `estimate`: the weigher's, from the readings so far
             return False
         q0 = self._measured(arm)
         T0 = self.kinematics.tip_pose(arm, q0)
@@ -1012,8 +1011,7 @@ class Executor:
         worst = 0.0
         for q in joint_states(path, params.load_check_step):
             T_tool = self.kinematics.tip_pose(arm, q)
-            com = T_tool[:3, :3] @ (T_tool_object[:3, :3] @ load.center_of_mass)
-            com += T_tool[:3, :3] @ T_tool_object[:3, 3] + T_tool[:3, 3]
+            com = (T_tool @ T_tool_object @ np.append(load.center_of_mass, 1.0))[:3]
             worst = max(worst, utilization(_core.grasp_load(T_tool, com, load.mass), capacity))
         return worst
 

@@ -581,9 +581,7 @@ class Pipeline:
             result.finger_grasps = list(fingers)
         planned = None
         candidates = list(self._beliefs(model, run.executor, "from the hand"))
-        if weighed is not None:
-            candidates = candidates[:1] if weighed else candidates[1:]
-        for belief, kind in candidates:
+        for belief, kind in self._tiers(candidates, weighed):
             with self._stage(result, "planning"):
                 planned = run.planner.plan_holding(
                     belief, held_grasp, fingers, targets, *self._q(robot), u
@@ -804,6 +802,14 @@ class Pipeline:
             return False
         return self._sense_and_place(run, executor.robot, held.grasp, result, for_the_load=True)
 
+    @staticmethod
+    def _tiers(beliefs: list, weighed: bool | None) -> list:
+        """Of `_beliefs`' list: all (`weighed` None), the weighed load's alone (True) or its
+        fallbacks (False; the one belief when nothing was weighed)."""
+        if weighed is None:
+            return beliefs
+        return beliefs[:1] if weighed else beliefs[1:] or beliefs
+
     def _replan_from_hand(self, run: RunContext, result, weighed: bool):
         """A plan from the hand from the pose tracking observed (the executor moved the model
         there), with the load the wrist weighed (`weighed`) or else with the fallbacks of
@@ -822,7 +828,7 @@ class Pipeline:
             targets = self._for_the_load(
                 run.placements.generate(model, run.task, u), executor, held.grasp
             )
-        for belief, kind in beliefs[:1] if weighed else beliefs[1:] or beliefs:
+        for belief, kind in self._tiers(beliefs, weighed):
             with self._stage(result, "planning"):
                 planned = run.planner.plan_holding(
                     belief, held.grasp, fingers, targets, *self._q(executor.robot), u
