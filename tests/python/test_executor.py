@@ -37,15 +37,16 @@ def test_paths_are_cut_at_sharp_corners_only():
 
 
 @contextmanager
-def box_in_the_cup(**mount):
+def box_in_the_cup(scene=None, **mount):
     """The left arm holding the cracker box 10 cm above the table by the top face; the camera's
-    view of the box on the table before the pick in `world.first_view`. `mount`: the camera's
-    position and target instead of the front-48 mount's."""
+    view of the box on the table before the pick in `world.first_view`. `scene`: SceneConfig
+    fields to change; `mount`: the camera's position and target instead of the front-48
+    mount's."""
     # From the front-48 mount at 320 x 240 the held box shows its side; the 80 x 60 default of
     # these tests would show it as a few pixels beside the cup.
     camera = {**SENSOR_PRESETS["front-48"], "width": 320, "height": 240, **mount}
     camera["noise"] = {"enabled": False}
-    with World(upright("cracker_box", [0.47, 0.33], camera=camera)) as world:
+    with World(upright("cracker_box", [0.47, 0.33], scene=scene, camera=camera)) as world:
         robot = SimulatedRobot(world)
         kinematics = cplace.RobotModel.from_urdf(robot.urdf_path())
         world.picked_from = world.judge.object_pose()
@@ -486,13 +487,14 @@ def model_turned_in_the_cup(world, kinematics):
 
 @pytest.mark.parametrize("retry", [True, False])
 def test_a_corrected_insertion_that_meets_the_rim_backs_out_and_goes_by_the_grippers_grasp(retry):
-    """The box held over the opening, its long side along the opening's (1 cm to spare a side),
+    """The box held over the opening, its long side along the opening's (1.5 cm to spare a side:
+    the model's S | U, larger than the box by a few millimetres, fits with less than 1 cm),
     is lowered 12 cm into it. Before that, a wrong fit (a stand-in for the tracker's, which this
     set-up has not) puts the box 2.5 cm to the side of where it is, and the correction moves it
     by that much: the box meets the rim. The wrist feels it and the tool lets go of the contact
     at once (the seal holds); then it backs out and inserts again by the gripper's grasp, which
     goes in. Released at the contact instead (`retry_insertion` off), the box stays out."""
-    with box_in_the_cup() as (world, robot, kinematics):
+    with box_in_the_cup(scene={"opening_tolerance": 0.03}) as (world, robot, kinematics):
         model, grasp = model_turned_in_the_cup(world, kinematics)
         config = ExecutionConfig(retry_insertion=retry)
         executor = Executor(robot, kinematics, model, config)

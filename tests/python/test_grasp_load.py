@@ -116,12 +116,13 @@ def _box_view():
     return depth, ids == 0, camera, T_camera, table
 
 
-@pytest.mark.parametrize("fallback", [1.2, 1.5])
-def test_a_weighed_load_is_planned_with_the_margin_then_a_reduced_one_then_unchecked(fallback):
+@pytest.mark.parametrize("fallback", [1.0, 1.2, 1.5])
+def test_a_weighed_load_is_planned_with_the_margin_then_a_reduced_one_then_none(fallback):
     """The pipeline's plans from the hand with a load the wrist weighed: the planner's safety
     factor (1.5) first, then `fallback_safety_factor` (the mass it tells the planner scaled so
-    that every share of the seal's capacity is the one with that factor), then the load
-    unchecked. A fallback factor not below the planner's has no tier of its own."""
+    that every share of the seal's capacity is the one with that factor), then the rated
+    capacity (factor 1); never the load unchecked. A factor not below the one before it has no
+    tier of its own."""
     from types import SimpleNamespace
 
     from cplace.pipeline import ExecutionConfig, PipelineConfig, ProposedPipeline
@@ -132,20 +133,23 @@ def test_a_weighed_load_is_planned_with_the_margin_then_a_reduced_one_then_unche
     load = cplace.ObjectLoad(mass=1.2, center_of_mass=(0.0, 0.01, 0.02))
     tiers = list(pipeline._beliefs(model, SimpleNamespace(object_load=lambda: load), "from"))
     kinds = [kind for _, kind in tiers]
-    expected = ["from", "from, reduced margin", "from, load unchecked"]
-    assert kinds == (expected if fallback < 1.5 else [expected[0], expected[2]])
+    expected = {
+        1.0: ["from", "from, reduced margin"],
+        1.2: ["from", "from, reduced margin", "from, no margin"],
+        1.5: ["from", "from, no margin"],
+    }[fallback]
+    assert kinds == expected
     seal = config.planning.seal
     cup = tool_at((0.6, 0.0, -0.8), (0.0, 1.0, 0.0), (0.5, 0.0, 1.0))
     com = (0.5, 0.03, 0.93)
-    for belief, kind in tiers[:-1]:
-        factor = fallback if kind.endswith("reduced margin") else seal.safety_factor
-        reference = with_factor(seal, factor)
+    factors = {"from": seal.safety_factor, "from, reduced margin": fallback,
+               "from, no margin": 1.0}  # fmt: skip
+    for belief, kind in tiers:
+        reference = with_factor(seal, factors[kind])
         np.testing.assert_allclose(belief.load.center_of_mass, load.center_of_mass)
         assert cplace.seal_utilization(
             cplace.grasp_load(cup, com, belief.load.mass), seal
         ) == pytest.approx(cplace.seal_utilization(cplace.grasp_load(cup, com, 1.2), reference))
-    unchecked = tiers[-1][0]
-    assert unchecked is model  # S | U as it is, no load
 
 
 def with_factor(seal, factor):

@@ -161,7 +161,7 @@ def test_a_bottle_the_cup_cannot_carry_to_its_placement_is_sensed_and_handed_to_
     assert calls[:3] == [("over S u U", "solved"), ("re-plan", "no_solution"),
                          ("re-grasp", "no_solution")], calls  # fmt: skip
     assert record.sensing_actions >= 1 and ("from the hand", "solved") in calls
-    assert not any(kind.endswith("load unchecked") for kind, _ in calls), calls
+    assert not any(kind.endswith("margin") for kind, _ in calls), calls
     assert record.mode == "sense-hoff-place"
     assert any(
         a.type == "handoff" for plan, done in result.executed_plans for a in plan.actions[:done]

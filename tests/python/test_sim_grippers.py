@@ -15,12 +15,17 @@ DOWN = np.diag([1.0, -1.0, -1.0])  # tool z pointing down
 ACROSS = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 
 
-def upright(name, xy, mass=None, **extra):
+def upright(name, xy, mass=None, scene=None, **extra):
     return from_dict(
         WorldConfig,
         {
             "object": {"name": name, "mass": mass},
-            "scene": {"resting_face_normal": [0, 0, -1], "initial_yaw_deg": 0.0, "initial_xy": xy},
+            "scene": {
+                "resting_face_normal": [0, 0, -1],
+                "initial_yaw_deg": 0.0,
+                "initial_xy": xy,
+                **(scene or {}),
+            },
             "camera": {"width": 80, "height": 60, "noise": {"enabled": False}},
             **extra,
         },
@@ -312,3 +317,29 @@ def test_the_bellows_hold_a_light_small_object_through_the_lift_and_a_carry():
         moved = np.linalg.inv(world.tool_pose("left")) @ world.judge.object_pose()
         error, angle = pose_error(moved, T_tool_object)
         assert error < 0.003 and angle < np.radians(3), (error, np.degrees(angle))
+
+
+def test_a_short_move_accelerates_no_harder_than_a_long_one():
+    # A lift-off of a few millimetres ramped up and down within its own few milliseconds took a
+    # 1.1 kg bottle at 60 m/s^2: the inertia alone overloaded the seal. Every run of a path
+    # reaches its speed at the same acceleration (a triangular profile when it is too short).
+    config = upright("sugar_box", [0.45, -0.2])
+    with World(config) as world:
+        _, _, vmax = world.robot.model.limits("left")
+        bound = vmax * config.speed_scale / config.acceleration_time
+        dt = config.time_step
+        for rise in (0.004, 0.015, 0.3):
+            T = world.tool_pose("left")
+            T[2, 3] += rise
+            path = world.cartesian_path("left", T, step=0.002)
+            targets = [world.motion.targets["left"].copy()]  # where the move starts
+
+            def record(targets=targets):
+                targets.append(world.motion.targets["left"].copy())
+                return False
+
+            world.execute("left", path, guard=record)
+            q = np.vstack([targets[0], *targets, targets[-1]])  # at rest before and after
+            acceleration = np.abs(np.diff(q, 2, axis=0)) / dt**2
+            assert np.max(acceleration / bound) <= 1.05, rise
+            assert np.allclose(targets[-1], path[-1])  # and it still gets there

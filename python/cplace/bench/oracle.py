@@ -71,7 +71,7 @@ class OraclePipeline(Pipeline):
         return super().planning_object(model, executor or self._executor, safety_factor)
 
     def _beliefs(self, model, executor, kind: str):
-        yield self.planning_object(model, executor), kind  # never the load unchecked
+        yield self.planning_object(model, executor), kind  # the true load: no fallback margins
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         run = self._begin(robot, on_frame, kinematics, result)

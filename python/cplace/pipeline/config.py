@@ -147,10 +147,10 @@ class ExecutionConfig:
     # Off: what the wrist weighs is logged but reaches neither the planner nor the re-check.
     weigh_load: bool = True
     # When no plan bears the weighed load with the planner's safety factor (the seal's, 1.5 by
-    # default), plans are tried with this one before the load goes unchecked: the static share
-    # of the capacity it allows (1 / factor) is carried slowly (`slow_carry_load`), which leaves
-    # the arm's accelerations small. Not below 1 (the data sheet); at or above the planner's
-    # factor, no such tier.
+    # default), plans are tried with this one, then with none (1, the data sheet; never with
+    # the load unchecked): the static share of the capacity it allows (1 / factor) is carried
+    # slowly (`slow_carry_load`), which leaves the arm's accelerations small. Not below 1; at
+    # or above the planner's factor, no such tier.
     fallback_safety_factor: float = 1.2
     # The lift-off and the lift of an object on the vacuum are guarded by the wrist: past this
     # share of the seal's capacity (the planner's seal model without its safety factor), the
