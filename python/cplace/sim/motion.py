@@ -177,8 +177,8 @@ class Motion:
             return False
         # The rate along the nominal times rises to `peak` and falls back at 1 / accel per
         # second: full speed in `accel` seconds, a triangular profile for a run too short to
-        # reach it (the same acceleration: a 15 mm lift-off ramped in its own 10 ms took a
-        # 1.1 kg bottle at 60 m/s^2, and the inertia alone overloaded the seal).
+        # reach it (the same acceleration: ramped within its own 20 ms, a 15 mm lift-off pulled
+        # on the cup with up to 32 N from a 1.1 kg bottle the table still mostly bore).
         accel = self._config.acceleration_time
         peak = min(1.0, math.sqrt(total / accel))
         ramp = peak * accel
