@@ -170,10 +170,12 @@ def test_a_bottle_the_cup_cannot_carry_to_its_placement_is_sensed_and_handed_to_
 
 def test_a_lift_the_wrist_stops_before_sensing_is_grasped_again_where_the_seal_bears_more():
     # The bleach bottle standing by the narrow opening: no placement of S | U fits, so the cup
-    # picks it over S before sensing, on its sloping shoulder. The wrist stops the lift-off past
-    # the seal's capacity and sets the bottle down; the pick over S is planned again with the
-    # grasps whose seal the model says bears the weight better, best first, and each lift the
-    # seal would not bear is stopped in turn: the bottle is never dropped.
+    # picks it over S before sensing, on its sloping shoulder. The wrist stops the lift past the
+    # seal's capacity and sets the bottle down (lowered until the table takes its weight: it
+    # hangs tilted on the bellows, and lowered all the way its low edge levered the seal open);
+    # the pick over S is planned again with the grasps whose seal the model says bears the
+    # weight better, best first, and each lift the seal would not bear is stopped in turn: the
+    # bottle is never dropped.
     record, _ = run_trial(trial_config("bleach_cleanser", "narrow", 1))
     assert_safe(record)
     guards = record.execution["lift_guards"]

@@ -1113,11 +1113,15 @@ class Executor:
         return ExecutionReport("pick_failure", i, NO_SEAL, set_down=True)
 
     def _put_back(self, arm: str, down, approach, T_world_object=None) -> bool:
-        """The object on the vacuum lowered onto the table along the joint path `down` (slowly),
-        the vacuum off, the cup back along `approach` reversed (when given). The model's pose
-        becomes `T_world_object`, or the believed pose when it came down. Whether it was still
-        held when it came down (if not, nothing else moves)."""
-        self.robot.execute(arm, down, on_frame=self._stream(True),
+        """The object on the vacuum lowered onto the table along the joint path `down` (slowly,
+        until the wrist feels the table take its weight: a bottle that hung tilted on the
+        bellows met the table with its low edge first, and lowered on to where the cup had
+        taken it, it levered the seal open), the vacuum off, the cup back along `approach`
+        reversed (when given). The model's pose becomes `T_world_object`, or the believed pose
+        when it came down. Whether it was still held when it came down (if not, nothing else
+        moves)."""
+        landed = ContactDetector(self.robot, arm, self.config.contact_force)
+        self.robot.execute(arm, down, on_frame=self._stream(True), guard=landed,
                            speed_scale=self._guarded_scale(arm, down))  # fmt: skip
         if not self.robot.vacuum_holding:
             return False
