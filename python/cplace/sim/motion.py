@@ -182,7 +182,7 @@ class Motion:
         accel = self._config.acceleration_time
         peak = min(1.0, math.sqrt(total / accel))
         ramp = peak * accel
-        cruise_end = total / peak  # the ramps cover peak * ramp of the nominal time together
+        cruise_end = ramp + (total - peak * ramp) / peak
         end = cruise_end + ramp
         steps = max(1, math.ceil(end / dt))
         for k in range(1, steps + 1):
