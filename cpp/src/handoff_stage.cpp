@@ -48,15 +48,27 @@ std::optional<Exchange> HandoffStage::exchange(const Eigen::Isometry3d& T_handof
   both.geometry = carried_;
   both.attached_arm = kLeft;
   both.pose = T_left_tool_object;
-  both.gripper_contact_arms = 1u << kRight;
-  if (!search_.state_free({q_left, q_right}, both)) return std::nullopt;
+  // The open hand at the grasp and along its approach clears S ∪ U: it closes only once there.
+  both.gripper_contact_arms = approach_contact(kRight, finger.gripper);
+  if (!search_.state_free({q_left, q_right}, both)) {
+    ObjectState touching = both;
+    touching.gripper_contact_arms = 1u << kRight;
+    search_.reject(search_.state_free({q_left, q_right}, touching)
+                       ? "handoff: the open hand meets the object at the grasp"
+                       : "handoff: collision at the exchange");
+    return std::nullopt;
+  }
   const Eigen::Isometry3d T_right_tool = T_handoff * finger.T_object_tool;
   Exchange out;
   out.right_approach = search_.cartesian_line(
       kRight, q_right, along_tool_z(T_right_tool, -params.approach_distance));
-  if (out.right_approach.empty()) return std::nullopt;
+  if (out.right_approach.empty()) {
+    search_.reject("handoff: no straight approach");
+    return std::nullopt;
+  }
   std::reverse(out.right_approach.begin(), out.right_approach.end());
   if (!search_.path_free(kRight, out.right_approach, {q_left, q_right_home_}, both)) {
+    search_.reject("handoff: approach collides");
     return std::nullopt;
   }
   // The left arm lets go and backs off while the right arm holds the object.
@@ -69,8 +81,12 @@ std::optional<Exchange> HandoffStage::exchange(const Eigen::Isometry3d& T_handof
   const Eigen::Isometry3d T_left_tool = T_handoff * T_left_tool_object.inverse();
   out.left_retreat =
       search_.cartesian_line(kLeft, q_left, along_tool_z(T_left_tool, -params.approach_distance));
-  if (out.left_retreat.empty() ||
-      !search_.path_free(kLeft, out.left_retreat, {q_left, q_right}, leaving)) {
+  if (out.left_retreat.empty()) {
+    search_.reject("handoff: no straight retreat of the cup");
+    return std::nullopt;
+  }
+  if (!search_.path_free(kLeft, out.left_retreat, {q_left, q_right}, leaving)) {
+    search_.reject("handoff: the cup's retreat collides");
     return std::nullopt;
   }
   return out;

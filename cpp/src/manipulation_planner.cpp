@@ -552,8 +552,8 @@ PlanResult ManipulationPlanner::search(
             auto& acts = plan.actions;
             acts.push_back(detail::move(kLeft, "to_handoff", to_handoff, true));
             acts.push_back(detail::move(kRight, "to_prehandoff", right_to, false));
-            acts.push_back(
-                detail::move(kRight, "approach", exchange->right_approach, false, 1u << kRight));
+            acts.push_back(detail::move(kRight, "approach", exchange->right_approach, false,
+                                        detail::approach_contact(kRight, f->gripper)));
             acts.push_back(detail::event(ActionType::kHandoff, kRight, "handoff", *f));
             acts.push_back(
                 detail::move(kLeft, "retreat", exchange->left_retreat, false, 1u << kLeft));

@@ -30,7 +30,7 @@ std::optional<Pick> PickStage::operator()(const Grasp& g) const {
     return std::nullopt;
   }
   ObjectState touching = standing_;
-  touching.gripper_contact_arms = 1u << arm;
+  touching.gripper_contact_arms = approach_contact(arm, g.gripper);
   const auto solutions = search_.ik(arm, T_grasp, &q_arm);
   if (solutions.empty()) search_.reject("pick: no IK at the grasp");
   for (const auto& q_grasp : solutions) {
@@ -83,7 +83,7 @@ std::optional<Pick> PickStage::operator()(const Grasp& g) const {
     Pick p;
     p.arm = arm;
     p.actions.push_back(move(arm, "to_pregrasp", to_pregrasp, false));
-    p.actions.push_back(move(arm, "approach", back, false, 1u << arm));
+    p.actions.push_back(move(arm, "approach", back, false, touching.gripper_contact_arms));
     p.actions.push_back(event(ActionType::kAttach, arm, "attach", g));
     p.actions.push_back(move(arm, "lift_off", off, true, 0, false));
     p.actions.push_back(move(arm, "lift", lift, true));

@@ -15,6 +15,10 @@ Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance) {
   return out;
 }
 
+unsigned approach_contact(int arm, GripperKind gripper) {
+  return gripper == GripperKind::kVacuum ? 1u << arm : 0u;
+}
+
 Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height) {
   Eigen::Isometry3d out = T;
   out.translation().z() += height;

@@ -35,6 +35,11 @@ constexpr int kRight = 1;
 Eigen::Isometry3d along_tool_z(const Eigen::Isometry3d& T, double distance);
 /// `T` moved up (world z) by `height`.
 Eigen::Isometry3d raised(const Eigen::Isometry3d& T, double height);
+/// The ObjectState::gripper_contact_arms of a grasp's approach by `gripper`: the suction cup
+/// ends its approach pressed on the surface, so it may touch S ∪ U; the hand approaches open and
+/// closes only once there, so its fingers may not (the sampler keeps them clear of S ∪ U, and a
+/// finger that sweeps it would push the object, in the cup at a handoff, before the grasp).
+unsigned approach_contact(int arm, GripperKind gripper);
 
 /// Lowest world z of collision geometries at a pose: exact for voxel sets (cached per geometry),
 /// the local bounding box's lowest corner for other shapes.

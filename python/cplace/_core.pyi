@@ -1019,7 +1019,7 @@ class FingerGraspParams:
       palm_width_y = 0.21: palm extent along y
       palm_depth = 0.06: palm extent along z
       push_margin = 0.006: clearance kept by the push
-      width_margin = 0.005: opening left unused by a grasp
+      width_margin = 0.01: opening left unused by a grasp
       min_contact_depth = 0.01: the grasped surface's least depth behind the fingertips
     """
     __hash__: typing.ClassVar[None] = None
@@ -1032,7 +1032,7 @@ class FingerGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.005, min_contact_depth: float = 0.01) -> None:
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.01, min_contact_depth: float = 0.01) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """

@@ -33,33 +33,51 @@ TEST_F(HandoffStageTest, SamplesPosesInTheHandoffBoxTheSameWayForTheSameSeed) {
   }
 }
 
-TEST_F(HandoffStageTest, ExchangesTheObjectFromTheCupToTheFingers) {
+/// A handoff of the fixture's box found by the stage: its pose, the arms there, the finger grasp.
+struct Found {
+  std::optional<detail::Exchange> exchange;
+  Eigen::Isometry3d T_handoff = Eigen::Isometry3d::Identity();
+  Grasp finger;
+  Eigen::VectorXd q_left;
+};
+
+class HandoffExchangeTest : public HandoffStageTest {
+ protected:
+  Found find_exchange(detail::Search& search, const detail::Pick& p,
+                      const detail::HandoffStage& handoff) const {
+    const auto targets = placements();
+    const auto fingers = bottom_finger_grasps();
+    Found out;
+    for (int h = 0; h < params_.handoff_samples; ++h) {
+      out.T_handoff = handoff.sample_pose(h, p, targets);
+      for (const auto& q_lh :
+           search.ik(kLeft, out.T_handoff * p.T_tool_object.inverse(), &p.q_lift)) {
+        for (const auto& f : fingers) {
+          for (const auto& q_rh :
+               search.ik(kRight, out.T_handoff * f.T_object_tool, &q_home_[kRight])) {
+            out.exchange = handoff.exchange(out.T_handoff, p.T_tool_object, q_lh, q_rh, f);
+            if (out.exchange) {
+              out.finger = f;
+              out.q_left = q_lh;
+              return out;
+            }
+          }
+        }
+      }
+    }
+    return out;
+  }
+};
+
+TEST_F(HandoffExchangeTest, ExchangesTheObjectFromTheCupToTheFingers) {
   auto search = this->search();
   const detail::Pick p = pick_top(search);
   const detail::HandoffStage handoff(search, box_.conservative, q_home_[kRight]);
-  const auto targets = placements();
-  const auto fingers = bottom_finger_grasps();
-  std::optional<detail::Exchange> found;
-  Eigen::Isometry3d T_handoff;
-  Grasp finger;
-  Eigen::VectorXd q_left;
-  for (int h = 0; h < params_.handoff_samples && !found; ++h) {
-    T_handoff = handoff.sample_pose(h, p, targets);
-    for (const auto& q_lh : search.ik(kLeft, T_handoff * p.T_tool_object.inverse(), &p.q_lift)) {
-      for (const auto& f : fingers) {
-        for (const auto& q_rh : search.ik(kRight, T_handoff * f.T_object_tool, &q_home_[kRight])) {
-          found = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, f);
-          if (found) break;
-        }
-        if (found) {
-          finger = f;
-          q_left = q_lh;
-          break;
-        }
-      }
-      if (found) break;
-    }
-  }
+  const Found f = find_exchange(search, p, handoff);
+  const auto& found = f.exchange;
+  const Eigen::Isometry3d& T_handoff = f.T_handoff;
+  const Grasp& finger = f.finger;
+  const Eigen::VectorXd& q_left = f.q_left;
   ASSERT_TRUE(found.has_value()) << "no handoff exchange among the samples";
   // The right arm's approach ends at its finger grasp of the object at the handoff pose, and the
   // object as the right hand holds it is where the left hand held it.
@@ -75,6 +93,42 @@ TEST_F(HandoffStageTest, ExchangesTheObjectFromTheCupToTheFingers) {
   EXPECT_NEAR(moved.norm(), params_.approach_distance, 2e-3);
   EXPECT_GT(-moved.dot(left_start.linear().col(2)), params_.approach_distance - 2e-3);
   EXPECT_LT((found->left_retreat.front() - q_left).cwiseAbs().maxCoeff(), 1e-9);
+  // The hand approaches open and closes only at the grasp: no waypoint of its approach, the
+  // grasp included, has a finger in the box.
+  ObjectState held;
+  held.geometry = box_.conservative;
+  held.attached_arm = kLeft;
+  held.pose = p.T_tool_object;
+  for (std::size_t k = 0; k < found->right_approach.size(); ++k) {
+    EXPECT_FALSE(world_->in_collision({q_left, found->right_approach[k]}, held, kRight)) << k;
+  }
+}
+
+TEST_F(HandoffExchangeTest, RefusesAFingerGraspWhoseOpenHandMeetsTheObject) {
+  auto search = this->search();
+  const detail::Pick p = pick_top(search);
+  const detail::HandoffStage handoff(search, box_.conservative, q_home_[kRight]);
+  const Found f = find_exchange(search, p, handoff);
+  ASSERT_TRUE(f.exchange.has_value()) << "no handoff exchange among the samples";
+  // The same grasp moved 2 cm along the closing direction: the open finger on that side (4 cm
+  // from the TCP) lies 1.6 cm from the box's axis, inside the 5 cm box, where a hand allowed
+  // to touch the object would be let through.
+  Grasp shifted = f.finger;
+  shifted.T_object_tool = f.finger.T_object_tool * testing::translation(0.0, 0.02, 0.0);
+  const auto before = search.stats.rejections;
+  int tried = 0;
+  for (const auto& q_rh :
+       search.ik(kRight, f.T_handoff * shifted.T_object_tool, &f.exchange->right_approach.back())) {
+    ++tried;
+    EXPECT_FALSE(handoff.exchange(f.T_handoff, p.T_tool_object, f.q_left, q_rh, shifted));
+  }
+  ASSERT_GT(tried, 0) << "no IK at the shifted grasp";
+  const auto count = [](const auto& rejections, const char* stage) {
+    const auto it = rejections.find(stage);
+    return it == rejections.end() ? 0 : it->second;
+  };
+  const char* reason = "handoff: the open hand meets the object at the grasp";
+  EXPECT_GT(count(search.stats.rejections, reason), count(before, reason));
 }
 
 }  // namespace

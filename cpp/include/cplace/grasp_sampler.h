@@ -94,8 +94,11 @@ struct FingerGraspParams {
   /// of the true surface lay outside S ∪ U at the tracked pose, and with 2 mm the fingertips ran
   /// into it (benchmark of 24 trials: the handoff baseline placed 5 with 2 mm, 7 with 6 mm).
   double push_margin = 0.006;
-  /// The grasp's width must leave this much of the opening unused.
-  double width_margin = 0.005;
+  /// The grasp's width must leave this much of the opening unused. It covers the planner's
+  /// padding of the fingers (PlannerParams::world, 4 mm a side): the open hand must clear S ∪ U
+  /// at the grasp and along its approach (the planner checks it; with 5 mm, 38 of 48 exchanges
+  /// tried at a handoff of the bleach bottle had the open fingers in S ∪ U, none with 10 mm).
+  double width_margin = 0.01;
   /// The observed surface the fingers close on must reach at least this far into the fingers
   /// behind their tips: a surface within a voxel of the tips may really lie beyond them (voxel
   /// centres sit up to half a voxel off the surface), and the hand would close in front of it.

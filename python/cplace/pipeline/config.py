@@ -130,6 +130,11 @@ class ExecutionConfig:
     # `heavy_carry_speed` too: at speed, the arm's accelerations and the bellows' swing added up
     # to 1.05 of the capacity on a carry of the mustard bottle whose static share was 0.63.
     slow_carry_load: float = 0.5
+    # Past `slow_carry_load`, the carry slows further as the static share nears the capacity:
+    # the arm's accelerations, and the load they add, scale with its speed, and what they may
+    # add is the margin left. The speed is `heavy_carry_speed` times (1 - share) /
+    # (1 - slow_carry_load), not below this fraction of the joint velocity limits.
+    min_carry_speed: float = 0.05
     # The wrist weighs the object (WristLoadEstimator) with the arm still after the lift and at
     # each viewpoint: it waits this long for the arm and the bellows to settle, then averages
     # this many readings one physics step apart. The rest of the plan is re-checked against the
@@ -222,6 +227,11 @@ class ExecutionConfig:
         if not 0 < self.heavy_carry_speed <= 1:
             raise ValueError(
                 f"execution.heavy_carry_speed: expected (0, 1], got {self.heavy_carry_speed}"
+            )
+        if not 0 < self.min_carry_speed <= self.heavy_carry_speed:
+            raise ValueError(
+                f"execution.min_carry_speed: expected (0, heavy_carry_speed], got "
+                f"{self.min_carry_speed}"
             )
 
 

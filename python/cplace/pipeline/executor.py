@@ -1018,21 +1018,26 @@ class Executor:
     def _carry_scale(self, arm: str, carrying: bool, path=None) -> float | None:
         """On the vacuum, a load not weighed yet (the lift), a heavy load and one that `path`
         would load the seal with past `slow_carry_load` of its capacity (the data sheet's,
-        statically: the carry's accelerations add to it) are carried slowly; otherwise the
-        robot's own speed."""
+        statically: the carry's accelerations add to it) are carried slowly, the more slowly
+        the less margin the static load leaves (`min_carry_speed`); otherwise the robot's own
+        speed."""
         held = self.held
-        if carrying and held is not None and held.arm == arm == self.vacuum_arm:
-            if held.load is None or self.heavy():
-                return self.config.heavy_carry_speed
-            load = self.object_load()
-            if path is not None and load is not None and self.planner is not None:
-                T_held = np.asarray(held.T_tool_object)
-                capacity = data_sheet(self.planner.params.seal)
-                if self.path_utilization(arm, path, T_held, load, capacity) > (
-                    self.config.slow_carry_load
-                ):
-                    return self.config.heavy_carry_speed
-        return None
+        if not (carrying and held is not None and held.arm == arm == self.vacuum_arm):
+            return None
+        c = self.config
+        if held.load is None:
+            return c.heavy_carry_speed
+        load = self.object_load()
+        if path is not None and load is not None and self.planner is not None:
+            capacity = data_sheet(self.planner.params.seal)
+            share = self.path_utilization(arm, path, np.asarray(held.T_tool_object), load, capacity)
+            if share > c.slow_carry_load:
+                margin = (1.0 - share) / (1.0 - c.slow_carry_load) if c.slow_carry_load < 1 else 0
+                scale = max(c.min_carry_speed, c.heavy_carry_speed * min(1.0, margin))
+                log.info("  carried at %.2f of the speed limits: %.2f of the seal's capacity "
+                         "statically", scale, share)  # fmt: skip
+                return scale
+        return c.heavy_carry_speed if self.heavy() else None
 
     def _press(self, arm: str) -> bool:
         """The vacuum on, the cup pressed on along its axis until it seals or the wrist senses
