@@ -20,6 +20,7 @@ from cplace.pipeline.executor import (
     Executor,
     Held,
     Step,
+    data_sheet,
     joint_states,
     straight_line,
 )
@@ -328,9 +329,30 @@ def test_the_rest_of_a_plan_is_checked_against_the_seal_with_the_weighed_load(ho
     assert executor.overload(carry(q_down), plan) == ""
     # Statically, the sideways carry uses 0.9 of that seal (no safety factor), the one down 0.4:
     # the first goes slowly (past `slow_carry_load`, 0.5), the second at the robot's speed.
-    slow = executor.config.heavy_carry_speed
-    assert executor._carry_scale("left", True, carry(q_side)[0].path) == slow
+    c = executor.config
+    assert (
+        c.min_carry_speed
+        <= executor._carry_scale("left", True, carry(q_side)[0].path)
+        < (c.heavy_carry_speed)
+    )
     assert executor._carry_scale("left", True, carry(q_down)[0].path) is None
+    # The less margin the static load leaves, the slower: the speed (and with it the arm's
+    # accelerations, which load the seal on top) in proportion to the margin, down to a floor.
+    shares, scales, params = [], [], executor.planner.params
+    for force in (18.0, 14.0, 12.0, 10.5):
+        executor.planner.params = cplace.PlannerParams(seal={"holding_force": force})
+        path = carry(q_side)[0].path
+        capacity = data_sheet(executor.planner.params.seal)
+        shares.append(
+            executor.path_utilization("left", path, T_tool_object, executor.object_load(), capacity)
+        )
+        scales.append(executor._carry_scale("left", True, path))
+    assert shares == sorted(shares) and c.slow_carry_load < shares[0] and shares[-1] < 1.0
+    assert scales == sorted(scales, reverse=True) and scales[0] <= c.heavy_carry_speed
+    margins = [(1.0 - s) / (1.0 - c.slow_carry_load) for s in shares]
+    for share, margin, scale in zip(shares, margins, scales, strict=True):
+        assert scale == pytest.approx(max(c.min_carry_speed, c.heavy_carry_speed * margin)), share
+    executor.planner.params = params
     # Without the object the same carry is no load; with the check off, nothing is weighed.
     assert (
         executor.overload([Step("move", "left", "transfer", np.array([q, q_side]), False)], plan)
