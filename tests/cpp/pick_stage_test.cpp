@@ -156,6 +156,19 @@ TEST_F(PickStageTest, AFingerGraspIsTheRightHandsPickAndTheHandPlacesWhatItPicke
   EXPECT_EQ(labels,
             (std::vector<std::string>{"to_pregrasp", "approach", "attach", "lift_off", "lift"}));
   EXPECT_EQ(picked->actions[2].grasp.gripper, GripperKind::kFingers);
+  // The hand comes down open and closes only at the grasp: along its approach, the grasp
+  // included, no finger is in the box (a shifted grasp, one finger over the box's top, is
+  // refused).
+  ObjectState standing;
+  standing.geometry = box_.conservative;
+  standing.pose = box_.T_world_object;
+  EXPECT_EQ(picked->actions[1].gripper_contact, 0u);
+  for (const auto& q : picked->actions[1].path) {
+    EXPECT_FALSE(world_->in_collision({q_home_[kLeft], q}, standing, kRight));
+  }
+  Grasp shifted = top;
+  shifted.T_object_tool = top.T_object_tool * testing::translation(0.0, 0.02, 0.0);
+  EXPECT_FALSE(pick(shifted).has_value());
   // Held as grasped: the tool at the grasp over the box where it stood, then lifted straight up.
   const Eigen::Isometry3d T_held = picked->T_tool_object.inverse();
   EXPECT_TRUE(T_held.isApprox(top.T_object_tool, 1e-3));
