@@ -318,7 +318,8 @@ NARROW = cplace.Opening(translation(0.52, 0.0, TABLE_TOP), (0.178, 0.08), 0.26)
 
 def lying_cracker_box(mass: float = 0.0):
     """A lying cracker box (its 6 cm up) at the left arm, the cup on the centre of its top face,
-    four finger grasps across its 6 cm 1.5 cm in from its +z end (approaching along -z), and its
+    two finger grasps across its 6 cm 1.5 cm in from its +z end (approaching along -z; the open
+    hand clears the box: across its 15.8 cm the open fingers would be inside it), and its
     placements in the narrow opening ((b + 2 cm) x (a + 2 cm)), where it stands."""
     T_box = np.eye(4)
     T_box[:3, :3] = [[0, 0, -1], [0, 1, 0], [1, 0, 0]]  # the box's x (its 6 cm) up
@@ -336,7 +337,7 @@ def lying_cracker_box(mass: float = 0.0):
             1.0,
             CRACKER[0],
         )
-        for a in (0.0, np.pi / 2, np.pi, 1.5 * np.pi)
+        for a in (np.pi / 2, 1.5 * np.pi)  # the closing direction (the tool's y) along x
     ]
     candidates = cplace.PlacementGenerator().generate_for_box(np.eye(4), CRACKER, NARROW)
     assert candidates
@@ -358,7 +359,8 @@ def narrow_planner(robot, params, **overrides):
 def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
     """From the vacuum grasp on the lying cracker box's large face the cup is sideways over the
     narrow opening and the tool meets the table with the box partly in; the hand, holding the box
-    by its far end, lets it go near the floor."""
+    by its far end, lets it go lower (its open fingers, 10.4 cm across the opening's 8 cm, stay
+    above the table top)."""
     robot, _, params = setup
     box, vacuum, fingers, candidates = lying_cracker_box()
 
@@ -377,15 +379,15 @@ def test_a_handoff_is_chosen_when_it_lets_the_object_go_lower(setup):
         return result
 
     first = plan(np.inf, [])  # the first direct placement found, whatever its height
-    direct = plan(0.05, [])  # the lowest direct placement the search finds
-    chosen = plan(0.05, fingers)
+    direct = plan(0.10, [])  # the lowest direct placement the search finds
+    chosen = plan(0.10, fingers)
     assert first.plan.mode == direct.plan.mode == "place"
     assert direct.plan.release_height <= first.plan.release_height
     # Held sideways by the cup the box cannot go deep: a direct placement drops it from high.
     assert direct.plan.release_height > 0.1 and direct.stats.high_releases >= 1
     # The handoff lets go lower than any direct placement from the same pick, within the limit.
     assert chosen.plan.mode == "hoff-place"
-    assert chosen.plan.release_height <= min(0.05, direct.plan.release_height)
+    assert chosen.plan.release_height <= min(0.10, direct.plan.release_height)
 
 
 def carried_loads(robot, plan, load: cplace.ObjectLoad):
