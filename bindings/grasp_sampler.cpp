@@ -119,6 +119,8 @@ void bind_grasp_sampler(py::module_& m) {
                   param("palm_depth", &F::palm_depth, "palm extent along z"),
                   param("push_margin", &F::push_margin, "clearance kept by the push"),
                   param("width_margin", &F::width_margin, "opening left unused by a grasp"),
+                  param("finger_clearance", &F::finger_clearance,
+                        "the open fingers' clearance from S | U beside them"),
                   param("min_contact_depth", &F::min_contact_depth,
                         "the grasped surface's least depth behind the fingertips")});
 

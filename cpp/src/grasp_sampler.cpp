@@ -250,6 +250,9 @@ void FingerGraspParams::validate() const {
   require(std::isfinite(push_margin) && push_margin >= 0, "push_margin", ">= 0");
   require(std::isfinite(width_margin) && width_margin >= 0 && width_margin < max_opening,
           "width_margin", "in [0, max_opening)");
+  require(std::isfinite(finger_clearance) && finger_clearance >= 0 &&
+              2 * finger_clearance <= width_margin,
+          "finger_clearance", "in [0, width_margin / 2]");
   require(std::isfinite(min_contact_depth) && min_contact_depth >= 0 &&
               min_contact_depth < finger_length,
           "min_contact_depth", "in [0, finger_length)");
@@ -554,8 +557,9 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
               const double ay = std::abs(slab_y[j] - offset);
               if (ay > half_palm_y) continue;
               const double qz = slab_z[j];
-              const bool in_finger = std::abs(slab_x[j]) <= half_finger_x && ay >= half_open - h &&
-                                     ay <= half_open + p.finger_thickness + h;
+              const bool in_finger = std::abs(slab_x[j]) <= half_finger_x + p.finger_clearance &&
+                                     ay >= half_open - h - p.finger_clearance &&
+                                     ay <= half_open + p.finger_thickness + h + p.finger_clearance;
               if (in_finger) s = std::min(s, qz - tip - h - p.push_margin);
               s = std::min(s, qz - base - h - p.push_margin);  // the palm
             }

@@ -135,6 +135,16 @@ class GraspSamplerTest : public ::testing::Test {
 using VacuumGraspSamplerTest = GraspSamplerTest;
 using FingerGraspSamplerTest = GraspSamplerTest;
 
+/// The hand without the planner's clearance (FingerGraspParams::finger_clearance = 0). The front
+/// view's S ∪ U is 7 cm across the box's 6 cm sides, 5 mm voxels: at the limit of the 8 cm opening
+/// less width_margin, where the clearance leaves no grasp (FingerClearanceTest). The sampler's
+/// geometry is tested on it with the bare fingers.
+FingerGraspParams bare_hand() {
+  FingerGraspParams p;
+  p.finger_clearance = 0.0;
+  return p;
+}
+
 TEST_F(VacuumGraspSamplerTest, ContactsAreObservedVoxelsAndTheCupRestsOnTheBox) {
   const ObjectModel& model = *corner().model;
   const double res = model.resolution();
@@ -415,7 +425,7 @@ TEST_F(VacuumGraspSamplerTest, ToolPointsFillTheToolsCylinders) {
 
 TEST_F(FingerGraspSamplerTest, GraspsFitTheOpeningAndAreRankedByQuality) {
   const ObjectModel& model = *front().model;
-  const FingerGraspParams p;
+  const FingerGraspParams p = bare_hand();
   const auto grasps = FingerGraspSampler(p).sample(model, true, 0);
   ASSERT_GE(grasps.size(), 5u);
   for (std::size_t i = 0; i < grasps.size(); ++i) {
@@ -439,7 +449,7 @@ TEST_F(FingerGraspSamplerTest, GraspsFitTheOpeningAndAreRankedByQuality) {
 TEST_F(FingerGraspSamplerTest, BestGraspsCloseOnOppositeFacesOfTheBox) {
   const ObjectModel& model = *front().model;
   const double res = model.resolution();
-  const auto grasps = FingerGraspSampler().sample(model, true, 0);
+  const auto grasps = FingerGraspSampler(bare_hand()).sample(model, true, 0);
   const Eigen::Isometry3d T_box_object = front().T_box_object();
   const Eigen::Vector3d half = 0.5 * kBoxSize;
   int antipodal = 0;
@@ -469,7 +479,7 @@ TEST_F(FingerGraspSamplerTest, BestGraspsCloseOnOppositeFacesOfTheBox) {
 TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst) {
   const ObjectModel& model = *front().model;
   const double res = model.resolution();
-  const FingerGraspParams p;
+  const FingerGraspParams p = bare_hand();
   // The fingers span z in [base, tip] of the tool frame; the palm lies behind base.
   const double tip = p.tip_offset, base = p.tip_offset - p.finger_length;
   const auto grasps = FingerGraspSampler(p).sample(model, true, 0);
@@ -522,7 +532,7 @@ TEST_F(FingerGraspSamplerTest, OpenHandHoldsNoVoxelAndMeetsObservedSurfaceFirst)
 
 TEST_F(FingerGraspSamplerTest, StatisticsCountEveryHandCandidate) {
   const ObjectModel& model = *front().model;
-  const FingerGraspParams p;
+  const FingerGraspParams p = bare_hand();
   GraspSamplingStats stats;
   const auto grasps = FingerGraspSampler(p).sample(model, true, 0, nullptr, &stats);
   EXPECT_EQ(stats.samples, static_cast<std::size_t>(p.num_samples));
@@ -534,7 +544,7 @@ TEST_F(FingerGraspSamplerTest, StatisticsCountEveryHandCandidate) {
 
 TEST_F(FingerGraspSamplerTest, SameSeedSameGraspsAnotherSeedOthers) {
   const ObjectModel& model = *front().model;
-  const FingerGraspSampler sampler;
+  const FingerGraspSampler sampler(bare_hand());
   const auto a = sampler.sample(model, true, 3);
   ASSERT_FALSE(a.empty());
   expect_same_grasps(sampler.sample(model, true, 3), a);
@@ -561,7 +571,7 @@ TEST_F(FingerGraspSamplerTest, HandAvoidsObstaclePoints) {
   ASSERT_NE(top, vacuum_grasps.end());
   const Grasp holding = *top;
   const Points obstacle = vacuum.tool_points(holding, 0.004);
-  const FingerGraspParams p;
+  const FingerGraspParams p = bare_hand();
   // The fingers span z in [base, tip] of the tool frame; the palm lies behind base.
   const double tip = p.tip_offset, base = p.tip_offset - p.finger_length;
   const FingerGraspSampler fingers(p);
@@ -585,6 +595,38 @@ TEST_F(FingerGraspSamplerTest, HandAvoidsObstaclePoints) {
   Points bad = obstacle;
   bad(0, 1) = std::nan("");
   expect_invalid([&] { fingers.sample(model, true, 0, &bad); }, "obstacles");
+}
+
+TEST_F(FingerGraspSamplerTest, TheOpenFingersKeepTheirClearanceFromEveryVoxel) {
+  // With the planner's clearance, the open fingers grown by it hold no voxel of S ∪ U (the
+  // planner checks the open hand against S ∪ U with its meshes padded); on the front view a
+  // wider hand (9 cm) leaves room for it, and the 8 cm one at its limit none.
+  const ObjectModel& model = *front().model;
+  const double h = 0.5 * model.resolution();
+  FingerGraspParams p;
+  ASSERT_GT(p.finger_clearance, 0.0);
+  EXPECT_TRUE(FingerGraspSampler(p).sample(model, true, 0).empty());
+  EXPECT_FALSE(FingerGraspSampler(bare_hand()).sample(model, true, 0).empty());
+  p.max_opening = 0.09;
+  const auto grasps = FingerGraspSampler(p).sample(model, true, 0);
+  ASSERT_FALSE(grasps.empty());
+  const double c = p.finger_clearance, half_open = 0.5 * p.max_opening;
+  const double tip = p.tip_offset, base = p.tip_offset - p.finger_length;
+  Points voxels(model.observed_points().rows() + model.unobserved_points().rows(), 3);
+  voxels << model.observed_points(), model.unobserved_points();
+  for (const Grasp& g : grasps) {
+    int in_finger = 0;
+    for (const Eigen::Vector3d& q : in_tool_frame(g, voxels)) {
+      // A voxel's cube (its centre ± h) meets a finger grown by c.
+      const double ay = std::abs(q.y());
+      in_finger += std::abs(q.x()) <= 0.5 * p.finger_width + c + h && ay >= half_open - c - h &&
+                           ay <= half_open + p.finger_thickness + c + h && q.z() <= tip + h &&
+                           q.z() >= base - h
+                       ? 1
+                       : 0;
+    }
+    EXPECT_EQ(in_finger, 0) << "grasp at " << g.contact.transpose();
+  }
 }
 
 TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
@@ -632,6 +674,9 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.palm_depth = 0.0; }, "palm_depth"},
       {[](auto& p) { p.push_margin = -0.001; }, "push_margin"},
       {[](auto& p) { p.width_margin = 0.08; }, "width_margin"},
+      {[](auto& p) { p.finger_clearance = -0.001; }, "finger_clearance"},
+      // The clearance a side comes out of the opening's unused margin.
+      {[](auto& p) { p.finger_clearance = 0.6 * p.width_margin; }, "finger_clearance"},
   };
   for (const auto& [change, name] : finger) {
     FingerGraspParams params;
@@ -644,6 +689,7 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
   edge.max_approach_angle = 0.0;
   edge.push_margin = 0.0;
   edge.width_margin = 0.0;
+  edge.finger_clearance = 0.0;
   edge.palm_width_y = edge.max_opening + 2 * edge.finger_thickness;
   EXPECT_NO_THROW(edge.validate());
   VacuumGraspParams no_cap;

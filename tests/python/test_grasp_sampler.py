@@ -13,6 +13,10 @@ HALF = np.array([0.03, 0.079, 0.105])  # the cracker box
 # These scenes and their expectations were made for 5 mm voxels (the core's default is now the
 # pipeline's 4 mm; at 4 mm two of the views below give no finger grasp: not investigated yet).
 FIVE_MM = cplace.ObjectModelParams(resolution=0.005)
+# The hand without the planner's clearance: across the box's 6 cm sides these 5 mm models are
+# 7 cm wide, the 8 cm opening's limit less width_margin, where the clearance leaves no grasp
+# (the core's tests check it); the sampler's geometry is tested on the bare fingers.
+BARE_HAND = cplace.FingerGraspParams(finger_clearance=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +105,7 @@ def test_vacuum_grasps_spread_over_faces(box_view):
 @pytest.mark.parametrize(("view", "at_least"), [("box_view", 0), ("front_view", 5)])
 def test_finger_grasps_meet_observed_space_first_and_fit(view, at_least, request):
     model, _ = request.getfixturevalue(view)
-    params = cplace.FingerGraspParams()
+    params = BARE_HAND
     grasps = cplace.FingerGraspSampler(params).sample(model, seed=0)
     assert len(grasps) >= at_least
     # The fingers span z in [base, tip] of the tool frame.
@@ -162,7 +166,7 @@ def front_view():
 
 def test_best_finger_grasps_are_antipodal_on_opposite_faces(front_view):
     model, box = front_view
-    grasps = cplace.FingerGraspSampler().sample(model, seed=0)
+    grasps = cplace.FingerGraspSampler(BARE_HAND).sample(model, seed=0)
     assert len(grasps) >= 5
     T_object_box = np.linalg.inv(model.T_world_object) @ box.T_world_shape
     for g in grasps[:5]:
@@ -183,7 +187,7 @@ def test_handoff_obstacles_exclude_grasps_near_the_vacuum_tool(front_view):
     down = np.linalg.inv(model.T_world_object)[:3, :3] @ [0.0, 0.0, -1.0]
     holding = next(g for g in vacuum.sample(model) if g.T_object_tool[:3, 2] @ down > 0.985)
     obstacle = vacuum.tool_points(holding, spacing=0.004)
-    p = cplace.FingerGraspParams()
+    p = BARE_HAND
     fingers = cplace.FingerGraspSampler(p)
     free = fingers.sample(model, seed=0)
     blocked = fingers.sample(model, seed=0, obstacles=obstacle)
@@ -199,7 +203,7 @@ def test_handoff_obstacles_exclude_grasps_near_the_vacuum_tool(front_view):
 def test_same_seed_same_sets(box_view, front_view):
     samplers = (
         (cplace.VacuumGraspSampler(), box_view[0]),
-        (cplace.FingerGraspSampler(), front_view[0]),
+        (cplace.FingerGraspSampler(BARE_HAND), front_view[0]),
     )
     for sampler, model in samplers:
         a, b = sampler.sample(model, seed=5), sampler.sample(model, seed=5)
@@ -212,8 +216,8 @@ def test_same_seed_same_sets(box_view, front_view):
 
 def test_stats_count_evaluated_candidates(box_view):
     model, _ = box_view
-    stats = cplace.FingerGraspSampler().sample_with_stats(model).stats
-    p = cplace.FingerGraspParams()
+    stats = cplace.FingerGraspSampler(BARE_HAND).sample_with_stats(model).stats
+    p = BARE_HAND
     assert stats.candidates == stats.samples * 2 * p.num_rotations * p.num_offsets
     sampled = cplace.VacuumGraspSampler().sample_with_stats(model)
     grasps, vstats = sampled.grasps, sampled.stats

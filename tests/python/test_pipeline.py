@@ -145,14 +145,16 @@ def test_a_lower_release_hands_the_sugar_box_off_and_the_hand_places_it(seed):
     assert record.release_height_m < 0.12
 
 
-def test_a_bottle_the_cup_cannot_carry_to_its_placement_is_sensed_and_handed_to_the_hand():
+def test_a_bottle_the_cup_cannot_carry_with_margin_is_sensed_and_placed_at_a_lower_margin():
     # The bleach bottle (1.13 kg) lying in front of the wide opening: the first plan, made
     # before anything weighed it, holds it by the cup all the way. After the lift the wrist says
     # the seal would be overloaded at the insertion, and nothing planned over S | U bears the
-    # load (the hand's grasps need the far side seen). Sensing actions shrink U, and the plan
-    # from the hand that bears the load hands the bottle to the fingers: the paper's answer,
-    # planned with the load and not in spite of it.
-    record, result = run_trial(trial_config("bleach_cleanser", "wide", 0))
+    # load. Sensing actions shrink U, and the plans from the hand try handoffs: the hand's
+    # grasps either cannot bear 1.13 kg or have the open fingers in S | U, which the planner
+    # refuses (before it did, such a handoff's fingers met the bottle on their way). A plan at
+    # the seal's reduced margin or its rating places the bottle then, carried slowly, and never
+    # one with the load unchecked.
+    record, _ = run_trial(trial_config("bleach_cleanser", "wide", 0))
     assert record.succeeded, (record.outcome, record.detail, record.plan_calls)
     assert_safe(record)
     (check, *_) = record.execution["load_checks"]
@@ -160,12 +162,16 @@ def test_a_bottle_the_cup_cannot_carry_to_its_placement_is_sensed_and_handed_to_
     calls = [(c["kind"], c["status"]) for c in record.plan_calls]
     assert calls[:3] == [("over S u U", "solved"), ("re-plan", "no_solution"),
                          ("re-grasp", "no_solution")], calls  # fmt: skip
-    assert record.sensing_actions >= 1 and ("from the hand", "solved") in calls
-    assert not any(kind.endswith("margin") for kind, _ in calls), calls
-    assert record.mode == "sense-hoff-place"
-    assert any(
-        a.type == "handoff" for plan, done in result.executed_plans for a in plan.actions[:done]
-    )
+    assert record.sensing_actions >= 1 and ("from the hand", "no_solution") in calls
+    handoffs = [
+        c["rejections"] for c in record.plan_calls
+        if c["kind"].startswith("from the hand")
+        and any(k.startswith("handoff:") for k in c["rejections"])
+    ]  # fmt: skip
+    assert handoffs, record.plan_calls
+    solved = [kind for kind, status in calls if status == "solved" and kind != "to a viewpoint"]
+    assert solved[-1].endswith("margin"), calls
+    assert record.mode == "sense-place"
 
 
 def test_a_lift_the_wrist_stops_before_sensing_is_grasped_again_where_the_seal_bears_more():

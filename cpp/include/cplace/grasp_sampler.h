@@ -97,8 +97,14 @@ struct FingerGraspParams {
   /// The grasp's width must leave this much of the opening unused. It covers the planner's
   /// padding of the fingers (PlannerParams::world, 4 mm a side): the open hand must clear S ∪ U
   /// at the grasp and along its approach (the planner checks it; with 5 mm, 38 of 48 exchanges
-  /// tried at a handoff of the bleach bottle had the open fingers in S ∪ U, none with 10 mm).
+  /// tried at a handoff of the bleach bottle had the open fingers in S ∪ U, 0 with 10 mm and
+  /// finger_clearance).
   double width_margin = 0.01;
+  /// The open fingers keep this clearance from S ∪ U beside them and in front of their inner
+  /// faces: the planner checks the open hand's approach against S ∪ U with the hand's meshes
+  /// padded (PlannerParams::world, 4 mm), and a grasp it refuses is a grasp wasted. At most
+  /// half of width_margin; along the approach push_margin covers it.
+  double finger_clearance = 0.004;
   /// The observed surface the fingers close on must reach at least this far into the fingers
   /// behind their tips: a surface within a voxel of the tips may really lie beyond them (voxel
   /// centres sit up to half a voxel off the surface), and the hand would close in front of it.
