@@ -50,14 +50,7 @@ std::optional<Exchange> HandoffStage::exchange(const Eigen::Isometry3d& T_handof
   both.pose = T_left_tool_object;
   // The open hand at the grasp and along its approach clears S ∪ U: it closes only once there.
   both.gripper_contact_arms = approach_contact(kRight, finger.gripper);
-  if (!search_.state_free({q_left, q_right}, both)) {
-    ObjectState touching = both;
-    touching.gripper_contact_arms = 1u << kRight;
-    search_.reject(search_.state_free({q_left, q_right}, touching)
-                       ? "handoff: the open hand meets the object at the grasp"
-                       : "handoff: collision at the exchange");
-    return std::nullopt;
-  }
+  if (!search_.grasp_free({q_left, q_right}, both, kRight, "handoff")) return std::nullopt;
   const Eigen::Isometry3d T_right_tool = T_handoff * finger.T_object_tool;
   Exchange out;
   out.right_approach = search_.cartesian_line(

@@ -37,10 +37,7 @@ std::optional<Pick> PickStage::operator()(const Grasp& g) const {
     if (search_.out_of_time()) return std::nullopt;
     std::vector<Eigen::VectorXd> at_grasp = scene0;
     at_grasp[arm] = q_grasp;
-    if (!search_.state_free(at_grasp, touching)) {
-      search_.reject("pick: arm collides at the grasp");
-      continue;
-    }
+    if (!search_.grasp_free(at_grasp, touching, arm, "pick")) continue;
     auto back = search_.cartesian_line(arm, q_grasp,
                                        along_tool_z(T_grasp, -search_.params.approach_distance));
     if (back.empty()) {

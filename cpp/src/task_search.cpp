@@ -173,6 +173,18 @@ std::vector<Eigen::VectorXd> Search::cartesian_line(int arm, const Eigen::Vector
   return path;
 }
 
+bool Search::grasp_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object, int arm,
+                        const char* stage) {
+  if (state_free(q, object)) return true;
+  ObjectState touching = object;
+  touching.gripper_contact_arms |= 1u << arm;
+  const bool open_hand =
+      touching.gripper_contact_arms != object.gripper_contact_arms && state_free(q, touching);
+  reject(std::string(stage) + (open_hand ? ": the open hand meets the object at the grasp"
+                                         : ": collision at the grasp"));
+  return false;
+}
+
 bool Search::path_free(int arm, const std::vector<Eigen::VectorXd>& path,
                        const std::vector<Eigen::VectorXd>& scene, const ObjectState& object) const {
   ObjectState checked = object;  // the carried object's fixed pairs: once for the whole path

@@ -83,7 +83,7 @@ struct Search {
   int placement_budget;
 
   /// Counts a candidate given up at `stage` (PlanStats::rejections).
-  void reject(const char* stage) { ++stats.rejections[stage]; }
+  void reject(const std::string& stage) { ++stats.rejections[stage]; }
   /// The budget is spent: PlannerParams::time_limit, or the placements allowed by `hurry`.
   bool out_of_time() const;
   /// Seconds of PlannerParams::time_limit left (0 when it is spent).
@@ -97,6 +97,12 @@ struct Search {
   bool state_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object) const {
     return !world.in_collision(q, object);
   }
+  /// Whether the grasp state of `arm` at `q` (`object` with the contacts its approach allows,
+  /// approach_contact) is free; if not, rejected by `stage` with why: "<stage>: the open hand
+  /// meets the object at the grasp" where only that arm's gripper touching it collides, else
+  /// "<stage>: collision at the grasp".
+  bool grasp_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object, int arm,
+                  const char* stage);
   /// Whether the gripper of `arm` (the left arm's seal, the right arm's grip) bears the object's
   /// weight with its tool at `T_world_tool`, holding the object as `T_tool_object`
   /// (PlannerParams::seal, grip); true while the mass is unknown.

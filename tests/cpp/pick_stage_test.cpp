@@ -169,6 +169,7 @@ TEST_F(PickStageTest, AFingerGraspIsTheRightHandsPickAndTheHandPlacesWhatItPicke
   Grasp shifted = top;
   shifted.T_object_tool = top.T_object_tool * testing::translation(0.0, 0.02, 0.0);
   EXPECT_FALSE(pick(shifted).has_value());
+  EXPECT_GT(search.stats.rejections["pick: the open hand meets the object at the grasp"], 0);
   // Held as grasped: the tool at the grasp over the box where it stood, then lifted straight up.
   const Eigen::Isometry3d T_held = picked->T_tool_object.inverse();
   EXPECT_TRUE(T_held.isApprox(top.T_object_tool, 1e-3));
