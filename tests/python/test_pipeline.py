@@ -18,6 +18,7 @@ import pytest
 from scipy.spatial import ConvexHull, cKDTree
 
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
+from cplace.bench.trial import make_pipeline
 from cplace.bench.oracle import OraclePipeline
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
@@ -251,6 +252,20 @@ def test_the_oracle_plans_with_the_true_solid_and_load_and_never_senses():
     assert "oracle" not in PIPELINE_METHODS  # not a pipeline: no judge, no oracle
     with pytest.raises(TypeError, match="judge"):
         OraclePipeline(None, seed=0, judge=None)
+
+
+def test_the_oracle_has_the_proposed_pipelines_fallbacks_of_a_weighed_load():
+    # The bleach bottle (1.13 kg): no plan bears its true load at the planner's safety factor,
+    # one does at the reduced factor the proposed pipeline falls back to once it has weighed
+    # the load. A ceiling without that fallback placed fewer bottles than the pipeline.
+    config = dataclasses.replace(trial_config("bleach_cleanser", "narrow", 2), method="oracle")
+    with World(config.world) as sim:
+        oracle = make_pipeline(config, sim.judge)
+        planned, result = oracle.plan_first_view(SimulatedRobot(sim))
+    assert [(c.kind, c.status) for c in result.plan_calls] == [
+        ("over S u U", "no_solution"), ("over S u U, reduced margin", "solved")
+    ]  # fmt: skip
+    assert planned.solved and result.sensing_actions == 0
 
 
 def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkeypatch):

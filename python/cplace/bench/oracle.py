@@ -70,8 +70,10 @@ class OraclePipeline(Pipeline):
         # Every plan, the first included, carries the true load.
         return super().planning_object(model, executor or self._executor, safety_factor)
 
-    def _beliefs(self, model, executor, kind: str):
-        yield self.planning_object(model, executor), kind  # the true load: no fallback margins
+    def _first_beliefs(self, run) -> list:
+        # The true load is known before the lift: the first plan has the proposed pipeline's
+        # fallbacks of a weighed load (the reduced safety factor, then the rated capacity).
+        return list(self._beliefs(run.model, run.executor, "over S u U"))
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         run = self._begin(robot, on_frame, kinematics, result)

@@ -391,9 +391,15 @@ class Pipeline:
         run = self._begin(robot, None, kinematics, result)
         return self._first_plan(run, robot, result)[0], result
 
+    def _first_beliefs(self, run: RunContext) -> list:
+        """(planning object, plan-call kind) the first plan tries in turn until one is solved:
+        the model as the method believes it, its load unknown before the lift."""
+        kind = "over S u U" if self.method.conservative else "over S"
+        return [(self.planning_object(run.model), kind)]
+
     def _first_plan(self, run: RunContext, robot, result: PipelineResult):
-        """The plan over the method's belief from the model as it is (the first view), and the
-        vacuum grasps it was given."""
+        """The plan over the method's belief from the model as it is (the first view), with each
+        of `_first_beliefs` in turn, and the vacuum grasps it was given."""
         m, model = self.method, run.model
         u = m.conservative
         with self._stage(result, "grasps_and_placements"):
@@ -406,12 +412,14 @@ class Pipeline:
             "grasps and placements over %s: %d vacuum, %d finger grasps; %d placements",
             m.belief, len(vacuum), len(fingers), len(targets),
         )  # fmt: skip
-        with self._stage(result, "planning"):
-            planned = run.planner.plan(
-                self.planning_object(model), vacuum, fingers, targets, *self._q(robot), u,
-                hand_picks,
-            )  # fmt: skip
-        self._record(result, "over S u U" if u else "over S", planned)
+        for belief, kind in self._first_beliefs(run):
+            with self._stage(result, "planning"):
+                planned = run.planner.plan(
+                    belief, vacuum, fingers, targets, *self._q(robot), u, hand_picks
+                )
+            self._record(result, kind, planned)
+            if planned.solved:
+                break
         return planned, vacuum
 
     def _hand_pick_grasps(self, run: RunContext, robot, conservative: bool):
