@@ -18,8 +18,8 @@ import pytest
 from scipy.spatial import ConvexHull, cKDTree
 
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
-from cplace.bench.trial import make_pipeline
 from cplace.bench.oracle import OraclePipeline
+from cplace.bench.trial import make_pipeline
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
 from cplace.pipeline import METHODS as PIPELINE_METHODS
