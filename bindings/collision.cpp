@@ -113,6 +113,20 @@ void bind_collision(py::module_& m) {
           "the environment, the tip at T_world_tip (4x4): no configuration needed; the rest of "
           "the arm is not checked.")
       .def(
+          "tips_collide",
+          [](const CollisionWorld& w, const py::object& a, const py::object& T_world_tip_a,
+             const py::object& b, const py::object& T_world_tip_b) {
+            const int ia = arm_from(w.robot(), a, "a");
+            const int ib = arm_from(w.robot(), b, "b");
+            if (ia == ib) throw py::value_error("b: expected the other arm than a");
+            return w.tips_collide(ia, pose_from_array(T_world_tip_a, "T_world_tip_a"), ib,
+                                  pose_from_array(T_world_tip_b, "T_world_tip_b"));
+          },
+          "a"_a, "T_world_tip_a"_a, "b"_a, "T_world_tip_b"_a,
+          "True when the two arms' grippers (the links rigid with each tip) meet, the tips at "
+          "T_world_tip_a and T_world_tip_b (4x4): no configuration needed (a handoff's cup and "
+          "hand, both holding the object, meet wherever the exchange is made).")
+      .def(
           "min_distance",
           [](const CollisionWorld& w, const py::object& q) {
             return w.min_distance(configurations(w.robot(), q, "q", false));

@@ -17,6 +17,7 @@
 #include <iomanip>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -573,6 +574,38 @@ bool CollisionWorld::tip_in_collision(int arm, const Eigen::Isometry3d& T_world_
   }
   if (!hit && object.geometry && object.attached_arm == arm && object.check_environment) {
     hit = hits_environment(object_body(object), T_world_tip * object.pose);
+  }
+  impl_->checks += checks;
+  return hit;
+}
+
+bool CollisionWorld::tips_collide(int a, const Eigen::Isometry3d& T_world_tip_a, int b,
+                                  const Eigen::Isometry3d& T_world_tip_b) const {
+  const int arms = impl_->robot.num_arms();
+  for (const auto& [arm, name] : {std::pair{a, "a"}, std::pair{b, "b"}}) {
+    if (arm < 0 || arm >= arms) {
+      throw std::invalid_argument(std::string("tips_collide: arm ") + name + " index " +
+                                  std::to_string(arm) + " out of range");
+    }
+  }
+  if (a == b) throw std::invalid_argument("tips_collide: arms a and b must differ");
+  // Each body rigid with a tip, at its pose in the world (the others: none).
+  std::vector<std::optional<Eigen::Isometry3d>> posed(impl_->robot_bodies.size());
+  for (const auto& [arm, T_world_tip] :
+       {std::pair{a, &T_world_tip_a}, std::pair{b, &T_world_tip_b}}) {
+    for (const auto& [body, T_tip_body] : impl_->tip_bodies[arm]) {
+      posed[body] = *T_world_tip * T_tip_body;
+    }
+  }
+  std::uint64_t checks = 0;
+  bool hit = false;
+  for (const auto& [i, j] : impl_->self_pairs) {
+    const Body& bi = impl_->robot_bodies[i];
+    const Body& bj = impl_->robot_bodies[j];
+    if (!posed[i] || !posed[j] || bi.arm == bj.arm) continue;
+    if (!impl_->spheres_overlap(bi, *posed[i], bj, *posed[j])) continue;
+    ++checks;
+    if ((hit = parts_collide(bi, *posed[i], bj, *posed[j]))) break;
   }
   impl_->checks += checks;
   return hit;

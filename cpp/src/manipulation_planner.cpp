@@ -482,7 +482,17 @@ PlanResult ManipulationPlanner::search(
       if (!maybe) continue;
     }
     const Pick& p = *maybe;
-    for (int h = 0; h < params_.handoff_samples; ++h) {
+    // The cup and the hand both hold the object at the exchange: a finger grasp whose hand meets
+    // the cup there meets it at every handoff pose, and is not worth a pose's inverse kinematics.
+    std::vector<const Grasp*> exchangeable;
+    for (const Grasp* f : fingers) {
+      if (search.world.tips_collide(kLeft, p.T_tool_object.inverse(), kRight, f->T_object_tool)) {
+        search.reject("handoff: the hand meets the cup at the grasp (at every handoff pose)");
+      } else {
+        exchangeable.push_back(f);
+      }
+    }
+    for (int h = 0; h < params_.handoff_samples && !exchangeable.empty(); ++h) {
       if (search.out_of_time() || no_hand_goes_lower()) return conclude();
       ++search.stats.handoffs_tried;
       const Eigen::Isometry3d T_handoff = handoff.sample_pose(h, p, placements);
@@ -501,7 +511,7 @@ PlanResult ManipulationPlanner::search(
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
         int fingers_tried = 0;
-        for (const Grasp* f : fingers) {
+        for (const Grasp* f : exchangeable) {
           if (search.out_of_time()) return conclude();
           if (fingers_tried == params_.max_finger_grasps) break;
           if (hand_cannot_go_lower(f)) {

@@ -1665,6 +1665,10 @@ class CollisionWorld:
         """
         True when a link that moves rigidly with the arm's tip (the gripper) collides with the environment, the tip at T_world_tip (4x4): no configuration needed; the rest of the arm is not checked.
         """
+    def tips_collide(self, a: typing.Any, T_world_tip_a: typing.Any, b: typing.Any, T_world_tip_b: typing.Any) -> bool:
+        """
+        True when the two arms' grippers (the links rigid with each tip) meet, the tips at T_world_tip_a and T_world_tip_b (4x4): no configuration needed (a handoff's cup and hand, both holding the object, meet wherever the exchange is made).
+        """
     @property
     def collision_checks(self) -> int:
         ...

@@ -161,6 +161,45 @@ TEST_F(CollisionWorldTest, TipCheckIsTheToolsShareOfTheFullCheck) {
   EXPECT_THROW(world_->tip_in_collision(2, Eigen::Isometry3d::Identity()), std::invalid_argument);
 }
 
+TEST_F(CollisionWorldTest, TheTipsCheckIsTheGrippersShareOfTheFullCheck) {
+  std::mt19937 rng(13);
+  const auto rigid = rigid_links(rng);
+  // The arms' tips drawn near each other: the left tip from a random configuration, the right
+  // tip's configuration random too, both checked by the full check; the tips check sees only
+  // the two grippers (the links rigid with each tip), wherever the arms are.
+  int hits = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const auto q = random_q(rng);
+    const Eigen::Isometry3d T_left = robot_->tip_pose(0, q[0]);
+    const Eigen::Isometry3d T_right = robot_->tip_pose(1, q[1]);
+    const bool hit = world_->tips_collide(0, T_left, 1, T_right);
+    bool gripper_pair = false;
+    for (const auto& [x, y] : world_->colliding_pairs(q)) {
+      gripper_pair = gripper_pair || (rigid[0].count(x) && rigid[1].count(y)) ||
+                     (rigid[1].count(x) && rigid[0].count(y));
+    }
+    EXPECT_EQ(hit, gripper_pair) << "trial " << trial;
+    EXPECT_EQ(hit, world_->tips_collide(1, T_right, 0, T_left));
+    hits += hit;
+  }
+  EXPECT_GT(hits, 0);
+  // It depends on the tips' relative pose alone: two grippers at one pose meet, a metre apart
+  // they do not, wherever that is.
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Isometry3d T = robot_->tip_pose(0, random_q(rng)[0]);
+    EXPECT_TRUE(world_->tips_collide(0, T, 1, T));
+    Eigen::Isometry3d apart = T;
+    apart.translation().x() += 1.0;
+    EXPECT_FALSE(world_->tips_collide(0, T, 1, apart));
+  }
+  EXPECT_THROW(
+      world_->tips_collide(0, Eigen::Isometry3d::Identity(), 0, Eigen::Isometry3d::Identity()),
+      std::invalid_argument);
+  EXPECT_THROW(
+      world_->tips_collide(0, Eigen::Isometry3d::Identity(), 2, Eigen::Isometry3d::Identity()),
+      std::invalid_argument);
+}
+
 TEST_F(CollisionWorldTest, ACarriedObjectCollidesWithItsCarrierInEveryStateOrInNone) {
   std::mt19937 rng(5);
   const auto rigid = rigid_links(rng);

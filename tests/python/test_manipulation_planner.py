@@ -473,6 +473,33 @@ def top_finger_grasps() -> list[cplace.Grasp]:
     ]
 
 
+def test_a_finger_grasp_whose_hand_meets_the_cup_is_not_tried_at_a_handoff(setup):
+    # The hand around the box's top end, where the cup holds it: the two tools meet at every
+    # handoff pose (their relative pose is the grasps'), and no handoff pose is spent on them.
+    robot, planner, params = setup
+    box, candidates = box_standing(), placements(vacuum_face_down=True)
+    q_left, q_right = home(robot)
+    reason = "handoff: the hand meets the cup at the grasp (at every handoff pose)"
+    top = top_finger_grasps()
+    world = cplace.CollisionWorld(robot, environment(), params.world)
+    T_cup = top_vacuum_grasp().T_object_tool
+    assert all(world.tips_collide("left", T_cup, "right", f.T_object_tool) for f in top)
+    assert not any(
+        world.tips_collide("left", T_cup, "right", f.T_object_tool) for f in bottom_finger_grasps()
+    )
+    blocked = planner.plan(box, [top_vacuum_grasp()], top, candidates, q_left, q_right)
+    assert blocked.stats.rejections[reason] == len(top)
+    assert blocked.stats.handoffs_tried == 0
+    assert not blocked.solved or blocked.plan.mode == "hand-place"
+    both = planner.plan(
+        box, [top_vacuum_grasp()], top + bottom_finger_grasps(), candidates, q_left, q_right
+    )
+    assert both.solved and both.plan.mode == "hoff-place", both.stats
+    assert both.stats.rejections[reason] == len(top)
+    assert both.plan.finger_grasp.T_object_tool[2, 3] < 0  # one from below
+    assert planner.verify(both.plan, box, q_left, q_right) == ""
+
+
 def test_the_hand_picks_with_its_own_grasps_when_given_them(setup):
     """Without a vacuum grasp only the hand can pick. The finger grasps from below (a handoff's)
     would put the hand into the table; given the grasps from above as the hand's picks, it picks

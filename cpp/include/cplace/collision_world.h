@@ -138,6 +138,12 @@ class CollisionWorld {
   /// checked, so false says only that the tip and the object are free).
   bool tip_in_collision(int arm, const Eigen::Isometry3d& T_world_tip,
                         const ObjectState& object = {}) const;
+  /// True when a checked pair of a link rigid with arm `a`'s tip (at `T_world_tip_a`) and one
+  /// rigid with arm `b`'s tip (at `T_world_tip_b`) collides: the two grippers meet. It needs no
+  /// joint configuration: two tips whose relative pose is fixed (a handoff's cup and hand, both
+  /// holding the object) meet wherever the exchange is made. The arms must differ.
+  bool tips_collide(int a, const Eigen::Isometry3d& T_world_tip_a, int b,
+                    const Eigen::Isometry3d& T_world_tip_b) const;
   /// True when the object that `object.attached_arm` carries collides with a body rigid with that
   /// arm's tip (other than the gripper links, which may touch it): then it does so in every
   /// configuration. False when the object is not carried.
