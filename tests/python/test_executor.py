@@ -21,6 +21,7 @@ from cplace.pipeline.executor import (
     Held,
     Step,
     data_sheet,
+    handoff_touch,
     joint_states,
     straight_line,
 )
@@ -487,6 +488,32 @@ def test_a_handoff_approach_that_meets_the_object_stops_and_goes_back_before_the
     assert not executor._approach_guarded("right", short, False)
     assert np.allclose(robot.joint_positions("right"), short[-1], atol=0.01)
     assert robot.vacuum_holding
+
+
+def test_the_hand_touches_a_held_object_no_harder_than_the_seal_bears():
+    # At a handoff the first pad to meet the object pushes it with both fingers' squeeze t (per
+    # finger) along the hand's closing axis. The cup's axis z, the hand 5 cm along it with its
+    # closing axis y: the push 2t across the cup (shear) and 0.05 * 2t about its x (moment).
+    # A seal of 10 N (shear coefficient 0.8) and 1 N m: 2t / 8 + 0.1 t <= 0.97, t <= 2.771 N.
+    seal = cplace.SealCapacity(holding_force=10.0, moment_capacity=1.0, safety_factor=1.0)
+    hand = np.eye(4)
+    hand[:3, 3] = (0.0, 0.0, 0.05)
+    unloaded = cplace.GraspLoad(np.zeros(3), np.zeros(3))
+    touch, before = handoff_touch(unloaded, np.eye(4), hand, seal, 0.97, 4.0, 1.0)
+    assert touch == pytest.approx(0.97 / 0.35, abs=1e-6) and before == 0.0
+    # The default cup (30 N): 2t / 24 + 0.1 t <= 0.97 holds at 4 N.
+    default = cplace.SealCapacity(safety_factor=1.0)
+    assert handoff_touch(unloaded, np.eye(4), hand, default, 0.97, 4.0, 1.0)[0] == 4.0
+    # A load already on the seal leaves less: 3 N of shear along the push takes 3 / 8 of it
+    # (the push against it relieves; the other direction counts): (3 + 2t) / 8 + 0.1 t <= 0.97.
+    sheared = cplace.GraspLoad(np.array([0.0, 3.0, 0.0]), np.zeros(3))
+    touch, before = handoff_touch(sheared, np.eye(4), hand, seal, 0.97, 4.0, 1.0)
+    assert before == pytest.approx(3 / 8) and touch == pytest.approx((0.97 - 3 / 8) / 0.35)
+    # A seal the load nearly overloads gets the least touch, not none.
+    full = cplace.GraspLoad(np.array([0.0, 7.5, 0.0]), np.zeros(3))
+    assert handoff_touch(full, np.eye(4), hand, seal, 0.97, 4.0, 1.0)[0] == 1.0
+    with pytest.raises(ValueError, match="min_handoff_contact_force"):
+        ExecutionConfig(min_handoff_contact_force=5.0).validate()
 
 
 def model_turned_in_the_cup(world, kinematics):

@@ -110,11 +110,15 @@ class ExecutionConfig:
     # the gripper's grasp (Executor._retry_insertion); False: the object is released at the
     # contact, as the paper's rule has it.
     retry_insertion: bool = True
-    # At a handoff the hand first closes to contact with this squeeze a finger, newtons: its
-    # fingers are coupled, so a grasp centred off the object (S | U is wider than the object)
+    # At a handoff the hand first closes to contact with at most this squeeze a finger, newtons:
+    # its fingers are coupled, so a grasp centred off the object (S | U is wider than the object)
     # pushes the object sideways with the squeeze of both, and the full squeeze broke the seal.
     # The cup then lets go, and the hand squeezes fully, centring the object between its pads.
+    # The squeeze is lowered to what the seal can bear on top of the load the wrist reads
+    # (Executor.handoff_touch; 4 N broke the bleach bottle's seal, read at 0.59 of its capacity),
+    # but not below `min_handoff_contact_force`.
     handoff_contact_force: float = 4.0
+    min_handoff_contact_force: float = 1.0
     guarded_speed: float = 0.04  # tool speed of guarded moves (insertion, pressing), m/s
     press_distance: float = 0.012  # the cup goes on along its axis at most this far to seal, m
     settle_time: float = 0.6  # wait after a release before the outcome is judged, seconds
@@ -184,6 +188,11 @@ class ExecutionConfig:
         if not self.handoff_contact_force > 0:
             raise ValueError(
                 f"execution.handoff_contact_force: expected > 0 N, got {self.handoff_contact_force}"
+            )
+        if not 0 < self.min_handoff_contact_force <= self.handoff_contact_force:
+            raise ValueError(
+                "execution.min_handoff_contact_force: expected (0, handoff_contact_force] N, got "
+                f"{self.min_handoff_contact_force}"
             )
         if not 0 <= self.press_distance <= 0.05:
             raise ValueError(

@@ -98,6 +98,37 @@ def data_sheet(seal) -> _core.SealCapacity:
     )  # fmt: skip
 
 
+def handoff_touch(
+    load, T_world_cup, T_world_hand, capacity, limit: float, most: float, least: float
+) -> tuple[float, float]:
+    """(the squeeze a finger, newtons, with which a hand at `T_world_hand` first closes on an
+    object a cup at `T_world_cup` holds; the seal's share of `capacity` before the touch). The
+    first pad to meet the object pushes it along the hand's closing axis (its y) with both
+    fingers' squeeze until the object gives way on the bellows; with `load` on the cup already
+    (`cplace.GraspLoad`, cup frame), the push must keep the seal within `limit` of `capacity`,
+    in either direction. The largest such squeeze up to `most`, but not below `least`."""
+    R = T_world_cup[:3, :3].T
+    lever = T_world_hand[:3, 3] - T_world_cup[:3, 3]
+    axis = T_world_hand[:3, 1]
+    force, moment = np.asarray(load.force), np.asarray(load.moment)
+
+    def used(squeeze: float) -> float:
+        shares = []
+        for side in (1.0, -1.0):
+            push = side * 2.0 * squeeze * axis  # both fingers' squeeze through one pad
+            pushed = _core.GraspLoad(force + R @ push, moment + R @ np.cross(lever, push))
+            shares.append(_core.seal_utilization(pushed, capacity))
+        return max(shares)
+
+    if used(most) <= limit:
+        return most, used(0.0)
+    low, high = 0.0, most  # the share grows with the squeeze (it is convex in it)
+    for _ in range(30):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if used(mid) <= limit else (low, mid)
+    return max(least, low), used(0.0)
+
+
 class SealGuard:
     """A guard on the lift of an object on the vacuum cup: the wrist's reading, less the
     gripper's own weight, is the load the object puts on the seal as it leaves the table (a
@@ -791,7 +822,7 @@ class Executor:
             elif kind == "handoff":
                 # To contact gently (the first pad would push the object off the cup with the
                 # hand's full squeeze), then the cup lets go and the hand squeezes.
-                touch = self.config.handoff_contact_force
+                touch = self.handoff_touch(arm)
                 if self.robot.close_fingers(force=touch) < FINGERS_EMPTY_WIDTH:
                     self.robot.open_fingers()
                     return ExecutionReport("handoff_failure", i, "the hand closed on nothing")
@@ -1038,6 +1069,26 @@ class Executor:
                          "statically", scale, share)  # fmt: skip
                 return scale
         return c.heavy_carry_speed if self.heavy() else None
+
+    def handoff_touch(self, arm: str) -> float:
+        """The squeeze a finger with which `arm`'s hand first closes on the object the cup holds
+        (see `handoff_touch`): the load is the cup's wrist's reading now, the seal's limit the
+        lift guard's share of its data-sheet capacity (1 when unguarded)."""
+        c, cup = self.config, self.vacuum_arm
+        if self.planner is None or self.held is None or self.held.arm != cup:
+            return c.handoff_contact_force
+        T_cup = self.tool_pose(cup)
+        touch, before = handoff_touch(
+            self.weigher.load_on_tool(self.robot.wrist_wrench(cup), T_cup), T_cup,
+            self.tool_pose(arm), data_sheet(self.planner.params.seal), min(c.lift_guard, 1.0),
+            c.handoff_contact_force, c.min_handoff_contact_force,
+        )  # fmt: skip
+        if touch < c.handoff_contact_force:
+            log.info(
+                "  handoff: the hand touches at %.1f N a finger (the seal at %.2f of its "
+                "capacity before the touch)", touch, before,
+            )  # fmt: skip
+        return touch
 
     def _press(self, arm: str) -> bool:
         """The vacuum on, the cup pressed on along its axis until it seals or the wrist senses
