@@ -79,6 +79,9 @@ class OraclePipeline(Pipeline):
         run = self._begin(robot, on_frame, kinematics, result)
         planned, _ = self._first_plan(run, robot, result)
         if planned.solved:
-            self._execute(planned.plan, run, result, "")
+            # Planned with the true load (at a fallback's factor, maybe): the weighing after the
+            # lift can tell nothing new, and checked at the planner's factor it would stop every
+            # plan of a fallback and re-grasp.
+            self._execute(planned.plan, run, result, "", check_load=False)
             return
         self._unsolved(result, run.model, run, "no plan with the true shape")

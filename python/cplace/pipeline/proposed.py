@@ -705,15 +705,16 @@ class Pipeline:
         self._finish(result, report, executor, model)
         return False
 
-    def _execute(self, plan, run: RunContext, result, prefix: str) -> None:
+    def _execute(self, plan, run: RunContext, result, prefix: str, check_load: bool = True) -> None:
         """Executes a complete plan; re-plans from the hand when tracking says the object is not
-        where the plan expects it."""
+        where the plan expects it. `check_load`: the weighing after the lift may stop the plan
+        when the rest of it would overload a gripper with the weighed load (not after a
+        re-grasp, nor for a plan made with the load already known)."""
         model, executor = run.model, run.executor
         replans = 0
         handed_off = False  # a re-plan after the handoff is still a hoff-place
         hand_picked = False  # ... and one after a pick by the hand a hand-place
         start = 0  # the action a run starts from (the rest of a plan kept after an overload)
-        check_load = True  # the weighing after the lift may stop the plan (not after a re-grasp)
         while True:
             executor.adopt(plan)
             last_chance = replans >= self.config.execution.max_replans
