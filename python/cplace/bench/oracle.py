@@ -3,8 +3,10 @@
 `OraclePipeline` is not a pipeline. It plans with the true object from the first moment: its model
 is the first view carved by noise-free renderings of the true mesh at the true pose from all
 around (so U is only what no view can see), and it knows the true mass and centre of mass before
-the lift. It never senses. Everything else is the proposed pipeline's: the samplers, the
-planner, the executor with its tracking, weighing and adaptation, on the same robot interface.
+the lift, so its first plan has the fallbacks the proposed pipeline has once it has weighed
+the load (the reduced safety factor, then the rated capacity). It never senses. Everything else
+is the proposed pipeline's: the samplers, the planner, the executor with its tracking, weighing
+and adaptation, on the same robot interface.
 
 It lives here, beside the judge, on the simulator's side of the wall: it is handed the judge at
 construction, which no pipeline is. A task the oracle cannot solve is one the robot, the
