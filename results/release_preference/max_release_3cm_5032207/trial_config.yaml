@@ -1,0 +1,3 @@
+pipeline:
+  planning:
+    max_release_height: 0.03
