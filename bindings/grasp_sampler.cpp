@@ -122,16 +122,20 @@ void bind_grasp_sampler(py::module_& m) {
                   param("finger_clearance", &F::finger_clearance,
                         "the open fingers' clearance from S | U beside them"),
                   param("min_contact_depth", &F::min_contact_depth,
-                        "the grasped surface's least depth behind the fingertips")});
+                        "the grasped surface's least depth behind the fingertips"),
+                  param("min_contact_area", &F::min_contact_area,
+                        "each pad's least contact patch over S | U (m^2)")});
 
   py::class_<GraspSamplingStats>(m, "GraspSamplingStats", "What a sampling run evaluated.")
       .def_readonly("samples", &GraspSamplingStats::samples)
       .def_readonly("candidates", &GraspSamplingStats::candidates)
       .def_readonly("accepted", &GraspSamplingStats::accepted)
+      .def_readonly("small_contact", &GraspSamplingStats::small_contact)
       .def("__repr__", [](const GraspSamplingStats& s) {
         return "GraspSamplingStats(samples=" + std::to_string(s.samples) +
                ", candidates=" + std::to_string(s.candidates) +
-               ", accepted=" + std::to_string(s.accepted) + ")";
+               ", accepted=" + std::to_string(s.accepted) +
+               ", small_contact=" + std::to_string(s.small_contact) + ")";
       });
 
   py::class_<GraspSamplingResult>(m, "GraspSamplingResult",

@@ -256,6 +256,7 @@ void FingerGraspParams::validate() const {
   require(std::isfinite(min_contact_depth) && min_contact_depth >= 0 &&
               min_contact_depth < finger_length,
           "min_contact_depth", "in [0, finger_length)");
+  require(std::isfinite(min_contact_area) && min_contact_area >= 0, "min_contact_area", ">= 0");
 }
 
 VacuumGraspSampler::VacuumGraspSampler(const VacuumGraspParams& params) : params_(params) {
@@ -487,6 +488,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   std::vector<char> fill_observed;
   std::vector<double> fill_y, fill_z;
   std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
+  std::vector<double> occupied_max, occupied_min;  // ... and outermost voxel of S ∪ U
   const std::vector<VoxelKey> samples =
       draw_keys(model.observed(), p.num_samples, seed ^ 0x9e37ull);
   local_stats.samples = samples.size();
@@ -602,8 +604,9 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             const int nz = std::max(1, static_cast<int>(std::ceil(p.finger_length / res)));
             pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
             pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
+            occupied_max.assign(static_cast<std::size_t>(nx * nz), -inf);
+            occupied_min.assign(static_cast<std::size_t>(nx * nz), inf);
             for (std::size_t j = 0; j < fill.size(); ++j) {
-              if (fill_observed[j] == 0) continue;
               const double qy = fill_y[j] - offset;
               const double z = fill_z[j] - s;
               if (std::abs(qy) >= half_open || std::abs(fill_x[j]) > 0.5 * p.finger_width ||
@@ -614,8 +617,25 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
                   std::min(nx - 1, static_cast<int>((fill_x[j] + 0.5 * p.finger_width) / res));
               const int iz = std::min(nz - 1, static_cast<int>((tip - z) / res));
               const auto cell = static_cast<std::size_t>(iz * nx + ix);
+              occupied_max[cell] = std::max(occupied_max[cell], qy);
+              occupied_min[cell] = std::min(occupied_min[cell], qy);
+              if (fill_observed[j] == 0) continue;
               pad_max[cell] = std::max(pad_max[cell], qy);
               pad_min[cell] = std::min(pad_min[cell], qy);
+            }
+            // The contact patch of each pad: the cells where the surface of S ∪ U (a face seen
+            // edge-on has only its silhouette in S; the carved U bounds the rest) lies within a
+            // voxel of the pad when it closes.
+            if (conservative) {
+              int patch_max = 0, patch_min = 0;
+              for (std::size_t c = 0; c < occupied_max.size(); ++c) {
+                patch_max += occupied_max[c] >= y_max - res - 1e-9 ? 1 : 0;
+                patch_min += occupied_min[c] <= y_min + res + 1e-9 ? 1 : 0;
+              }
+              if (std::min(patch_max, patch_min) * res * res < p.min_contact_area) {
+                ++local_stats.small_contact;
+                break;
+              }
             }
             int touched_max = 0, flush_max = 0, touched_min = 0, flush_min = 0;
             for (std::size_t c = 0; c < pad_max.size(); ++c) {

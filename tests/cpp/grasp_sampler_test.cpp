@@ -542,6 +542,60 @@ TEST_F(FingerGraspSamplerTest, StatisticsCountEveryHandCandidate) {
   EXPECT_LT(stats.accepted, stats.candidates);
 }
 
+/// The area of a pad (the finger's inner face, finger_width x finger_length, at the closing side
+/// `side` = ±1 of grasp `g`) that lies within `band` of the true box's surface, sampled on a 1 mm
+/// grid: the pad's true contact patch.
+double true_patch(const BoxView& view, const Grasp& g, const FingerGraspParams& p, int side,
+                  double band) {
+  const Eigen::Matrix3d R = g.T_object_tool.linear();
+  const Eigen::Vector3d middle = g.contact + side * 0.5 * g.width * R.col(1);
+  const double step = 0.001;
+  int touching = 0;
+  for (double x = -0.5 * p.finger_width; x <= 0.5 * p.finger_width; x += step) {
+    for (double z = p.tip_offset - p.finger_length; z <= p.tip_offset; z += step) {
+      // The pad's point at the tool's z (the contact lies on the TCP's closing line).
+      const Eigen::Vector3d q = middle + x * R.col(0) + z * R.col(2);
+      touching += std::abs(view.signed_distance(q)) <= band ? 1 : 0;
+    }
+  }
+  return touching * step * step;
+}
+
+TEST_F(FingerGraspSamplerTest, EachPadOverSUClosesOnAPatchOfTheLeastArea) {
+  // Over S ∪ U each pad must rest on a patch of min_contact_area (on the front view the pads of
+  // the grasps across the box's 6 cm touch 4.75-5.25 cm² of S ∪ U): the grasps refused are
+  // exactly those the statistics count; on the true box both pads of every grasp kept lie on
+  // its faces over at least half that area (voxels blur the edges); past a pad's own area
+  // (10.8 cm²) nothing is kept. Over S (the optimistic set) the patch is not required.
+  const ObjectModel& model = *front().model;
+  FingerGraspParams any_contact = bare_hand();
+  any_contact.min_contact_area = 0.0;
+  const auto all = FingerGraspSampler(any_contact).sample(model, true, 0);
+  ASSERT_GE(all.size(), 5u);
+  std::size_t refused = 0;
+  for (double area : {FingerGraspParams().min_contact_area, 5e-4, 11e-4}) {
+    FingerGraspParams p = bare_hand();
+    p.min_contact_area = area;
+    GraspSamplingStats stats;
+    const auto kept = FingerGraspSampler(p).sample(model, true, 0, nullptr, &stats);
+    EXPECT_EQ(kept.size() + stats.small_contact, all.size()) << area;
+    refused += stats.small_contact;
+    for (const Grasp& g : kept) {
+      for (int side : {1, -1}) {
+        EXPECT_GE(true_patch(front(), g, p, side, 2 * model.resolution()), 0.5 * area)
+            << "side " << side << " of the grasp at " << g.contact.transpose();
+      }
+    }
+    if (area > p.finger_width * p.finger_length) {
+      EXPECT_TRUE(kept.empty());
+    }
+    GraspSamplingStats optimistic;
+    FingerGraspSampler(p).sample(model, false, 0, nullptr, &optimistic);
+    EXPECT_EQ(optimistic.small_contact, 0u);
+  }
+  EXPECT_GT(refused, all.size());  // all at the largest area, and some below it
+}
+
 TEST_F(FingerGraspSamplerTest, SameSeedSameGraspsAnotherSeedOthers) {
   const ObjectModel& model = *front().model;
   const FingerGraspSampler sampler(bare_hand());
@@ -668,6 +722,8 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.finger_length = 0.0; }, "finger_length"},
       {[](auto& p) { p.tip_offset = p.finger_length; }, "tip_offset"},
       {[](auto& p) { p.min_contact_depth = -0.001; }, "min_contact_depth"},
+      {[](auto& p) { p.min_contact_area = -1e-4; }, "min_contact_area"},
+      {[&](auto& p) { p.min_contact_area = nan; }, "min_contact_area"},
       {[](auto& p) { p.palm_width_x = 0.0; }, "palm_width_x"},
       // The palm must carry the open fingers: at least max_opening + 2 finger_thickness wide.
       {[](auto& p) { p.palm_width_y = 0.1; }, "palm_width_y"},

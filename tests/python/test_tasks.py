@@ -218,3 +218,39 @@ def test_the_scene_command_outlines_a_task_region_on_the_table(task, tmp_path, c
     text = capsys.readouterr().out
     assert {"slot": "task: slot, slot region 58 x 195 mm, walls 195 mm",
             "flip": "task: table-upside_down, table region 295 x 295 mm"}[task] in text  # fmt: skip
+
+
+def test_before_a_run_ends_without_a_plan_over_s_the_grasps_are_sampled_densely():
+    """The mug without a handle at seed 0, seen from its far side: the default vacuum grasps on
+    S give no reachable pick, and "no plan over S" would call the task unsolvable. With
+    GraspConfig.dense_sampling the pipeline samples four times as densely first, plans over
+    S | U and over S again, and places the mug; with it off the run ends after two plans."""
+    from test_pipeline import NODES, ROADMAP_CACHE
+
+    from cplace.bench import TrialConfig, run_trial
+    from cplace.cli import _world_config
+    from cplace.config import to_dict
+    from cplace.pipeline import GraspConfig
+
+    for bad in (0, 2.0, True):
+        with pytest.raises(ValueError, match=r"grasps\.dense_sampling: expected an integer >= 1"):
+            GraspConfig(dense_sampling=bad)
+    args = build_parser().parse_args(["demo", "--object", "mug_no_handle", "--seed", "0"])
+    data = to_dict(TrialConfig())
+    data["world"] = to_dict(_world_config(args))
+    data["pipeline"]["planning"].update(roadmap_nodes=NODES, cache_dir=str(ROADMAP_CACHE))
+    records = {}
+    for density in (1, 4):
+        data["pipeline"]["grasps"]["dense_sampling"] = density
+        records[density], _ = run_trial(from_dict(TrialConfig, data))
+    calls = [(c["kind"], c["status"]) for c in records[1].plan_calls]
+    assert calls == [("over S u U", "not_solvable"), ("over S", "no_solution")]
+    assert (records[1].outcome, records[1].detail) == ("no_solution", "no plan over S")
+    dense = records[4].plan_calls
+    assert [c["kind"] for c in dense[:4]] == [
+        "over S u U", "over S", "over S u U, dense grasps", "over S, dense grasps"
+    ]  # fmt: skip
+    assert [c["status"] for c in dense[:2]] == ["not_solvable", "no_solution"]
+    assert dense[3]["status"] == "solved"
+    assert records[4].outcome in ("success", "marginal_success"), records[4].detail
+    assert records[4].violations == []

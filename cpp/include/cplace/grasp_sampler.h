@@ -109,6 +109,13 @@ struct FingerGraspParams {
   /// behind their tips: a surface within a voxel of the tips may really lie beyond them (voxel
   /// centres sit up to half a voxel off the surface), and the hand would close in front of it.
   double min_contact_depth = 0.01;
+  /// Over S ∪ U (the grasps a hand closes on), each pad's contact patch (the pad's cells where
+  /// the surface of S ∪ U lies within a voxel of it when it closes) must cover at least this
+  /// area, m². A pad on an edge or a corner holds by a line or a point: the weight's moment
+  /// about the grasp axis turns the object between the fingers (the torsional friction that
+  /// GripCapacity::pad_radius stands for needs a patch). Over S (the optimistic set of a plan
+  /// that decides the pick, whose hand closes only after sensing) it is not applied.
+  double min_contact_area = 2e-4;
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;
@@ -119,6 +126,8 @@ struct GraspSamplingStats {
   std::size_t samples = 0;     ///< contact points or sample points drawn
   std::size_t candidates = 0;  ///< grasp candidates evaluated
   std::size_t accepted = 0;    ///< candidates that passed every check (before per-face caps)
+  /// Finger candidates rejected for a contact patch under FingerGraspParams::min_contact_area.
+  std::size_t small_contact = 0;
 };
 
 /// The grasps of a sampling run, best first, and what the run evaluated.

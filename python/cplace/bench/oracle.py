@@ -79,11 +79,12 @@ class OraclePipeline(Pipeline):
 
     def _run(self, robot, on_frame, kinematics, result: PipelineResult) -> None:
         run = self._begin(robot, on_frame, kinematics, result)
-        planned, _ = self._first_plan(run, robot, result)
-        if planned.solved:
-            # Planned with the true load (at a fallback's factor, maybe): the weighing after the
-            # lift can tell nothing new, and checked at the planner's factor it would stop every
-            # plan of a fallback and re-grasp.
-            self._execute(planned.plan, run, result, "", check_load=False)
-            return
+        for dense in self._densities():  # the default grasps, then the dense ones
+            planned, _ = self._first_plan(run, robot, result, dense)
+            if planned.solved:
+                # Planned with the true load (at a fallback's factor, maybe): the weighing after
+                # the lift can tell nothing new, and checked at the planner's factor it would stop
+                # every plan of a fallback and re-grasp.
+                self._execute(planned.plan, run, result, "", check_load=False)
+                return
         self._unsolved(result, run.model, run, "no plan with the true shape")

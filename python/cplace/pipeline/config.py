@@ -36,8 +36,19 @@ class GraspConfig:
     # many metres per unit of (1 - cos tilt), the tilt of the cup's axis from straight down at
     # the object's pose: a seal holds weight best as a pull along its axis (0: the paper's rank).
     vacuum_tilt_penalty: float = 0.4
+    # Before a run ends for want of a plan (no plan over S from the first view, which says "not
+    # solvable"; none from the hand after the last view), the grasps are sampled this many times
+    # as densely (both samplers' num_samples times it) and planned once more: the default sets
+    # are sized for speed, and the picks a task needs can lie between their samples (an upright
+    # mug seen from its far side: 49 vacuum grasps, none reachable; 4x: placed). 1: never.
+    dense_sampling: int = 4
 
     def __post_init__(self) -> None:
+        d = self.dense_sampling
+        if isinstance(d, bool) or not isinstance(d, int) or d < 1:
+            raise ValueError(
+                f"grasps.dense_sampling: expected an integer >= 1, got {self.dense_sampling!r}"
+            )
         if not self.vacuum_tilt_penalty >= 0:
             raise ValueError(
                 f"grasps.vacuum_tilt_penalty: expected >= 0 metres, got {self.vacuum_tilt_penalty}"

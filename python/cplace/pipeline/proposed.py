@@ -6,7 +6,8 @@
    PlannerParams.hand_picks).
 2. Else plan over S (every action after the pick over S; the pick over S | U). No placement
    fits S: the task cannot be done ("not_solvable"), and nothing moves. A plan over S fixes the
-   pick.
+   pick. Before a run ends for want of a plan (none over S; none from the hand after the last
+   view), the grasps are sampled more densely and planned once more (GraspConfig.dense_sampling).
 3. Execute the pick; show the object to the camera from the next-best view among pre-defined
    viewpoints reachable by the holding arm (one sensing action); update the model at the tracked
    pose; grasps and placements over S | U again; plan from the object in the hand. Repeat up to
@@ -21,6 +22,7 @@ state; nothing here reads the simulator's ground truth.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import time
@@ -37,6 +39,9 @@ from ..progress import RoadmapProgressBars, log
 from .config import PipelineConfig
 from .executor import APPROACH_MET_OBJECT, NO_SEAL, ExecutionReport, Executor
 from .method import PROPOSED, Method
+
+# The plan-call kinds of the dense grasp sets (GraspConfig.dense_sampling) end with this.
+DENSE = ", dense grasps"
 
 # Planning time is the wall clock of these stages: grasps and placements, viewpoint scores, plans.
 PLANNING_STAGES = ("grasps_and_placements", "next_best_view", "planning")
@@ -65,6 +70,14 @@ class RunContext:
     placements: _core.PlacementGenerator
     model: _core.ObjectModel
     executor: Executor
+    # The same samplers at GraspConfig.dense_sampling times the samples (None: never used).
+    dense_samplers: tuple[GravityRankedVacuumSampler, _core.FingerGraspSampler] | None = None
+
+    def samplers(self, dense: bool = False) -> tuple:
+        """(vacuum sampler, finger sampler): the dense ones with `dense`."""
+        if dense and self.dense_samplers is not None:
+            return self.dense_samplers
+        return self.vacuum_sampler, self.finger_sampler
 
 
 @dataclass
@@ -245,14 +258,22 @@ class Pipeline:
             progress=bars,
         )
 
-    def _samplers(self):
+    def _samplers(self, density: int = 1):
+        """The vacuum and finger samplers of GraspConfig, with `density` times the samples."""
         g = self.config.grasps
+        vacuum_params, finger_params = copy.copy(g.vacuum), copy.copy(g.fingers)
+        vacuum_params.num_samples *= density
+        finger_params.num_samples *= density
         vacuum = GravityRankedVacuumSampler(
-            _core.VacuumGraspSampler(g.vacuum),
+            _core.VacuumGraspSampler(vacuum_params),
             g.vacuum_tilt_penalty,
         )
-        fingers = _core.FingerGraspSampler(g.fingers)
+        fingers = _core.FingerGraspSampler(finger_params)
         return vacuum, fingers
+
+    def _densities(self) -> tuple[bool, ...]:
+        """The grasp sets the first plans try in turn: the default, then the dense one."""
+        return (False, True) if self.config.grasps.dense_sampling > 1 else (False,)
 
     def _record(self, result: PipelineResult, kind: str, planned) -> None:
         s = planned.stats
@@ -294,11 +315,13 @@ class Pipeline:
             kinematics = _core.RobotModel.from_urdf(robot.urdf_path())
         self._kinematics = kinematics
         vacuum_sampler, finger_sampler = self._samplers()
+        density = self.config.grasps.dense_sampling
         return {
             "planner": self.planner(robot, kinematics),
             "task": robot.task,
             "vacuum_sampler": vacuum_sampler,
             "finger_sampler": finger_sampler,
+            "dense_samplers": self._samplers(density) if density > 1 else None,
             "placements": _core.PlacementGenerator(self.config.placements),
         }
 
@@ -397,22 +420,25 @@ class Pipeline:
         kind = "over S u U" if self.method.conservative else "over S"
         return [(self.planning_object(run.model), kind)]
 
-    def _first_plan(self, run: RunContext, robot, result: PipelineResult):
+    def _first_plan(self, run: RunContext, robot, result: PipelineResult, dense: bool = False):
         """The plan over the method's belief from the model as it is (the first view), with each
-        of `_first_beliefs` in turn, and the vacuum grasps it was given."""
+        of `_first_beliefs` in turn, and the vacuum grasps it was given (`dense`: the grasps of
+        the dense samplers, GraspConfig.dense_sampling)."""
         m, model = self.method, run.model
         u = m.conservative
+        vacuum_sampler, finger_sampler = run.samplers(dense)
         with self._stage(result, "grasps_and_placements"):
-            vacuum = run.vacuum_sampler.sample(model, u, self.seed)
-            fingers = run.finger_sampler.sample(model, u, self.seed) if m.handoffs else []
+            vacuum = vacuum_sampler.sample(model, u, self.seed)
+            fingers = finger_sampler.sample(model, u, self.seed) if m.handoffs else []
             targets = run.placements.generate(model, run.task, u)
-            hand_picks = self._hand_pick_grasps(run, robot, u)
+            hand_picks = self._hand_pick_grasps(run, robot, u, finger_sampler)
         result.vacuum_grasps, result.finger_grasps = list(vacuum), list(fingers)
         log.info(
-            "grasps and placements over %s: %d vacuum, %d finger grasps; %d placements",
-            m.belief, len(vacuum), len(fingers), len(targets),
+            "grasps and placements over %s%s: %d vacuum, %d finger grasps; %d placements",
+            m.belief, DENSE if dense else "", len(vacuum), len(fingers), len(targets),
         )  # fmt: skip
         for belief, kind in self._first_beliefs(run):
+            kind += DENSE if dense else ""
             with self._stage(result, "planning"):
                 planned = run.planner.plan(
                     belief, vacuum, fingers, targets, *self._q(robot), u, hand_picks
@@ -422,15 +448,16 @@ class Pipeline:
                 break
         return planned, vacuum
 
-    def _hand_pick_grasps(self, run: RunContext, robot, conservative: bool):
-        """The finger grasps of a pick by the hand from the table, sampled with the table top as
-        an obstacle (`table_top_points`); None where the planner tries no hand pick (not over
-        S | U, a method without the hand, PlannerParams.hand_picks off)."""
+    def _hand_pick_grasps(self, run: RunContext, robot, conservative: bool, sampler=None):
+        """The finger grasps of a pick by the hand from the table, sampled (by `sampler`, the
+        run's finger sampler unless given) with the table top as an obstacle
+        (`table_top_points`); None where the planner tries no hand pick (not over S | U, a method
+        without the hand, PlannerParams.hand_picks off)."""
         if not (conservative and self.method.handoffs and run.planner.params.hand_picks):
             return None
         model = run.model
         table = table_top_points(model, robot.table_height)
-        return run.finger_sampler.sample(model, True, self.seed, table)
+        return (sampler or run.finger_sampler).sample(model, True, self.seed, table)
 
     def _task_aware_pick(self, run: RunContext, robot, result: PipelineResult):
         """The first plan over the method's belief, executed when it exists (modes "place",
@@ -440,31 +467,36 @@ class Pipeline:
         m, model, planner = self.method, run.model, run.planner
         u = m.conservative
         q = self._q(robot)
-        planned, vacuum = self._first_plan(run, robot, result)
-        if planned.solved:
-            self._execute(planned.plan, run, result, "")
-            return None
-        if not u:
-            self._unsolved(result, model, run, "no plan over S")
-            return None
-
-        with self._stage(result, "grasps_and_placements"):
-            targets_s = run.placements.generate(model, run.task, False)
-            fingers_s = (
-                run.finger_sampler.sample(model, False, self.seed)
-                if targets_s and m.handoffs
-                else []
-            )
-        if not targets_s:
-            result.status = "not_solvable"
-            result.detail = "no placement of the observed part S fits the task"
-            return None
-        with self._stage(result, "planning"):
-            planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
-        self._record(result, "over S", planned_s)
-        if not planned_s.solved:
-            result.status = "no_solution"
-            result.detail = "no plan over S"
+        # With the default grasps, then (before the run ends for want of a plan) the dense ones.
+        for dense in self._densities():
+            planned, vacuum = self._first_plan(run, robot, result, dense)
+            if planned.solved:
+                self._execute(planned.plan, run, result, "")
+                return None
+            if not u:
+                continue
+            with self._stage(result, "grasps_and_placements"):
+                targets_s = run.placements.generate(model, run.task, False)
+                fingers_s = (
+                    run.samplers(dense)[1].sample(model, False, self.seed)
+                    if targets_s and m.handoffs
+                    else []
+                )
+            if not targets_s:
+                result.status = "not_solvable"
+                result.detail = "no placement of the observed part S fits the task"
+                return None
+            with self._stage(result, "planning"):
+                planned_s = planner.plan(model, vacuum, fingers_s, targets_s, *q, False)
+            self._record(result, "over S" + (DENSE if dense else ""), planned_s)
+            if planned_s.solved:
+                break
+        else:
+            if u:
+                result.status = "no_solution"
+                result.detail = "no plan over S"
+            else:
+                self._unsolved(result, model, run, "no plan over S")
             return None
         plan, regrasps = planned_s.plan, 0
         while True:
@@ -569,6 +601,12 @@ class Pipeline:
             run, robot, held_grasp, tool, result, weighed=False if for_the_load else None
         ):
             return True
+        # The last chance before the run ends without a plan: the dense finger grasps.
+        if len(self._densities()) > 1 and self._place_from_hand(
+            run, robot, held_grasp, tool, result, weighed=False if for_the_load else None,
+            dense=True,
+        ):  # fmt: skip
+            return True
         self._unsolved(
             result, model, run,
             result.detail or f"no plan over {m.belief} after {result.sensing_actions} views",
@@ -576,23 +614,32 @@ class Pipeline:
         return True
 
     def _place_from_hand(
-        self, run: RunContext, robot, held_grasp, tool, result, weighed: bool | None = None
+        self,
+        run: RunContext,
+        robot,
+        held_grasp,
+        tool,
+        result,
+        weighed: bool | None = None,
+        dense: bool = False,
     ) -> bool:
         """Grasps and placements over the method's belief, a plan from the hand (bearing the load
         the wrist weighed; when none does, ignoring it; `weighed` True or False plans only the
         one or the other), executed when it exists. True when the run has ended: executed, or no
-        placement of S fits any more."""
+        placement of S fits any more. `dense`: the finger grasps of the dense sampler."""
         m, model = self.method, run.model
         u = m.conservative
         with self._stage(result, "grasps_and_placements"):
-            fingers = run.finger_sampler.sample(model, u, self.seed, tool) if m.handoffs else []
+            sampler = run.samplers(dense)[1]
+            fingers = sampler.sample(model, u, self.seed, tool) if m.handoffs else []
             targets = self._for_the_load(
                 run.placements.generate(model, run.task, u), run.executor, held_grasp
             )
         if not result.finger_grasps:
             result.finger_grasps = list(fingers)
         planned = None
-        candidates = list(self._beliefs(model, run.executor, "from the hand"))
+        kind = "from the hand" + (DENSE if dense else "")
+        candidates = list(self._beliefs(model, run.executor, kind))
         for belief, kind in self._tiers(candidates, weighed):
             with self._stage(result, "planning"):
                 planned = run.planner.plan_holding(
