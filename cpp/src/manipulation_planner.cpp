@@ -505,9 +505,14 @@ PlanResult ManipulationPlanner::search(
         search.reject("handoff: the seal cannot bear the object at the handoff pose");
         continue;
       }
-      for (const auto& q_lh : search.ik(kLeft, T_left_tool, &p.q_lift)) {
+      const auto left_solutions = search.ik(kLeft, T_left_tool, &p.q_lift);
+      if (left_solutions.empty()) search.reject("handoff: no IK for the cup at the handoff pose");
+      for (const auto& q_lh : left_solutions) {
         if (search.out_of_time()) return conclude();
-        if (!search.state_free({q_lh, q_right}, held_left)) continue;
+        if (!search.state_free({q_lh, q_right}, held_left)) {
+          search.reject("handoff: the cup's arm or the object collides at the handoff pose");
+          continue;
+        }
         bool left_reaches = false;
         std::vector<Eigen::VectorXd> to_handoff;
         int fingers_tried = 0;
@@ -524,7 +529,9 @@ PlanResult ManipulationPlanner::search(
             continue;
           }
           ++fingers_tried;
-          for (const auto& q_rh : search.ik(kRight, T_right_tool, &q_right)) {
+          const auto right_solutions = search.ik(kRight, T_right_tool, &q_right);
+          if (right_solutions.empty()) search.reject("handoff: no IK for the hand at the grasp");
+          for (const auto& q_rh : right_solutions) {
             if (search.out_of_time()) return conclude();
             const auto exchange = handoff.exchange(T_handoff, p.T_tool_object, q_lh, q_rh, *f);
             if (!exchange) continue;

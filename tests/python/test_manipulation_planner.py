@@ -462,6 +462,30 @@ def test_a_handoff_takes_what_the_seal_cannot_carry(setup):
     assert refused.stats.rejections["handoff: the grip cannot bear the object"] > 0
 
 
+def test_a_handoff_out_of_the_arms_reach_says_so(setup):
+    """The handoff of the box above (its load not checked), with its poses sampled 2.5 m in front
+    of the robot: neither arm reaches them, and the search says which (the cup's arm first; the
+    hand is never tried)."""
+    robot, _, params = setup
+    lying = [p for p in placements(vacuum_face_down=False) if abs(p.T_world_object[2, 2]) < 0.1]
+    box = box_standing()
+    far = cplace.ManipulationPlanner(
+        robot, environment(),
+        cplace.PlannerParams(
+            roadmap_nodes=params.roadmap_nodes, cache_dir=params.cache_dir, seed=params.seed,
+            world=params.world, handoff_centre=(2.5, 0.0, 1.1),
+            handoff_half_extent=(0.0, 0.0, 0.0),
+        ),
+    )  # fmt: skip
+    result = far.plan(box, [top_vacuum_grasp()], bottom_finger_grasps(), lying, *home(robot))
+    assert not result.solved
+    rejections = dict(result.stats.rejections)
+    # Every pose sampled: the random turns and those between the lift's and the placements'.
+    tried = far.params.handoff_samples
+    assert rejections["handoff: no IK for the cup at the handoff pose"] == tried, rejections
+    assert "handoff: no IK for the hand at the grasp" not in rejections
+
+
 def top_finger_grasps() -> list[cplace.Grasp]:
     """Fingers around the box's top end from above, tool z pointing down, turned by quarters."""
     down = np.diag([1.0, -1.0, -1.0, 1.0])
