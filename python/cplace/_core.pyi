@@ -1022,7 +1022,7 @@ class FingerGraspParams:
       width_margin = 0.01: opening left unused by a grasp
       finger_clearance = 0.004: the open fingers' clearance from S | U beside them
       min_contact_depth = 0.01: the grasped surface's least depth behind the fingertips
-      min_contact_area = 0.0002: each pad's least contact patch over S | U (m^2)
+      min_contact_area = 0.0: each pad's least contact patch over S | U (m^2)
     """
     __hash__: typing.ClassVar[None] = None
     _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin', 'finger_clearance', 'min_contact_depth', 'min_contact_area')
@@ -1034,7 +1034,7 @@ class FingerGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.01, finger_clearance: float = 0.004, min_contact_depth: float = 0.01, min_contact_area: float = 0.0002) -> None:
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.01, finger_clearance: float = 0.004, min_contact_depth: float = 0.01, min_contact_area: float = 0.0) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """

@@ -562,18 +562,21 @@ double true_patch(const BoxView& view, const Grasp& g, const FingerGraspParams& 
 }
 
 TEST_F(FingerGraspSamplerTest, EachPadOverSUClosesOnAPatchOfTheLeastArea) {
-  // Over S ∪ U each pad must rest on a patch of min_contact_area (on the front view the pads of
-  // the grasps across the box's 6 cm touch 4.75-5.25 cm² of S ∪ U): the grasps refused are
-  // exactly those the statistics count; on the true box both pads of every grasp kept lie on
-  // its faces over at least half that area (voxels blur the edges); past a pad's own area
-  // (10.8 cm²) nothing is kept. Over S (the optimistic set) the patch is not required.
+  // Over S ∪ U each pad must rest on a patch of min_contact_area (off by default; on the front
+  // view the pads of the grasps across the box's 6 cm touch 4.75-5.25 cm² of S ∪ U): the grasps
+  // refused are exactly those the statistics count; on the true box both pads of every grasp
+  // kept lie on its faces over at least half that area (voxels blur the edges); past a pad's own
+  // area (10.8 cm²) nothing is kept. Over S (the optimistic set) the patch is not required.
   const ObjectModel& model = *front().model;
   FingerGraspParams any_contact = bare_hand();
   any_contact.min_contact_area = 0.0;
-  const auto all = FingerGraspSampler(any_contact).sample(model, true, 0);
+  GraspSamplingStats defaults;
+  const auto all = FingerGraspSampler(any_contact).sample(model, true, 0, nullptr, &defaults);
   ASSERT_GE(all.size(), 5u);
+  EXPECT_EQ(FingerGraspParams().min_contact_area, 0.0);
+  EXPECT_EQ(defaults.small_contact, 0u);
   std::size_t refused = 0;
-  for (double area : {FingerGraspParams().min_contact_area, 5e-4, 11e-4}) {
+  for (double area : {2e-4, 5e-4, 11e-4}) {
     FingerGraspParams p = bare_hand();
     p.min_contact_area = area;
     GraspSamplingStats stats;

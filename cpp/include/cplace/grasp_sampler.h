@@ -111,11 +111,12 @@ struct FingerGraspParams {
   double min_contact_depth = 0.01;
   /// Over S ∪ U (the grasps a hand closes on), each pad's contact patch (the pad's cells where
   /// the surface of S ∪ U lies within a voxel of it when it closes) must cover at least this
-  /// area, m². A pad on an edge or a corner holds by a line or a point: the weight's moment
-  /// about the grasp axis turns the object between the fingers (the torsional friction that
-  /// GripCapacity::pad_radius stands for needs a patch). Over S (the optimistic set of a plan
-  /// that decides the pick, whose hand closes only after sensing) it is not applied.
-  double min_contact_area = 2e-4;
+  /// area, m²; 0: any. A pad on an edge holds by a line. Off by default: measured, the patches
+  /// of good grasps of small curved parts are as small as an edge's (the ring's tube, 2.8 cm
+  /// thick: 1-2 cm², its best grasps refused at 2 cm²; a box face: ~5 cm²), and no failure in
+  /// the benchmark or the demonstrations was traced to an edge grasp. Over S (the optimistic set
+  /// of a plan that decides the pick, whose hand closes only after sensing) it is not applied.
+  double min_contact_area = 0.0;
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;
