@@ -601,8 +601,9 @@ class Pipeline:
             run, robot, held_grasp, tool, result, weighed=False if for_the_load else None
         ):
             return True
-        # The last chance before the run ends without a plan: the dense finger grasps.
-        if len(self._densities()) > 1 and self._place_from_hand(
+        # The last chance before the run ends without a plan: the dense finger grasps (none for
+        # a method without handoffs: its plan would be the one just made).
+        if m.handoffs and len(self._densities()) > 1 and self._place_from_hand(
             run, robot, held_grasp, tool, result, weighed=False if for_the_load else None,
             dense=True,
         ):  # fmt: skip
