@@ -99,6 +99,25 @@ def test_an_interrupted_run_resumes_without_rerunning_finished_trials(local_run,
     # Nothing left to do: a third call runs nothing and rewrites the same report.
     again = run_bench(spec(), out, workers=2, progress=False)
     assert again.ran == [] and len(again.skipped) == 2
+    # The environment of the runs that added trials: once, since it did not change.
+    import numpy
+
+    from cplace import build_info
+
+    runs = json.loads((out / "environment.json").read_text())
+    assert len(runs) == 1
+    assert runs[0]["packages"]["numpy"] == numpy.__version__
+    assert runs[0]["cplace"] == build_info()
+    assert len(runs[0]["roadmaps"]) == 2  # one per arm, in the cache
+    for name, size in runs[0]["roadmaps"].items():
+        assert (ROADMAP_CACHE / name).stat().st_size == size
+    # Another environment (here: one with another numpy) adds an entry.
+    runs[0]["packages"]["numpy"] = "0.0"
+    (out / "environment.json").write_text(json.dumps(runs))
+    (out / "trials.jsonl").write_text(lines[0] + "\n")
+    run_bench(spec(), out, workers=1, progress=False)
+    runs = json.loads((out / "environment.json").read_text())
+    assert [r["packages"]["numpy"] for r in runs] == ["0.0", numpy.__version__]
 
 
 def test_a_folder_refuses_trials_of_another_configuration(local_run, tmp_path):

@@ -4,7 +4,10 @@ A benchmark is methods x objects x openings x seeds (`--trials N --seed S` gives
 S .. S+N-1 for every object and opening). Every finished trial is one line of `DIR/trials.jsonl`
 (the `TrialRecord` schema), written as soon as it finishes; a run that is interrupted continues
 where it stopped, because trials already in the file are not run again. `DIR/bench.json` keeps
-the base trial configuration, so a resumed or extended run cannot silently mix configurations.
+the base trial configuration, so a resumed or extended run cannot silently mix configurations;
+`DIR/environment.json` lists the environment of each run that added trials (`environment()`:
+the core's build, the Python packages, the roadmap files), since the same configuration can give
+other trials elsewhere.
 
 Trials run in worker processes on this machine (the default), or on a Ray cluster
 (`backend="ray"`). Either way a worker runs `run_trial` on one configuration and sends back the
@@ -39,6 +42,7 @@ OPENINGS = ("wide", "narrow")
 BACKENDS = ("local", "ray")
 TRIALS_FILE = "trials.jsonl"
 BENCH_FILE = "bench.json"
+ENVIRONMENT_FILE = "environment.json"
 RECORDS_DIR = "records"
 LOGS_DIR = "logs"  # a progress log per trial (cplace.progress)
 # The objects of the paper's benchmark (Sec. VI), in its table's order.
@@ -226,6 +230,40 @@ def run_one(
     return json.loads(json.dumps(record.as_dict(), default=float))
 
 
+def environment(roadmaps: Iterable[Path] = ()) -> dict:
+    """What a run's records depend on besides its configuration: the Python, the core's build
+    (its version and libraries) and the Python packages the simulation and the pipeline compute
+    with, and the roadmap files the trials shared (their names carry the digest of their
+    settings; their sizes tell two builds apart). The same configuration in two environments can
+    give different trials: the simulation is chaotic in the last bit."""
+    from importlib import metadata
+
+    from .. import build_info
+
+    packages = {}
+    for name in ("numpy", "scipy", "pybullet", "trimesh", "pybind11"):
+        try:
+            packages[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            packages[name] = None
+    return {
+        "python": sys.version.split()[0],
+        "cplace": build_info(),
+        "packages": packages,
+        "roadmaps": {Path(f).name: Path(f).stat().st_size for f in roadmaps},
+    }
+
+
+def _record_environment(out: Path, current: dict) -> None:
+    """Appends `current` to DIR/environment.json (a list, one entry per run that added trials)
+    unless it is the last one there."""
+    path = out / ENVIRONMENT_FILE
+    runs = json.loads(path.read_text(encoding="utf-8")) if path.exists() else []
+    if not runs or runs[-1] != current:
+        runs.append(current)
+        path.write_text(json.dumps(runs, indent=2) + "\n", encoding="utf-8")
+
+
 def warm_roadmaps(spec: BenchSpec) -> float:
     """Builds (or loads) the roadmaps the trials share, once, before workers start: otherwise
     every worker would build the same ones at the same time. Returns the seconds it took."""
@@ -390,6 +428,8 @@ def run_bench(
         for k in todo
     ]
     roadmap_seconds, roadmaps = _warm(spec) if todo else (0.0, [])
+    if todo:
+        _record_environment(out, environment(roadmaps))
     if backend == "ray":
         results = _ray_jobs(jobs, address, roadmaps)
     else:
