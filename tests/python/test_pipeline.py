@@ -255,10 +255,23 @@ def test_the_oracle_plans_with_the_true_solid_and_load_and_never_senses():
 
 
 def test_the_oracle_has_the_proposed_pipelines_fallbacks_of_a_weighed_load():
-    # The bleach bottle (1.13 kg): no plan bears its true load at the planner's safety factor,
-    # one does at the reduced factor the proposed pipeline falls back to once it has weighed
-    # the load. A ceiling without that fallback placed fewer bottles than the pipeline.
+    # The bleach bottle (1.13 kg) with the seal's safety factor at 3: no plan bears its true
+    # load at the planner's factor, one does at the reduced factor (1.2) the proposed pipeline
+    # falls back to once it has weighed the load. A ceiling without that fallback placed fewer
+    # bottles than the pipeline. (At the default 1.5 whether the full factor finds a plan
+    # depends on the seed and the machine: bleach narrow 2 needed the fallback on one, not on
+    # another.)
+    import copy
+
     config = dataclasses.replace(trial_config("bleach_cleanser", "narrow", 2), method="oracle")
+    planning = copy.copy(config.pipeline.planning)
+    seal = copy.copy(planning.seal)
+    seal.safety_factor = 3.0
+    planning.seal = seal
+    config = dataclasses.replace(
+        config, pipeline=dataclasses.replace(config.pipeline, planning=planning)
+    )
+    assert config.pipeline.planning.seal.safety_factor == 3.0
     with World(config.world) as sim:
         oracle = make_pipeline(config, sim.judge)
         planned, result = oracle.plan_first_view(SimulatedRobot(sim))
