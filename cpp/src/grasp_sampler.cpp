@@ -489,6 +489,8 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   std::vector<double> fill_y, fill_z;
   std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
   std::vector<double> occupied_max, occupied_min;  // ... and outermost voxel of S ∪ U
+  // The contact-patch test (min_contact_area), over S ∪ U only; off (0), no grid is filled.
+  const bool patch_test = conservative && p.min_contact_area > 0.0;
   const std::vector<VoxelKey> samples =
       draw_keys(model.observed(), p.num_samples, seed ^ 0x9e37ull);
   local_stats.samples = samples.size();
@@ -604,8 +606,10 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             const int nz = std::max(1, static_cast<int>(std::ceil(p.finger_length / res)));
             pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
             pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
-            occupied_max.assign(static_cast<std::size_t>(nx * nz), -inf);
-            occupied_min.assign(static_cast<std::size_t>(nx * nz), inf);
+            if (patch_test) {
+              occupied_max.assign(static_cast<std::size_t>(nx * nz), -inf);
+              occupied_min.assign(static_cast<std::size_t>(nx * nz), inf);
+            }
             for (std::size_t j = 0; j < fill.size(); ++j) {
               const double qy = fill_y[j] - offset;
               const double z = fill_z[j] - s;
@@ -617,8 +621,10 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
                   std::min(nx - 1, static_cast<int>((fill_x[j] + 0.5 * p.finger_width) / res));
               const int iz = std::min(nz - 1, static_cast<int>((tip - z) / res));
               const auto cell = static_cast<std::size_t>(iz * nx + ix);
-              occupied_max[cell] = std::max(occupied_max[cell], qy);
-              occupied_min[cell] = std::min(occupied_min[cell], qy);
+              if (patch_test) {
+                occupied_max[cell] = std::max(occupied_max[cell], qy);
+                occupied_min[cell] = std::min(occupied_min[cell], qy);
+              }
               if (fill_observed[j] == 0) continue;
               pad_max[cell] = std::max(pad_max[cell], qy);
               pad_min[cell] = std::min(pad_min[cell], qy);
@@ -626,7 +632,7 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             // The contact patch of each pad: the cells where the surface of S ∪ U (a face seen
             // edge-on has only its silhouette in S; the carved U bounds the rest) lies within a
             // voxel of the pad when it closes.
-            if (conservative) {
+            if (patch_test) {
               int patch_max = 0, patch_min = 0;
               for (std::size_t c = 0; c < occupied_max.size(); ++c) {
                 patch_max += occupied_max[c] >= y_max - res - 1e-9 ? 1 : 0;

@@ -232,8 +232,8 @@ def test_before_a_run_ends_without_a_plan_over_s_the_grasps_are_sampled_densely(
     from cplace.config import to_dict
     from cplace.pipeline import GraspConfig
 
-    for bad in (0, 2.0, True):
-        with pytest.raises(ValueError, match=r"grasps\.dense_sampling: expected an integer >= 1"):
+    for bad in (0, 2.0, True, 65, 10**12):
+        with pytest.raises(ValueError, match=r"grasps\.dense_sampling: expected an integer in"):
             GraspConfig(dense_sampling=bad)
     args = build_parser().parse_args(["demo", "--object", "mug_no_handle", "--seed", "0"])
     data = to_dict(TrialConfig())

@@ -25,6 +25,11 @@ def default_planner_params() -> _core.PlannerParams:
     return _core.PlannerParams(cache_dir=str(default_roadmap_cache()))
 
 
+# GraspConfig.dense_sampling at most: 64 x the default 400 vacuum samples is more than S has
+# voxels on most objects, and a larger factor overflows the core's sample counts.
+MAX_DENSE_SAMPLING = 64
+
+
 @dataclass(frozen=True)
 class GraspConfig:
     """Grasp sampling over the object model (Sec. V): the core's samplers, and the ranking of
@@ -45,9 +50,10 @@ class GraspConfig:
 
     def __post_init__(self) -> None:
         d = self.dense_sampling
-        if isinstance(d, bool) or not isinstance(d, int) or d < 1:
+        if isinstance(d, bool) or not isinstance(d, int) or not 1 <= d <= MAX_DENSE_SAMPLING:
             raise ValueError(
-                f"grasps.dense_sampling: expected an integer >= 1, got {self.dense_sampling!r}"
+                f"grasps.dense_sampling: expected an integer in [1, {MAX_DENSE_SAMPLING}], "
+                f"got {self.dense_sampling!r}"
             )
         if not self.vacuum_tilt_penalty >= 0:
             raise ValueError(
