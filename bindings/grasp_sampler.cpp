@@ -124,18 +124,25 @@ void bind_grasp_sampler(py::module_& m) {
                   param("min_contact_depth", &F::min_contact_depth,
                         "the grasped surface's least depth behind the fingertips"),
                   param("min_contact_area", &F::min_contact_area,
-                        "each pad's least contact patch over S | U (m^2)")});
+                        "each pad's least contact patch over S | U (m^2)"),
+                  param("max_contact_angle", &F::max_contact_angle,
+                        "antipodal test over S | U: the pads' contact surfaces' largest "
+                        "tilt (pi/2: off)")});
 
   py::class_<GraspSamplingStats>(m, "GraspSamplingStats", "What a sampling run evaluated.")
       .def_readonly("samples", &GraspSamplingStats::samples)
       .def_readonly("candidates", &GraspSamplingStats::candidates)
       .def_readonly("accepted", &GraspSamplingStats::accepted)
       .def_readonly("small_contact", &GraspSamplingStats::small_contact)
+      .def_readonly("off_cone", &GraspSamplingStats::off_cone)
+      .def_readonly("from_inside", &GraspSamplingStats::from_inside)
       .def("__repr__", [](const GraspSamplingStats& s) {
         return "GraspSamplingStats(samples=" + std::to_string(s.samples) +
                ", candidates=" + std::to_string(s.candidates) +
                ", accepted=" + std::to_string(s.accepted) +
-               ", small_contact=" + std::to_string(s.small_contact) + ")";
+               ", small_contact=" + std::to_string(s.small_contact) +
+               ", off_cone=" + std::to_string(s.off_cone) +
+               ", from_inside=" + std::to_string(s.from_inside) + ")";
       });
 
   py::class_<GraspSamplingResult>(m, "GraspSamplingResult",

@@ -1,6 +1,7 @@
 #include "cplace/grasp_sampler.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/QR>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -33,24 +34,29 @@ struct Occupancy {
   bool observed(const VoxelKey& key) const {
     return model.observed().contains(pack_voxel_key(key));
   }
+  /// Occupied with an empty face neighbour: on the boundary, where a tool from outside touches.
+  bool on_surface(const VoxelKey& key) const {
+    static const std::array<VoxelKey, 6> kFaces = {VoxelKey(1, 0, 0), VoxelKey(-1, 0, 0),
+                                                   VoxelKey(0, 1, 0), VoxelKey(0, -1, 0),
+                                                   VoxelKey(0, 0, 1), VoxelKey(0, 0, -1)};
+    if (!occupied(key)) return false;
+    for (const VoxelKey& face : kFaces) {
+      if (!occupied(key + face)) return true;
+    }
+    return false;
+  }
 };
 
-/// Centres of the occupied voxels that have an empty face neighbour (the boundary: a tool that
-/// comes from outside touches it before anything inside), as structure-of-arrays for fast scans.
+/// Centres of the occupied voxels on the surface (Occupancy::on_surface: a tool that comes from
+/// outside touches them before anything inside), as structure-of-arrays for fast scans.
 struct Boundary {
   std::vector<double> x, y, z;
 
   Boundary(const Occupancy& occupancy, const Points* obstacles) {
-    static const std::array<VoxelKey, 6> kFaces = {VoxelKey(1, 0, 0), VoxelKey(-1, 0, 0),
-                                                   VoxelKey(0, 1, 0), VoxelKey(0, -1, 0),
-                                                   VoxelKey(0, 0, 1), VoxelKey(0, 0, -1)};
     auto add_set = [&](const VoxelSet& set) {
       for (const std::uint64_t packed : set) {
         const VoxelKey key = unpack_voxel_key(packed);
-        bool inner = true;
-        for (const VoxelKey& face : kFaces) inner = inner && occupancy.occupied(key + face);
-        if (inner) continue;
-        add(occupancy.model.centre_of(key));
+        if (occupancy.on_surface(key)) add(occupancy.model.centre_of(key));
       }
     };
     add_set(occupancy.model.observed());
@@ -205,6 +211,37 @@ int face_of(const Eigen::Matrix3d& box_axes, const Eigen::Vector3d& normal) {
   return 2 * static_cast<int>(axis) + (along[axis] < 0.0 ? 1 : 0);
 }
 
+/// The tilt (radians) of a pad's contact surface from the pad's face: a plane fitted by least
+/// squares to each pad cell's outermost voxel (`grid`: nx cells a row along x, one row per step
+/// along z, the value its coordinate along the closing axis), over the cells within three voxels
+/// of the contact. `side` +1 for the pad at +y (its outermost voxel the largest y), -1 for the one
+/// at -y. π/2 when fewer than three cells count.
+double contact_tilt(const std::vector<double>& grid, int nx, double res, double side) {
+  double extreme = -std::numeric_limits<double>::infinity();
+  for (const double v : grid) {
+    if (std::isfinite(v)) extreme = std::max(extreme, side * v);
+  }
+  const double band = 3.0 * res;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();  // x, z, y
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int n = 0;
+  for (std::size_t c = 0; c < grid.size(); ++c) {
+    if (!std::isfinite(grid[c]) || side * grid[c] < extreme - band) continue;
+    const Eigen::Vector3d q(static_cast<double>(c % nx) * res, static_cast<double>(c / nx) * res,
+                            side * grid[c]);
+    sum += q;
+    outer += q * q.transpose();
+    ++n;
+  }
+  if (n < 3) return M_PI / 2;
+  const Eigen::Matrix3d cov = outer / n - (sum / n) * (sum / n).transpose();
+  // y = a x + b z + c about the cells' mean; a direction the cells do not span (a pad one cell
+  // wide) gets no slope.
+  const Eigen::Vector2d slope =
+      cov.topLeftCorner<2, 2>().completeOrthogonalDecomposition().solve(cov.block<2, 1>(0, 2));
+  return std::atan(slope.norm());
+}
+
 }  // namespace
 
 void VacuumGraspParams::validate() const {
@@ -232,9 +269,9 @@ void VacuumGraspParams::validate() const {
 void FingerGraspParams::validate() const {
   require(num_samples > 0, "num_samples", "> 0");
   require(num_rotations > 0, "num_rotations", "> 0");
-  require(
-      std::isfinite(max_approach_angle) && max_approach_angle >= 0 && max_approach_angle < M_PI / 2,
-      "max_approach_angle", "an angle in [0, pi/2) radians");
+  require(std::isfinite(max_approach_angle) && max_approach_angle >= 0 &&
+              max_approach_angle <= M_PI / 2 + 1e-12,
+          "max_approach_angle", "an angle in [0, pi/2] radians");
   require(num_offsets > 0, "num_offsets", "> 0");
   require(positive(frame_radius), "frame_radius", "> 0");
   require(positive(max_opening), "max_opening", "> 0");
@@ -257,6 +294,9 @@ void FingerGraspParams::validate() const {
               min_contact_depth < finger_length,
           "min_contact_depth", "in [0, finger_length)");
   require(std::isfinite(min_contact_area) && min_contact_area >= 0, "min_contact_area", ">= 0");
+  require(std::isfinite(max_contact_angle) && max_contact_angle > 0 &&
+              max_contact_angle <= M_PI / 2 + 1e-12,
+          "max_contact_angle", "an angle in (0, pi/2] radians");
 }
 
 VacuumGraspSampler::VacuumGraspSampler(const VacuumGraspParams& params) : params_(params) {
@@ -444,6 +484,15 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
   return out;
 }
 
+namespace {
+/// The finger placements' reach along the closing direction, a share of the opening a side: from
+/// a sample on one face of a part, the hand closing across it sits half the part's thickness
+/// inward (3 cm for the cracker box's 6 cm). With ±0.25 of the opening (2 cm), 3 placements, a
+/// hand closing along the sample's normal never cleared a box 6 cm thick: its inner finger met
+/// the box's side.
+constexpr double kOffsetReach = 0.4;
+}  // namespace
+
 FingerGraspSampler::FingerGraspSampler(const FingerGraspParams& params) : params_(params) {
   params_.validate();
 }
@@ -488,9 +537,14 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
   std::vector<char> fill_observed;
   std::vector<double> fill_y, fill_z;
   std::vector<double> pad_max, pad_min;  // outermost observed voxel per pad cell, each finger
-  std::vector<double> occupied_max, occupied_min;  // ... and outermost voxel of S ∪ U
-  // The contact-patch test (min_contact_area), over S ∪ U only; off (0), no grid is filled.
+  std::vector<std::size_t> pad_max_at, pad_min_at;  // ... its index in fill
+  std::vector<double> occupied_max, occupied_min;   // ... and outermost voxel of S ∪ U
+  // The contact-patch test (min_contact_area) and the antipodal test (max_contact_angle), over
+  // S ∪ U only (over S, the optimistic set of a plan whose hand closes only after sensing, the
+  // surface a pad meets is unknown); with both off, no grid of S ∪ U is filled.
   const bool patch_test = conservative && p.min_contact_area > 0.0;
+  const bool antipodal_test = conservative && p.max_contact_angle < M_PI / 2;
+  const bool surface_grid = patch_test || antipodal_test;
   const std::vector<VoxelKey> samples =
       draw_keys(model.observed(), p.num_samples, seed ^ 0x9e37ull);
   local_stats.samples = samples.size();
@@ -546,9 +600,10 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
           fill_z[j] = approach.dot(fill[j]);
         }
         for (int o = 0; o < p.num_offsets; ++o) {
-          double offset = p.num_offsets == 1 ? 0.0
-                                             : -0.25 * p.max_opening +
-                                                   0.5 * p.max_opening * o / (p.num_offsets - 1);
+          double offset = p.num_offsets == 1
+                              ? 0.0
+                              : -kOffsetReach * p.max_opening +
+                                    2.0 * kOffsetReach * p.max_opening * o / (p.num_offsets - 1);
           ++local_stats.candidates;
           // Two passes: push, find the contacts, re-centre the hand between them, push again.
           std::optional<Grasp> grasp;
@@ -606,7 +661,9 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
             const int nz = std::max(1, static_cast<int>(std::ceil(p.finger_length / res)));
             pad_max.assign(static_cast<std::size_t>(nx * nz), -inf);
             pad_min.assign(static_cast<std::size_t>(nx * nz), inf);
-            if (patch_test) {
+            pad_max_at.assign(pad_max.size(), 0);
+            pad_min_at.assign(pad_min.size(), 0);
+            if (surface_grid) {
               occupied_max.assign(static_cast<std::size_t>(nx * nz), -inf);
               occupied_min.assign(static_cast<std::size_t>(nx * nz), inf);
             }
@@ -621,13 +678,19 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
                   std::min(nx - 1, static_cast<int>((fill_x[j] + 0.5 * p.finger_width) / res));
               const int iz = std::min(nz - 1, static_cast<int>((tip - z) / res));
               const auto cell = static_cast<std::size_t>(iz * nx + ix);
-              if (patch_test) {
+              if (surface_grid) {
                 occupied_max[cell] = std::max(occupied_max[cell], qy);
                 occupied_min[cell] = std::min(occupied_min[cell], qy);
               }
               if (fill_observed[j] == 0) continue;
-              pad_max[cell] = std::max(pad_max[cell], qy);
-              pad_min[cell] = std::min(pad_min[cell], qy);
+              if (qy > pad_max[cell]) {
+                pad_max[cell] = qy;
+                pad_max_at[cell] = j;
+              }
+              if (qy < pad_min[cell]) {
+                pad_min[cell] = qy;
+                pad_min_at[cell] = j;
+              }
             }
             // The contact patch of each pad: the cells where the surface of S ∪ U (a face seen
             // edge-on has only its silhouette in S; the carved U bounds the rest) lies within a
@@ -643,16 +706,48 @@ std::vector<Grasp> FingerGraspSampler::sample(const ObjectModel& model, bool con
                 break;
               }
             }
+            // The antipodal test: each pad's contact surface, fitted as a plane to the cells'
+            // outermost voxels of S ∪ U near the contact, is within the cone of the closing axis.
+            if (antipodal_test &&
+                (contact_tilt(occupied_max, nx, res, 1.0) > p.max_contact_angle ||
+                 contact_tilt(occupied_min, nx, res, -1.0) > p.max_contact_angle)) {
+              ++local_stats.off_cone;
+              break;
+            }
+            // Over S, a pad may press the observed surface only from the side it was seen from:
+            // behind S, in U, lies the object. A flush cell's contact is pressed from inside
+            // when the two voxels beyond it towards its pad are both in U (one is not enough: the
+            // carving keeps a ring of U a voxel wide around the silhouette).
+            auto from_inside = [&](std::size_t j, double side) {
+              const Eigen::Vector3d q = sample + fill[j];
+              for (int step = 1; step <= 2; ++step) {
+                const VoxelKey beyond = model.key_of(q + closing * (side * step * res));
+                if (!model.unobserved().contains(pack_voxel_key(beyond))) return false;
+              }
+              return true;
+            };
             int touched_max = 0, flush_max = 0, touched_min = 0, flush_min = 0;
+            int inside_max = 0, inside_min = 0;
             for (std::size_t c = 0; c < pad_max.size(); ++c) {
               if (std::isfinite(pad_max[c])) {
                 ++touched_max;
-                flush_max += pad_max[c] >= s_max - res - 1e-9 ? 1 : 0;
+                if (pad_max[c] >= s_max - res - 1e-9) {
+                  ++flush_max;
+                  if (!conservative && from_inside(pad_max_at[c], 1.0)) ++inside_max;
+                }
               }
               if (std::isfinite(pad_min[c])) {
                 ++touched_min;
-                flush_min += pad_min[c] <= s_min + res + 1e-9 ? 1 : 0;
+                if (pad_min[c] <= s_min + res + 1e-9) {
+                  ++flush_min;
+                  if (!conservative && from_inside(pad_min_at[c], -1.0)) ++inside_min;
+                }
               }
+            }
+            // Most of a pad's flush cells pressed from inside: the pad is inside the object.
+            if (2 * inside_max > flush_max || 2 * inside_min > flush_min) {
+              ++local_stats.from_inside;
+              break;
             }
             const double quality =
                 std::min(static_cast<double>(flush_max) / std::max(1, touched_max),

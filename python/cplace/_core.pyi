@@ -1006,9 +1006,9 @@ class FingerGraspParams:
     
     Keyword arguments (defaults):
       num_samples = 40: sample points drawn from S
-      num_rotations = 5: approach directions per sample
-      max_approach_angle = 1.0471975511965976: largest tilt from -normal
-      num_offsets = 3: finger placements per approach
+      num_rotations = 7: approach directions per sample
+      max_approach_angle = 1.5707963267948966: largest tilt from -normal
+      num_offsets = 7: finger placements per approach
       frame_radius = 0.02: neighbourhood of the local frame
       max_opening = 0.08: largest opening of the hand
       finger_width = 0.02: finger extent along x
@@ -1023,9 +1023,10 @@ class FingerGraspParams:
       finger_clearance = 0.004: the open fingers' clearance from S | U beside them
       min_contact_depth = 0.01: the grasped surface's least depth behind the fingertips
       min_contact_area = 0.0: each pad's least contact patch over S | U (m^2)
+      max_contact_angle = 0.5235987755982988: antipodal test over S | U: the pads' contact surfaces' largest tilt (pi/2: off)
     """
     __hash__: typing.ClassVar[None] = None
-    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin', 'finger_clearance', 'min_contact_depth', 'min_contact_area')
+    _fields: typing.ClassVar[tuple] = ('num_samples', 'num_rotations', 'max_approach_angle', 'num_offsets', 'frame_radius', 'max_opening', 'finger_width', 'finger_thickness', 'finger_length', 'tip_offset', 'palm_width_x', 'palm_width_y', 'palm_depth', 'push_margin', 'width_margin', 'finger_clearance', 'min_contact_depth', 'min_contact_area', 'max_contact_angle')
     def __copy__(self) -> FingerGraspParams:
         ...
     def __deepcopy__(self, arg0: dict) -> FingerGraspParams:
@@ -1034,7 +1035,7 @@ class FingerGraspParams:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, num_samples: int = 40, num_rotations: int = 5, max_approach_angle: float = 1.0471975511965976, num_offsets: int = 3, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.01, finger_clearance: float = 0.004, min_contact_depth: float = 0.01, min_contact_area: float = 0.0) -> None:
+    def __init__(self, *, num_samples: int = 40, num_rotations: int = 7, max_approach_angle: float = 1.5707963267948966, num_offsets: int = 7, frame_radius: float = 0.02, max_opening: float = 0.08, finger_width: float = 0.02, finger_thickness: float = 0.012, finger_length: float = 0.054, tip_offset: float = 0.009, palm_width_x: float = 0.06, palm_width_y: float = 0.21, palm_depth: float = 0.06, push_margin: float = 0.006, width_margin: float = 0.01, finger_clearance: float = 0.004, min_contact_depth: float = 0.01, min_contact_area: float = 0.0, max_contact_angle: float = 0.5235987755982988) -> None:
         """
         Every field by keyword; the rest keep their defaults (nested settings: an instance, or a mapping of the fields to change).
         """
@@ -1093,6 +1094,14 @@ class FingerGraspParams:
         """
     @max_approach_angle.setter
     def max_approach_angle(self, arg1: typing.Any) -> None:
+        ...
+    @property
+    def max_contact_angle(self) -> float:
+        """
+        antipodal test over S | U: the pads' contact surfaces' largest tilt (pi/2: off)
+        """
+    @max_contact_angle.setter
+    def max_contact_angle(self, arg1: typing.Any) -> None:
         ...
     @property
     def max_opening(self) -> float:
@@ -1201,6 +1210,12 @@ class GraspSamplingStats:
         ...
     @property
     def candidates(self) -> int:
+        ...
+    @property
+    def from_inside(self) -> int:
+        ...
+    @property
+    def off_cone(self) -> int:
         ...
     @property
     def samples(self) -> int:

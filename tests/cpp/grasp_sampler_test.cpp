@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -27,6 +28,7 @@ constexpr double kDegree = M_PI / 180.0;
 /// A box (the cracker box's size) standing on the table, and the voxel model of one view of it.
 struct BoxView {
   Shape box;
+  Eigen::Vector3d size;
   std::unique_ptr<ObjectModel> model;
 
   /// T_box_object: object-frame coordinates to the box's own frame.
@@ -40,19 +42,29 @@ struct BoxView {
 };
 
 const Eigen::Vector3d kBoxSize(0.06, 0.158, 0.21);
+const Eigen::Vector3d kPlateSize(0.02, 0.10, 0.10);
 
-/// The box turned by `yaw` about the world z, seen from 0.7 m at the given azimuth and elevation.
+/// A box of `size` turned by `yaw` about the world z, seen from 0.7 m at the given azimuth and
+/// elevation, then (`more_azimuths`) from further azimuths at the same elevation.
 std::unique_ptr<BoxView> view_of_box(double yaw, double azimuth, double elevation,
-                                     const ObjectModelParams& params) {
+                                     const ObjectModelParams& params,
+                                     const Eigen::Vector3d& size = kBoxSize,
+                                     const std::vector<double>& more_azimuths = {}) {
   auto view = std::make_unique<BoxView>();
-  view->box = Shape::standing(Shape::box(kBoxSize), kTable, 0.0, 0.0, yaw);
+  view->size = size;
+  view->box = Shape::standing(Shape::box(size), kTable, 0.0, 0.0, yaw);
   const Scene scene{kTable, {view->box}};
   const auto k = CameraIntrinsics::from_vertical_fov(320, 240, 60.0);
-  const Eigen::Isometry3d camera =
-      orbit_camera(view->box.T_world_shape.translation(), 0.7, azimuth, elevation);
+  const Eigen::Vector3d centre = view->box.T_world_shape.translation();
+  const Eigen::Isometry3d camera = orbit_camera(centre, 0.7, azimuth, elevation);
   const auto image = scene.render(k, camera);
   view->model = std::make_unique<ObjectModel>(
       ObjectModel::from_view(k, image.depth, image.mask, camera, kTable, params));
+  for (const double a : more_azimuths) {
+    const Eigen::Isometry3d other = orbit_camera(centre, 0.7, a, elevation);
+    const auto more = scene.render(k, other);
+    view->model->update(k, more.depth, more.mask, other, view->model->T_world_object());
+  }
   return view;
 }
 
@@ -113,10 +125,20 @@ class GraspSamplerTest : public ::testing::Test {
   static void TearDownTestSuite() {
     corner_.reset();
     front_.reset();
+    around_.reset();
   }
   static const BoxView& corner() {
     if (!corner_) corner_ = view_of_box(0.3, 200 * kDegree, 35 * kDegree, ObjectModelParams());
     return *corner_;
+  }
+  /// A 2 cm plate, 10 x 10 cm, standing on the table, seen from four sides: a hand closes across
+  /// it square or at a slant (at 45°, 2.8 cm).
+  static const BoxView& around() {
+    if (!around_) {
+      around_ = view_of_box(0.2, 0.0, 40 * kDegree, ObjectModelParams(), kPlateSize,
+                            {90 * kDegree, 180 * kDegree, 270 * kDegree});
+    }
+    return *around_;
   }
   static const BoxView& front() {
     if (!front_) {
@@ -130,6 +152,7 @@ class GraspSamplerTest : public ::testing::Test {
  private:
   inline static std::unique_ptr<BoxView> corner_;
   inline static std::unique_ptr<BoxView> front_;
+  inline static std::unique_ptr<BoxView> around_;
 };
 
 using VacuumGraspSamplerTest = GraspSamplerTest;
@@ -599,6 +622,90 @@ TEST_F(FingerGraspSamplerTest, EachPadOverSUClosesOnAPatchOfTheLeastArea) {
   EXPECT_GT(refused, all.size());  // all at the largest area, and some below it
 }
 
+/// The angle between the closing force of a grasp's pad (`side` +1: the pad at +y, pressing
+/// along -y) and the inward normal of the true box's face under it, where the pad's contact (on the
+/// closing line, projected onto the box) lies on one face only; none at an edge or a corner
+/// (within `tolerance` of two faces: a line or point contact, whose normal cone holds any
+/// direction between its faces').
+std::optional<double> pad_face_angle(const BoxView& view, const Grasp& g, int side,
+                                     double tolerance) {
+  const Eigen::Isometry3d T_box_object = view.T_box_object();
+  const Eigen::Vector3d closing = T_box_object.linear() * g.T_object_tool.linear().col(1);
+  const Eigen::Vector3d pad =
+      T_box_object * (g.contact + g.T_object_tool.linear().col(1) * (0.5 * side * g.width));
+  const Eigen::Vector3d half = 0.5 * view.size;
+  const Eigen::Vector3d on_box = pad.cwiseMax(-half).cwiseMin(half);
+  int faces = 0;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(on_box[k]) >= half[k] - tolerance) {
+      ++faces;
+      normal[k] = on_box[k] > 0 ? 1.0 : -1.0;
+    }
+  }
+  if (faces != 1) return std::nullopt;
+  return std::acos(std::clamp(side * closing.dot(normal), -1.0, 1.0));
+}
+
+TEST_F(FingerGraspSamplerTest, APadPressingAFaceAtASlantIsRefusedByTheAntipodalTest) {
+  // Over S ∪ U each pad's contact surface must lie within max_contact_angle of the pad: where a
+  // pad of a kept grasp presses one face of the true box, the face is square to the closing
+  // within that angle (and a voxel plane's error). With the test off, some hands close across an
+  // edge with a pad on a face at a slant (the squeeze pushes the box out); the test refuses
+  // exactly the grasps it counts.
+  double slanted_off = 0.0, slanted_on = 0.0;
+  for (const BoxView* view : {&front(), &around()}) {
+    const ObjectModel& model = *view->model;
+    const double tolerance = 1.5 * model.resolution();
+    FingerGraspParams on = bare_hand();
+    on.num_samples = 400;
+    FingerGraspParams off = on;
+    off.max_contact_angle = M_PI / 2;
+    GraspSamplingStats off_stats, on_stats;
+    const auto all = FingerGraspSampler(off).sample(model, true, 0, nullptr, &off_stats);
+    const auto kept = FingerGraspSampler(on).sample(model, true, 0, nullptr, &on_stats);
+    EXPECT_EQ(off_stats.off_cone, 0u);
+    EXPECT_EQ(kept.size() + on_stats.off_cone, all.size());
+    ASSERT_FALSE(kept.empty());
+    for (int side : {1, -1}) {
+      for (const Grasp& g : all) {
+        slanted_off = std::max(slanted_off, pad_face_angle(*view, g, side, tolerance).value_or(0));
+      }
+      for (const Grasp& g : kept) {
+        slanted_on = std::max(slanted_on, pad_face_angle(*view, g, side, tolerance).value_or(0));
+      }
+    }
+    // Over S (the optimistic set) the surface a pad meets is unknown: no test.
+    GraspSamplingStats optimistic;
+    FingerGraspSampler(on).sample(model, false, 0, nullptr, &optimistic);
+    EXPECT_EQ(optimistic.off_cone, 0u);
+  }
+  EXPECT_GT(slanted_off, FingerGraspParams().max_contact_angle + 10 * kDegree);
+  EXPECT_LE(slanted_on, FingerGraspParams().max_contact_angle + 10 * kDegree);
+}
+
+TEST_F(FingerGraspSamplerTest, OverSNoPadPressesTheObservedSurfaceFromInside) {
+  // Over S a pad may press S only from the side it was seen from. A hand that closes across S's
+  // own surface layer (one or two voxels thick; the far pad in U behind it, inside the true box)
+  // is refused: such hands exist on one view of the box and on one of the plate, and are counted;
+  // no hand kept is that thin.
+  const std::unique_ptr<const BoxView> plate =
+      view_of_box(0.2, 0.0, 40 * kDegree, ObjectModelParams(), kPlateSize);
+  for (const BoxView* view : {&front(), plate.get()}) {
+    const ObjectModel& model = *view->model;
+    GraspSamplingStats stats;
+    const auto grasps = FingerGraspSampler(bare_hand()).sample(model, false, 0, nullptr, &stats);
+    ASSERT_FALSE(grasps.empty());
+    EXPECT_GT(stats.from_inside, 0u);
+    for (const Grasp& g : grasps) {
+      EXPECT_GE(g.width, 3 * model.resolution()) << "grasp at " << g.contact.transpose();
+    }
+    GraspSamplingStats conservative;
+    FingerGraspSampler(bare_hand()).sample(model, true, 0, nullptr, &conservative);
+    EXPECT_EQ(conservative.from_inside, 0u);
+  }
+}
+
 TEST_F(FingerGraspSamplerTest, SameSeedSameGraspsAnotherSeedOthers) {
   const ObjectModel& model = *front().model;
   const FingerGraspSampler sampler(bare_hand());
@@ -715,7 +822,7 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
   const std::vector<std::pair<std::function<void(FingerGraspParams&)>, std::string>> finger = {
       {[](auto& p) { p.num_samples = 0; }, "num_samples"},
       {[](auto& p) { p.num_rotations = 0; }, "num_rotations"},
-      {[](auto& p) { p.max_approach_angle = M_PI / 2; }, "max_approach_angle"},
+      {[](auto& p) { p.max_approach_angle = M_PI / 2 + 0.01; }, "max_approach_angle"},
       {[](auto& p) { p.max_approach_angle = -0.1; }, "max_approach_angle"},
       {[](auto& p) { p.num_offsets = 0; }, "num_offsets"},
       {[&](auto& p) { p.frame_radius = nan; }, "frame_radius"},
@@ -727,6 +834,8 @@ TEST(GraspSamplerParams, DefaultsAreValidAndEachBadValueIsNamed) {
       {[](auto& p) { p.min_contact_depth = -0.001; }, "min_contact_depth"},
       {[](auto& p) { p.min_contact_area = -1e-4; }, "min_contact_area"},
       {[&](auto& p) { p.min_contact_area = nan; }, "min_contact_area"},
+      {[](auto& p) { p.max_contact_angle = 0.0; }, "max_contact_angle"},
+      {[](auto& p) { p.max_contact_angle = 1.6; }, "max_contact_angle"},
       {[](auto& p) { p.palm_width_x = 0.0; }, "palm_width_x"},
       // The palm must carry the open fingers: at least max_opening + 2 finger_thickness wide.
       {[](auto& p) { p.palm_width_y = 0.1; }, "palm_width_y"},

@@ -67,11 +67,17 @@ struct FingerGraspParams {
   /// Points drawn from the voxels of S around which hands are generated.
   int num_samples = 40;
   /// Approach directions per sample: rotations of -normal about the hand axis, spread over
-  /// ±max_approach_angle.
-  int num_rotations = 5;
-  double max_approach_angle = 1.0471975511965976;  // 60°
-  /// Finger placements per rotation: offsets of the hand centre along the closing direction.
-  int num_offsets = 3;
+  /// ±max_approach_angle (GPD's: ±90°, where the approach runs along the surface and the fingers
+  /// close along its normal, the sampled face under one pad). With ±60° no hand closed across a
+  /// thin box (the cracker box's 6 cm, the sugar box's 3.8 cm) unless a sample fell on its
+  /// narrow sides: the demonstrations' flips found no grasp from the hand after sensing.
+  int num_rotations = 7;
+  double max_approach_angle = 1.5707963267948966;  // 90°
+  /// Finger placements per rotation: offsets of the hand centre along the closing direction,
+  /// spread over ±0.4 of max_opening (GPD tries 10 across the hand). A hand closing across a box
+  /// from a sample on one face sits half the box's thickness inward: with 3 over ±2 cm none
+  /// cleared the cracker box's 6 cm.
+  int num_offsets = 7;
   /// Radius of the neighbourhood used for the local frame (normal and principal curvature axis).
   double frame_radius = 0.02;
   /// Largest opening of the hand (the Panda hand: 8 cm).
@@ -113,10 +119,19 @@ struct FingerGraspParams {
   /// the surface of S ∪ U lies within a voxel of it when it closes) must cover at least this
   /// area, m²; 0: any. A pad on an edge holds by a line. Off by default: measured, the patches
   /// of good grasps of small curved parts are as small as an edge's (the ring's tube, 2.8 cm
-  /// thick: 1-2 cm², its best grasps refused at 2 cm²; a box face: ~5 cm²), and no failure in
-  /// the benchmark or the demonstrations was traced to an edge grasp. Over S (the optimistic set
-  /// of a plan that decides the pick, whose hand closes only after sensing) it is not applied.
+  /// thick: 1-2 cm², its best grasps refused at 2 cm²; a box face: ~5 cm²); the grasps across an
+  /// edge that dropped objects are refused by the antipodal test (max_contact_angle). Over S (the
+  /// optimistic set of a plan that decides the pick, whose hand closes only after sensing) it is
+  /// not applied.
   double min_contact_area = 0.0;
+  /// Antipodal test over S ∪ U (GPD's, Gualtieri et al. 2017, on the pads' contact surfaces): a
+  /// plane fitted to each pad's contact surface (the outermost voxel of S ∪ U in each pad cell,
+  /// within three voxels of the contact) must lie within this angle of the pad's face, radians:
+  /// the pads' friction cone (friction 0.5: 26.6°) and a voxel plane's error. A hand that closes
+  /// across an edge presses on two faces at 45°, and the squeeze pushes the object out: the
+  /// demonstrations' flips at seeds 0 and 2 dropped the box so at the handoff. π/2: off. Over S
+  /// it is not applied (as min_contact_area).
+  double max_contact_angle = 0.5235987755982988;  // 30°
 
   /// Throws std::invalid_argument naming the first parameter out of range.
   void validate() const;
@@ -129,6 +144,11 @@ struct GraspSamplingStats {
   std::size_t accepted = 0;    ///< candidates that passed every check (before per-face caps)
   /// Finger candidates rejected for a contact patch under FingerGraspParams::min_contact_area.
   std::size_t small_contact = 0;
+  /// Finger candidates rejected by the antipodal test (FingerGraspParams::max_contact_angle).
+  std::size_t off_cone = 0;
+  /// Finger candidates over S whose pad would press S from inside (from U behind it, where the
+  /// object is): a hand closed across S's own surface layer.
+  std::size_t from_inside = 0;
 };
 
 /// The grasps of a sampling run, best first, and what the run evaluated.
