@@ -16,6 +16,13 @@
 namespace cplace {
 namespace {
 
+/// The finger placements' reach along the closing direction, a share of the opening a side: from
+/// a sample on one face of a part, the hand closing across it sits half the part's thickness
+/// inward (3 cm for the cracker box's 6 cm). With ±0.25 of the opening (2 cm), 3 placements, a
+/// hand closing along the sample's normal never cleared a box 6 cm thick: its inner finger met
+/// the box's side.
+constexpr double kOffsetReach = 0.4;
+
 void require(bool ok, const char* name, const char* expected) {
   if (!ok) throw std::invalid_argument(std::string(name) + ": expected " + expected);
 }
@@ -483,15 +490,6 @@ std::vector<Grasp> VacuumGraspSampler::sample(const ObjectModel& model, bool con
   }
   return out;
 }
-
-namespace {
-/// The finger placements' reach along the closing direction, a share of the opening a side: from
-/// a sample on one face of a part, the hand closing across it sits half the part's thickness
-/// inward (3 cm for the cracker box's 6 cm). With ±0.25 of the opening (2 cm), 3 placements, a
-/// hand closing along the sample's normal never cleared a box 6 cm thick: its inner finger met
-/// the box's side.
-constexpr double kOffsetReach = 0.4;
-}  // namespace
 
 FingerGraspSampler::FingerGraspSampler(const FingerGraspParams& params) : params_(params) {
   params_.validate();

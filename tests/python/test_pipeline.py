@@ -271,7 +271,6 @@ def test_the_oracle_has_the_proposed_pipelines_fallbacks_of_a_weighed_load():
     config = dataclasses.replace(
         config, pipeline=dataclasses.replace(config.pipeline, planning=planning)
     )
-    assert config.pipeline.planning.seal.safety_factor == 3.0
     with World(config.world) as sim:
         oracle = make_pipeline(config, sim.judge)
         planned, result = oracle.plan_first_view(SimulatedRobot(sim))
