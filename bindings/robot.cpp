@@ -255,9 +255,9 @@ void bind_robot(py::module_& m) {
           "arm"_a, "q0"_a, "T_world_tip_goal"_a, "step"_a = 0.005, "params"_a = IkParams(),
           "max_joint_jump"_a = 0.2,
           "Joint path (K x dof, q0 first) moving the tip on a straight line to T_world_tip_goal\n"
-          "(orientation by slerp), steps of at most `step` metres, each by IK seeded with the\n"
-          "previous configuration; 0 rows when a step fails or jumps by more than\n"
-          "max_joint_jump radians.")
+          "(orientation by slerp), steps of at most `step` metres and 2 degrees, each by IK\n"
+          "seeded with the previous configuration; 0 rows when a step fails or jumps by more\n"
+          "than max_joint_jump radians.")
       .def_property_readonly("ik_solver_calls", &RobotModel::ik_solver_calls)
       .def("__repr__", [](const RobotModel& r) {
         std::ostringstream t;

@@ -663,8 +663,10 @@ std::vector<Eigen::VectorXd> RobotModel::cartesian_path(int arm_id, const Eigen:
   const Eigen::Isometry3d T0 = tip_pose(arm_id, q0);
   const Eigen::Isometry3d& T1 = T_world_tip_goal;
   const double length = (T1.translation() - T0.translation()).norm();
-  const int n = std::max(1, static_cast<int>(std::ceil(length / step)));
   const Eigen::Quaterniond r0(T0.linear()), r1(T1.linear());
+  const double turn = r0.angularDistance(r1);
+  const int n = std::max({1, static_cast<int>(std::ceil(length / step)),
+                          static_cast<int>(std::ceil(turn / kMaxTurnStep))});
   const bool turns = !T0.linear().isApprox(T1.linear(), 0.0);
   IkParams p = params;
   p.max_attempts = 1;

@@ -173,6 +173,42 @@ std::vector<Eigen::VectorXd> Search::cartesian_line(int arm, const Eigen::Vector
   return path;
 }
 
+std::string Search::what_collides(const std::vector<Eigen::VectorXd>& q, const ObjectState& object,
+                                  int arm) const {
+  // The arm that moves a body named "link:<name>" (-1: fixed to the root, -2: not a link).
+  const auto arm_of = [&](const std::string& body) {
+    if (body.rfind("link:", 0) != 0) return -2;
+    const int link = robot.link_index(body.substr(5));
+    return link < 0 ? -2 : robot.arm_of_link(link);
+  };
+  // Of the pairs with a link of `arm`, the most telling: the other arm, the object, the robot's
+  // body, the cell, the arm itself.
+  const auto pairs = world.colliding_pairs(q, object);
+  int best = 5;
+  std::string what;
+  for (const auto& [a, b] : pairs) {
+    const bool a_moves = arm_of(a) == arm;
+    if (!a_moves && arm_of(b) != arm) continue;
+    const std::string& other = a_moves ? b : a;
+    const int other_arm = arm_of(other);
+    const int rank = other_arm >= 0 && other_arm != arm ? 0
+                     : other == "object"                ? 1
+                     : other_arm == -1                  ? 2
+                     : other_arm == -2                  ? 3
+                                                        : 4;
+    if (rank >= best) continue;
+    best = rank;
+    what = rank == 0   ? "the arms meet"
+           : rank == 1 ? "the arm meets the object"
+           : rank == 2 ? "the arm meets the robot's body"
+           : rank == 3
+               ? "the arm meets the " + (other.rfind("env:", 0) == 0 ? other.substr(4) : other)
+               : "the arm meets itself";
+  }
+  if (what.empty() && !pairs.empty()) what = pairs.front().first + " meets " + pairs.front().second;
+  return what;
+}
+
 bool Search::grasp_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object, int arm,
                         const char* stage) {
   if (state_free(q, object)) return true;
@@ -180,8 +216,12 @@ bool Search::grasp_free(const std::vector<Eigen::VectorXd>& q, const ObjectState
   touching.gripper_contact_arms |= 1u << arm;
   const bool open_hand =
       touching.gripper_contact_arms != object.gripper_contact_arms && state_free(q, touching);
-  reject(std::string(stage) + (open_hand ? ": the open hand meets the object at the grasp"
-                                         : ": collision at the grasp"));
+  if (open_hand) {
+    reject(std::string(stage) + ": the open hand meets the object at the grasp");
+    return false;
+  }
+  const std::string what = what_collides(q, object, arm);
+  reject(std::string(stage) + ": collision at the grasp" + (what.empty() ? "" : " (" + what + ")"));
   return false;
 }
 

@@ -100,9 +100,15 @@ struct Search {
   /// Whether the grasp state of `arm` at `q` (`object` with the contacts its approach allows,
   /// approach_contact) is free; if not, rejected by `stage` with why: "<stage>: the open hand
   /// meets the object at the grasp" where only that arm's gripper touching it collides, else
-  /// "<stage>: collision at the grasp".
+  /// "<stage>: collision at the grasp (<what_collides>)".
   bool grasp_free(const std::vector<Eigen::VectorXd>& q, const ObjectState& object, int arm,
                   const char* stage);
+  /// What a colliding state at `q` has `arm` meet, in words: of its colliding pairs with a link of
+  /// `arm`, the first of "the arms meet", "the arm meets the object", "... the robot's body",
+  /// "... the <environment body>" (the table), "... itself"; else the first pair's bodies; empty
+  /// when nothing collides. For rejection reasons (a full pair check).
+  std::string what_collides(const std::vector<Eigen::VectorXd>& q, const ObjectState& object,
+                            int arm) const;
   /// Whether the gripper of `arm` (the left arm's seal, the right arm's grip) bears the object's
   /// weight with its tool at `T_world_tool`, holding the object as `T_tool_object`
   /// (PlannerParams::seal, grip); true while the mass is unknown.

@@ -1497,9 +1497,9 @@ class RobotModel:
     def cartesian_path(self, arm: typing.Any, q0: typing.Any, T_world_tip_goal: typing.Any, step: typing.SupportsFloat | typing.SupportsIndex = 0.005, params: IkParams = ..., max_joint_jump: typing.SupportsFloat | typing.SupportsIndex = 0.2) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         """
         Joint path (K x dof, q0 first) moving the tip on a straight line to T_world_tip_goal
-        (orientation by slerp), steps of at most `step` metres, each by IK seeded with the
-        previous configuration; 0 rows when a step fails or jumps by more than
-        max_joint_jump radians.
+        (orientation by slerp), steps of at most `step` metres and 2 degrees, each by IK
+        seeded with the previous configuration; 0 rows when a step fails or jumps by more
+        than max_joint_jump radians.
         """
     def home(self, arm: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...

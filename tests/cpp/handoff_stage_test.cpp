@@ -131,5 +131,37 @@ TEST_F(HandoffExchangeTest, RefusesAFingerGraspWhoseOpenHandMeetsTheObject) {
   EXPECT_GT(count(search.stats.rejections, reason), count(before, reason));
 }
 
+TEST_F(HandoffExchangeTest, SaysWhatTheHandsArmMeetsAtTheGrasp) {
+  auto search = this->search();
+  const detail::Pick p = pick_top(search);
+  const detail::HandoffStage handoff(search, box_.conservative, q_home_[kRight]);
+  const Found f = find_exchange(search, p, handoff);
+  ASSERT_TRUE(f.exchange.has_value()) << "no handoff exchange among the samples";
+  // The hand asked to grasp where the cup holds the object: its tip at the cup's tip, it meets
+  // the cup's arm, and the rejection says so (not only "collision at the grasp").
+  Grasp onto_cup = f.finger;
+  onto_cup.T_object_tool = p.T_tool_object.inverse();
+  const auto before = search.stats.rejections;
+  int tried = 0;
+  for (const auto& q_rh : search.ik(kRight, f.T_handoff * onto_cup.T_object_tool,
+                                    &f.exchange->right_approach.back())) {
+    ++tried;
+    EXPECT_FALSE(handoff.exchange(f.T_handoff, p.T_tool_object, f.q_left, q_rh, onto_cup));
+  }
+  ASSERT_GT(tried, 0) << "the right arm reaches no tip pose of the cup at the handoff";
+  const auto count = [](const auto& rejections, const char* stage) {
+    const auto it = rejections.find(stage);
+    return it == rejections.end() ? 0 : it->second;
+  };
+  const char* reason = "handoff: collision at the grasp (the arms meet)";
+  EXPECT_EQ(count(search.stats.rejections, reason) - count(before, reason), tried);
+  // Nothing collides: nothing to say.
+  ObjectState held;
+  held.geometry = box_.conservative;
+  held.attached_arm = kLeft;
+  held.pose = p.T_tool_object;
+  EXPECT_EQ(search.what_collides({f.q_left, f.exchange->right_approach.front()}, held, kRight), "");
+}
+
 }  // namespace
 }  // namespace cplace

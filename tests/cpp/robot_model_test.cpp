@@ -171,6 +171,30 @@ TEST_F(RobotModelTest, CartesianPathMovesTheTipOnAStraightLine) {
   EXPECT_EQ(robot.cartesian_path(0, q0, goal, 0.005, {}, 0.2, true), path);
 }
 
+TEST_F(RobotModelTest, CartesianPathTurnsInSmallSteps) {
+  // A correction of an object turned in the gripper: a large turn over a short line goes in
+  // steps of at most kMaxTurnStep, not in the line's one or two steps of length.
+  const RobotModel robot = RobotModel::from_urdf(path_);
+  const Eigen::VectorXd q0 = robot.arm(0).spec.home;
+  const Eigen::Isometry3d start = robot.tip_pose(0, q0);
+  Eigen::Isometry3d goal = start;
+  goal.translation() += Eigen::Vector3d(0.002, 0.0, 0.0);
+  const double angle = 0.25;  // 14 degrees
+  goal.linear() = start.linear() * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX());
+  const auto path = robot.cartesian_path(0, q0, goal, 0.005);
+  ASSERT_EQ(path.size(),
+            1u + static_cast<std::size_t>(std::ceil(angle / RobotModel::kMaxTurnStep)));
+  for (std::size_t k = 1; k < path.size(); ++k) {
+    const Eigen::Matrix3d a = robot.tip_pose(0, path[k - 1]).linear();
+    const Eigen::Matrix3d b = robot.tip_pose(0, path[k]).linear();
+    EXPECT_LE(Eigen::AngleAxisd(a.transpose() * b).angle(), RobotModel::kMaxTurnStep + 2e-3) << k;
+    EXPECT_LE((path[k] - path[k - 1]).cwiseAbs().maxCoeff(), 0.2) << k;
+  }
+  const Eigen::Isometry3d end = robot.tip_pose(0, path.back());
+  EXPECT_LT((end.translation() - goal.translation()).norm(), 2e-4);
+  EXPECT_LT(Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle(), 2e-3);
+}
+
 TEST_F(RobotModelTest, ReadsTheRobotDescriptionBesideTheUrdf) {
   const auto arms = RobotModel::arms_from_file(RobotModel::arms_path(path_));
   ASSERT_EQ(arms.size(), 2u);

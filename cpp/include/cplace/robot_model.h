@@ -146,13 +146,17 @@ class RobotModel {
                                                   const IkParams& params = {},
                                                   const Eigen::VectorXd* seed = nullptr) const;
 
+  /// The largest turn of the tip between two waypoints of cartesian_path, radians (2 degrees: a
+  /// correction of an object turned in the hand, 14 degrees over 3 mm, went in two steps and
+  /// jumped a joint).
+  static constexpr double kMaxTurnStep = 0.035;
   /// Joint path of `arm` that moves its tip on a straight line from its pose at `q0` to
   /// `T_world_tip_goal` (the orientation interpolated by slerp, kept when the two agree), in steps
-  /// of at most `step` metres, each solved by inverse kinematics seeded with the previous
-  /// configuration (one solver start per step, `params`' tolerances). `q0` comes first. Empty when
-  /// a step has no solution or moves some joint by more than `max_joint_jump` radians (a branch
-  /// change of the arm, not a straight motion); with `partial`, the path up to that step instead
-  /// (as far as the arm can follow the line: `q0` alone when it cannot start).
+  /// of at most `step` metres and kMaxTurnStep radians, each solved by inverse kinematics seeded
+  /// with the previous configuration (one solver start per step, `params`' tolerances). `q0` comes
+  /// first. Empty when a step has no solution or moves some joint by more than `max_joint_jump`
+  /// radians (a branch change of the arm, not a straight motion); with `partial`, the path up to
+  /// that step instead (as far as the arm can follow the line: `q0` alone when it cannot start).
   std::vector<Eigen::VectorXd> cartesian_path(int arm, const Eigen::VectorXd& q0,
                                               const Eigen::Isometry3d& T_world_tip_goal,
                                               double step, const IkParams& params = {},

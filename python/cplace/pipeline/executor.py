@@ -27,7 +27,10 @@ from .load import GRAVITY, MIN_MASS, WristLoadEstimator, rotation_about
 from .segmentation import FrameSegmenter, Segment
 from .tracking import InHandTracker
 
-FINGERS_EMPTY_WIDTH = 0.004  # the hand closed to below this width holds nothing, metres
+# The hand closed to below this width holds nothing, metres: closed on nothing, the pads stop
+# 0.05 mm apart; at 4 mm a thin part of an irregular object, pressed by both pads at 42-53 N
+# 1.7 mm apart (blob_020 of the development set), was taken for an empty hand.
+FINGERS_EMPTY_WIDTH = 0.001
 # The detail of the "replan" after a handoff's approach felt the object (_approach_guarded).
 APPROACH_MET_OBJECT = "the hand's approach met the object"
 NO_SEAL = "the vacuum did not seal"

@@ -814,7 +814,8 @@ class Pipeline:
                     # kept the object in the hand (3 of 108 trials of the development set).
                     log.info("re-plan after tracking found nothing: the plan goes on, corrected")
                     result.detail = (
-                        f"re-plan after tracking ({report.detail}) found nothing: went on corrected"
+                        f"re-plan after tracking ({report.detail}) found nothing: went on, "
+                        "corrected where a correction was in reach"
                     )
                     replans = self.config.execution.max_replans
                     start = report.actions_done
