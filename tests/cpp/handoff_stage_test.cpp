@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <utility>
+
 #include "task_search_fixture.h"
 
 namespace cplace {
@@ -67,6 +69,26 @@ class HandoffExchangeTest : public HandoffStageTest {
     }
     return out;
   }
+
+  /// Offers `grasp` at the found exchange's handoff pose for every IK solution of the right arm
+  /// there (seeded at the found grasp), each expected to be refused; how many were offered, and
+  /// how many more times the search gave `reason` than before.
+  static std::pair<int, int> refusals(detail::Search& search, const detail::Pick& p,
+                                      const detail::HandoffStage& handoff, const Found& f,
+                                      const Grasp& grasp, const char* reason) {
+    const auto count = [&] {
+      const auto it = search.stats.rejections.find(reason);
+      return it == search.stats.rejections.end() ? 0 : it->second;
+    };
+    const int before = count();
+    int offered = 0;
+    for (const auto& q_rh :
+         search.ik(kRight, f.T_handoff * grasp.T_object_tool, &f.exchange->right_approach.back())) {
+      ++offered;
+      EXPECT_FALSE(handoff.exchange(f.T_handoff, p.T_tool_object, f.q_left, q_rh, grasp));
+    }
+    return {offered, count() - before};
+  }
 };
 
 TEST_F(HandoffExchangeTest, ExchangesTheObjectFromTheCupToTheFingers) {
@@ -115,20 +137,10 @@ TEST_F(HandoffExchangeTest, RefusesAFingerGraspWhoseOpenHandMeetsTheObject) {
   // to touch the object would be let through.
   Grasp shifted = f.finger;
   shifted.T_object_tool = f.finger.T_object_tool * testing::translation(0.0, 0.02, 0.0);
-  const auto before = search.stats.rejections;
-  int tried = 0;
-  for (const auto& q_rh :
-       search.ik(kRight, f.T_handoff * shifted.T_object_tool, &f.exchange->right_approach.back())) {
-    ++tried;
-    EXPECT_FALSE(handoff.exchange(f.T_handoff, p.T_tool_object, f.q_left, q_rh, shifted));
-  }
-  ASSERT_GT(tried, 0) << "no IK at the shifted grasp";
-  const auto count = [](const auto& rejections, const char* stage) {
-    const auto it = rejections.find(stage);
-    return it == rejections.end() ? 0 : it->second;
-  };
-  const char* reason = "handoff: the open hand meets the object at the grasp";
-  EXPECT_GT(count(search.stats.rejections, reason), count(before, reason));
+  const auto [offered, refused] = refusals(search, p, handoff, f, shifted,
+                                           "handoff: the open hand meets the object at the grasp");
+  ASSERT_GT(offered, 0) << "no IK at the shifted grasp";
+  EXPECT_GT(refused, 0);
 }
 
 TEST_F(HandoffExchangeTest, SaysWhatTheHandsArmMeetsAtTheGrasp) {
@@ -141,20 +153,10 @@ TEST_F(HandoffExchangeTest, SaysWhatTheHandsArmMeetsAtTheGrasp) {
   // the cup's arm, and the rejection says so (not only "collision at the grasp").
   Grasp onto_cup = f.finger;
   onto_cup.T_object_tool = p.T_tool_object.inverse();
-  const auto before = search.stats.rejections;
-  int tried = 0;
-  for (const auto& q_rh : search.ik(kRight, f.T_handoff * onto_cup.T_object_tool,
-                                    &f.exchange->right_approach.back())) {
-    ++tried;
-    EXPECT_FALSE(handoff.exchange(f.T_handoff, p.T_tool_object, f.q_left, q_rh, onto_cup));
-  }
-  ASSERT_GT(tried, 0) << "the right arm reaches no tip pose of the cup at the handoff";
-  const auto count = [](const auto& rejections, const char* stage) {
-    const auto it = rejections.find(stage);
-    return it == rejections.end() ? 0 : it->second;
-  };
-  const char* reason = "handoff: collision at the grasp (the arms meet)";
-  EXPECT_EQ(count(search.stats.rejections, reason) - count(before, reason), tried);
+  const auto [offered, refused] =
+      refusals(search, p, handoff, f, onto_cup, "handoff: collision at the grasp (the arms meet)");
+  ASSERT_GT(offered, 0) << "the right arm reaches no tip pose of the cup at the handoff";
+  EXPECT_EQ(refused, offered);
   // Nothing collides: nothing to say.
   ObjectState held;
   held.geometry = box_.conservative;

@@ -146,9 +146,9 @@ class RobotModel {
                                                   const IkParams& params = {},
                                                   const Eigen::VectorXd* seed = nullptr) const;
 
-  /// The largest turn of the tip between two waypoints of cartesian_path, radians (2 degrees: a
-  /// correction of an object turned in the hand, 14 degrees over 3 mm, went in two steps and
-  /// jumped a joint).
+  /// The largest turn of the tip between two waypoints of cartesian_path, radians (2 degrees: the
+  /// correction of an object tracked 14 degrees turned in the hand, over 3 mm, went in two steps,
+  /// and the arm could not follow them).
   static constexpr double kMaxTurnStep = 0.035;
   /// Joint path of `arm` that moves its tip on a straight line from its pose at `q0` to
   /// `T_world_tip_goal` (the orientation interpolated by slerp, kept when the two agree), in steps

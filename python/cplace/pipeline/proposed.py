@@ -812,7 +812,7 @@ class Pipeline:
                     # its last chance, with the executor's local correction (checked by the
                     # planner's collision model) where one exists. Ended here instead, the run
                     # kept the object in the hand (3 of 108 trials of the development set).
-                    log.info("re-plan after tracking found nothing: the plan goes on, corrected")
+                    log.info("re-plan after tracking found nothing: the plan goes on as it can")
                     result.detail = (
                         f"re-plan after tracking ({report.detail}) found nothing: went on, "
                         "corrected where a correction was in reach"
