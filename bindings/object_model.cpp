@@ -237,21 +237,46 @@ void bind_object_model(py::module_& m) {
 
   m.def(
       "next_best_view_scores",
-      [](const ObjectModel& model, const py::object& candidates,
-         const CameraIntrinsics& intrinsics) {
+      [](const ObjectModel& model, const py::object& candidates, const CameraIntrinsics& intrinsics,
+         const py::object& occluder_depth) {
         const auto poses = poses_from_sequence(candidates, "candidate_T_camera_object");
+        std::vector<DepthImage> occluders;
+        if (!occluder_depth.is_none()) {
+          if (!py::isinstance<py::sequence>(occluder_depth) ||
+              py::isinstance<py::str>(occluder_depth)) {
+            throw py::type_error(
+                "occluder_depth: expected None or a sequence of HxW depth images (or None), one "
+                "per candidate");
+          }
+          const auto sequence = occluder_depth.cast<py::sequence>();
+          if (sequence.size() != poses.size()) {
+            throw py::value_error("occluder_depth: expected one image per candidate (" +
+                                  std::to_string(poses.size()) + "), got " +
+                                  std::to_string(sequence.size()));
+          }
+          occluders.reserve(sequence.size());
+          for (std::size_t n = 0; n < sequence.size(); ++n) {
+            const py::object item = sequence[n];
+            occluders.push_back(
+                item.is_none()
+                    ? DepthImage()
+                    : depth_from_array(item, "occluder_depth[" + std::to_string(n) + "]"));
+          }
+        }
         std::vector<double> scores;
         {
           py::gil_scoped_release release;
-          scores = next_best_view_scores(model, poses, intrinsics);
+          scores = next_best_view_scores(model, poses, intrinsics, occluders);
         }
         return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(
             scores.data(), static_cast<Eigen::Index>(scores.size())));
       },
-      "model"_a, "candidate_T_camera_object"_a, "intrinsics"_a,
+      "model"_a, "candidate_T_camera_object"_a, "intrinsics"_a, "occluder_depth"_a = py::none(),
       "For each candidate object pose in the camera frame ((K, 4, 4) or a list of 4x4), the\n"
       "number of U voxels visible in front of S rendered as voxel cubes. The best view has the\n"
-      "largest score.");
+      "largest score. occluder_depth: None, or per candidate an HxW depth image (metres; 0 where\n"
+      "nothing) of what else stands in front of the object there, e.g. the robot's own body at\n"
+      "the viewpoint's configuration, or None; U voxels behind it do not count.");
   m.def(
       "next_best_view",
       [](const ObjectModel& model, const py::object& candidates,

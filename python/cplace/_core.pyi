@@ -2596,11 +2596,13 @@ def next_best_view(model: ObjectModel, candidate_T_camera_object: typing.Any, in
     """
     Index of the candidate with the largest next_best_view_scores (the first of equals).
     """
-def next_best_view_scores(model: ObjectModel, candidate_T_camera_object: typing.Any, intrinsics: CameraIntrinsics) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+def next_best_view_scores(model: ObjectModel, candidate_T_camera_object: typing.Any, intrinsics: CameraIntrinsics, occluder_depth: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     """
     For each candidate object pose in the camera frame ((K, 4, 4) or a list of 4x4), the
     number of U voxels visible in front of S rendered as voxel cubes. The best view has the
-    largest score.
+    largest score. occluder_depth: None, or per candidate an HxW depth image (metres; 0 where
+    nothing) of what else stands in front of the object there, e.g. the robot's own body at
+    the viewpoint's configuration, or None; U voxels behind it do not count.
     """
 def project_points(intrinsics: CameraIntrinsics, points: typing.Any, T_world_camera: typing.Any = None) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
     """

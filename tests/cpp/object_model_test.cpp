@@ -484,6 +484,64 @@ TEST(NextBestView, TheBestViewOfABoxSeenFromTheFrontShowsItsBack) {
   EXPECT_THROW(next_best_view_scores(model, {skewed}, k), std::invalid_argument);
 }
 
+// Something in front of the object at a view (the robot's own arm) hides the U behind it: the
+// score with it as occluder counts only the U that the view carves when its pixels are occluder
+// pixels, which never carve.
+TEST(NextBestView, AnOccluderInFrontHidesTheUnobservedSpaceBehindIt) {
+  const Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.0);
+  const Scene scene = scene_with(box);
+  const Eigen::Vector3d centre = box.T_world_shape.translation();
+  const Eigen::Isometry3d camera = orbit_camera(centre, 0.7, 0.0, 0.4);  // sees the +x face
+  const ObjectModel model = model_from(scene, camera);
+  const auto k = test_camera();
+  // The turn by 180 degrees shows the back; seen from there by the same camera.
+  const Eigen::Isometry3d turn = Eigen::Translation3d(centre) *
+                                 Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::Translation3d(-centre);
+  const Eigen::Isometry3d candidate = camera.inverse() * turn * model.T_world_object();
+  const double open = next_best_view_scores(model, {candidate}, k)[0];
+  ASSERT_GT(open, 100.0);
+  const DepthImage none;
+  EXPECT_EQ(next_best_view_scores(model, {candidate}, k, {none})[0], open);
+  // A wall at 5 cm from the camera hides everything; one far behind the object hides nothing.
+  EXPECT_EQ(next_best_view_scores(model, {candidate}, k,
+                                  {DepthImage::Constant(k.height, k.width, 0.05f)})[0],
+            0.0);
+  EXPECT_EQ(next_best_view_scores(model, {candidate}, k,
+                                  {DepthImage::Constant(k.height, k.width, 50.0f)})[0],
+            open);
+  // A screen over the left half of the image, 20 cm in front of the camera: part of U hides.
+  DepthImage screen = DepthImage::Zero(k.height, k.width);
+  screen.leftCols(k.width / 2).setConstant(0.2f);
+  const double half = next_best_view_scores(model, {candidate}, k, {screen})[0];
+  EXPECT_GT(half, 0.1 * open);
+  EXPECT_LT(half, 0.9 * open);
+  // What the view really carves with the screen's pixels as occluders is no more than the score
+  // (as without an occluder, the score bounds the carving from above), and less than the open
+  // view's carving.
+  MaskImage occluder = MaskImage::Zero(k.height, k.width);
+  occluder.leftCols(k.width / 2).setConstant(1);
+  const Eigen::Isometry3d seen_from = turn.inverse() * camera;
+  ObjectModel screened = model;
+  ObjectModel unscreened = model;
+  const auto view = scene.render(k, seen_from);
+  const std::size_t carved_screened =
+      screened.update(k, view.depth, view.mask, seen_from, model.T_world_object(), &occluder)
+          .carved;
+  const std::size_t carved_open =
+      unscreened.update(k, view.depth, view.mask, seen_from, model.T_world_object()).carved;
+  EXPECT_LE(static_cast<double>(carved_screened), half);
+  EXPECT_LT(carved_screened, carved_open);
+  // Bad occluders name the argument.
+  EXPECT_THROW(next_best_view_scores(model, {candidate}, k, {screen, screen}),
+               std::invalid_argument);
+  EXPECT_THROW(next_best_view_scores(model, {candidate}, k, {DepthImage::Zero(4, 4)}),
+               std::invalid_argument);
+  EXPECT_THROW(next_best_view_scores(model, {candidate}, k,
+                                     {DepthImage::Constant(k.height, k.width, -1.0f)}),
+               std::invalid_argument);
+}
+
 TEST(ObjectModel, CollisionGeometryCoversTheVoxels) {
   const Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.3);
   const Scene scene = scene_with(box);

@@ -284,6 +284,20 @@ def test_the_next_best_view_of_a_box_seen_from_the_front_shows_its_back(size):
         cplace.next_best_view_scores(model, list(candidates), COARSE), scores
     )
     assert len(cplace.next_best_view_scores(model, np.zeros((0, 4, 4)), COARSE)) == 0
+    # The robot's body in front (here a wall 5 cm from the camera before every other candidate)
+    # hides U: those views show nothing, the others what they showed.
+    shape = (COARSE.height, COARSE.width)
+    walls = [np.full(shape, 0.05, np.float32) if i % 2 else None for i in range(len(candidates))]
+    hidden = cplace.next_best_view_scores(model, candidates, COARSE, occluder_depth=walls)
+    np.testing.assert_array_equal(hidden[1::2], 0.0)
+    np.testing.assert_array_equal(hidden[::2], scores[::2])
+    with pytest.raises(ValueError, match="one image per candidate"):
+        cplace.next_best_view_scores(model, candidates, COARSE, occluder_depth=walls[:3])
+    with pytest.raises(ValueError, match=r"occluder_depth\[1\]"):
+        bad = [None, np.zeros((4, 4), np.float32)] + [None] * (len(candidates) - 2)
+        cplace.next_best_view_scores(model, candidates, COARSE, occluder_depth=bad)
+    with pytest.raises(TypeError, match="occluder_depth"):
+        cplace.next_best_view_scores(model, candidates, COARSE, occluder_depth=3.0)
 
 
 def test_copies_are_independent():

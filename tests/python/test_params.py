@@ -155,6 +155,8 @@ def test_bad_configuration_names_the_key_path():
         from_dict(PipelineConfig, {"execution": {"tracker": 0.3}})
     with pytest.raises(ValueError, match="max_actions"):
         from_dict(PipelineConfig, {"sensing": {"max_actions": -1}})
+    with pytest.raises(ValueError, match="max_planned_views"):
+        from_dict(PipelineConfig, {"sensing": {"max_planned_views": 0}})
 
 
 def test_a_partial_mapping_keeps_the_pipelines_own_defaults():

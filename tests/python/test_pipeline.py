@@ -17,13 +17,14 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull, cKDTree
 
+import cplace
 from cplace.bench import TrialConfig, TrialObserver, TrialRecord, run_trial
 from cplace.bench.oracle import OraclePipeline
 from cplace.bench.trial import make_pipeline
 from cplace.config import from_dict
 from cplace.config import to_dict as to_plain
 from cplace.pipeline import METHODS as PIPELINE_METHODS
-from cplace.pipeline import pose_error
+from cplace.pipeline import Pipeline, pose_error
 from cplace.sim import (
     SENSOR_PRESETS,
     FirstView,
@@ -307,11 +308,25 @@ def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkey
     assert truth.judgement.inside
 
 
-def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening():
+def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening(monkeypatch):
     # The earlier sensor, in front at 48 degrees: the bottle's far side and its shadow are unknown.
+    # Each reachable viewpoint is scored again with the robot's body in front: never more U than
+    # over S alone (the bound the viewpoint search stops by).
+    scored = []
+    seen_past_the_robot = Pipeline._seen_past_the_robot
+
+    def recorded(self, run, robot, plan, T_camera_object):
+        seen = seen_past_the_robot(self, run, robot, plan, T_camera_object)
+        k = robot.camera_intrinsics
+        scored.append((seen, cplace.next_best_view_scores(run.model, T_camera_object[None], k)[0]))
+        return seen
+
+    monkeypatch.setattr(Pipeline, "_seen_past_the_robot", recorded)
     truth = Truth()
     config = trial_config("mustard_bottle", "narrow", 0, sensor="front-48")
     record, result = run_trial(config, observer=truth)
+    assert len(scored) >= record.sensing_actions
+    assert all(0 <= seen <= alone for seen, alone in scored), scored
     # No plan over S | U from the first view: the far side is unknown.
     assert result.plan_calls[0].kind == "over S u U"
     assert result.plan_calls[0].status != "solved"

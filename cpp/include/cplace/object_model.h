@@ -203,9 +203,16 @@ class ObjectModel {
 /// image and in front of the rendered S depth (at every pixel within the model's carve_footprint,
 /// as the update carves). The best view has the largest score. Throws std::invalid_argument when a
 /// candidate is not a rigid transform.
+///
+/// `occluder_depth`, when not empty, holds one depth image per candidate (intrinsics.height ×
+/// intrinsics.width, metres along the optical axis; 0 or not finite where nothing is drawn, and
+/// an empty image for none): what else stands between the camera and the object at that view,
+/// typically the robot's own body rendered at the viewpoint's configuration. A U voxel behind it
+/// is not counted, as the robot's pixels never carve (ObjectModel::update). Throws
+/// std::invalid_argument when its size or an image's shape does not match, or a depth is negative.
 std::vector<double> next_best_view_scores(
     const ObjectModel& model, const std::vector<Eigen::Isometry3d>& candidate_T_camera_object,
-    const CameraIntrinsics& intrinsics);
+    const CameraIntrinsics& intrinsics, const std::vector<DepthImage>& occluder_depth = {});
 
 /// The index of the best candidate (the first of equal scores). Throws std::invalid_argument on
 /// an empty candidate list.

@@ -85,6 +85,10 @@ class SensingConfig:
         (0.0, -90.0, 0.0),
     )
     min_score: float = 1.0  # a viewpoint must expose at least this many U voxels
+    # Viewpoints planned for per sensing action from the first reachable one on, best scored over
+    # S first: each reachable one is scored again with the robot's body in front (see
+    # ProposedPipeline._next_view).
+    max_planned_views: int = 4
     # A heavy load on the vacuum (ExecutionConfig.heavy_load) is shown only at viewpoints where
     # the cup's axis is within this angle of straight down, or no more tilted than now: a tilted
     # seal carries the weight as peel and shear.
@@ -93,6 +97,10 @@ class SensingConfig:
     def __post_init__(self) -> None:
         if self.max_actions < 0:
             raise ValueError(f"sensing.max_actions: expected >= 0, got {self.max_actions}")
+        if self.max_planned_views < 1:
+            raise ValueError(
+                f"sensing.max_planned_views: expected >= 1, got {self.max_planned_views}"
+            )
         if self.max_actions > 0 and (not self.positions or not self.rotations_deg):
             raise ValueError("sensing: expected at least one position and one rotation")
 

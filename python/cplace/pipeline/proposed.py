@@ -690,15 +690,21 @@ class Pipeline:
         return out
 
     def _next_view(self, run: RunContext, robot, held_grasp, result):
-        """The reachable viewpoint that exposes the most U (Sec. IV), with its motion."""
+        """The reachable viewpoint that exposes the most U (Sec. IV), with its motion.
+
+        The candidates are scored over S alone (the paper's rendering), then planned for in that
+        order; each reachable one is scored again with the robot's own body at the viewpoint's
+        configuration drawn in front of the object (its pixels never carve U: a view whose U the
+        arm hides shows nothing). The first score bounds the second from above, so the search
+        stops at the first candidate that cannot beat the best reachable one found, or after
+        `sensing.max_planned_views` plans from the first reachable one on."""
         model, executor = run.model, run.executor
         T_now = model.T_world_object
         candidates = self.view_candidates(T_now)
         T_camera_world = np.linalg.inv(robot.T_world_camera)
+        T_camera_object = np.stack([T_camera_world @ T for T in candidates])
         with self._stage(result, "next_best_view"):
-            scores = _core.next_best_view_scores(
-                model, np.stack([T_camera_world @ T for T in candidates]), robot.camera_intrinsics
-            )
+            scores = _core.next_best_view_scores(model, T_camera_object, robot.camera_intrinsics)
         if executor.heavy():
             # Only viewpoints that do not tilt a heavy load's seal (see SensingConfig).
             tilt = [cup_tilt_deg(held_grasp, T) for T in candidates]
@@ -706,18 +712,50 @@ class Pipeline:
             scores = [
                 s if t <= limit + 1.0 else -math.inf for s, t in zip(scores, tilt, strict=True)
             ]
+        sensing = self.config.sensing
         for belief, kind in self._beliefs(model, executor, "to a viewpoint"):
+            best = None  # (the score with the robot in front, the viewpoint, its motion)
+            reachable = 0  # viewpoints planned for since the first reachable one
             for i in np.argsort(-np.asarray(scores), kind="stable"):
-                if scores[i] < self.config.sensing.min_score:
+                if scores[i] < sensing.min_score:
                     break
+                if best is not None and (
+                    scores[i] <= best[0] or reachable >= sensing.max_planned_views
+                ):
+                    break  # no better than the best reachable (the bound), or enough tried
                 with self._stage(result, "planning"):
-                    planned = run.planner.plan_move_holding(
+                    moved = run.planner.plan_move_holding(
                         belief, held_grasp, candidates[i], *self._q(robot)
                     )
-                self._record(result, kind, planned)
-                if planned.solved:
-                    return candidates[i], planned.plan
+                self._record(result, kind, moved)
+                reachable += best is not None or moved.solved
+                if not moved.solved:
+                    continue
+                with self._stage(result, "next_best_view"):
+                    seen = self._seen_past_the_robot(run, robot, moved.plan, T_camera_object[i])
+                if best is None or seen > best[0]:
+                    best = (seen, candidates[i], moved.plan)
+            if best is not None:
+                if best[0] < sensing.min_score:
+                    log.info("every reachable viewpoint hides U behind the robot")
+                    return None
+                return best[1], best[2]
         return None
+
+    def _seen_past_the_robot(self, run: RunContext, robot, plan, T_camera_object) -> float:
+        """The U voxels the view at `T_camera_object` shows in front of S and of the robot's own
+        body, with the arm that moves in `plan` at the plan's end and the other one where it is
+        (next_best_view_scores with the robot as occluder)."""
+        joints = dict(zip(("left", "right"), self._q(robot), strict=True))
+        for action in reversed(plan.actions):
+            if len(action.path):
+                joints[action.arm] = np.asarray(action.path[-1])
+                break
+        k = robot.camera_intrinsics
+        occluder = run.executor.segmenter.robot_depth(k, robot.T_world_camera, joints)
+        return float(
+            _core.next_best_view_scores(run.model, T_camera_object[None], k, [occluder])[0]
+        )
 
     def _turn_view(self, k: int, R0, run: RunContext, robot, held_grasp, result):
         """The k-th of the turns about world Z at the first sensing position (the orientation at
