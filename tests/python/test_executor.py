@@ -143,16 +143,17 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     model = model_in_the_cup(world)
     executor = Executor(robot, kinematics, model, ExecutionConfig())
     slip = np.eye(4)
-    slip[:3, 3] = [0.03, 0.0, 0.0]  # the plan expects the object 3 cm from where it is
+    slip[:3, 3] = [0.025, 0.0, 0.0]  # the plan expects the object 2.5 cm from where it is
     T_tool_object = np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
     executor.held = Held("left", None, T_tool_object)
     executor._start_tracking()  # the tracker starts at the true pose
     executor.held.T_tool_object = T_tool_object @ slip
     decision = executor.check_pose("insert")
-    # The tracker finds the object where it is, 3 cm off the expectation, in frames that agree:
+    # The tracker finds the object where it is, 2.5 cm off the expectation, in frames that agree:
     # beyond a correction, whatever the sealed cup predicts.
     assert decision.kind == "replan"
-    assert decision.translation_error == pytest.approx(0.03, abs=0.005)
+    assert decision.translation_error == pytest.approx(0.025, abs=0.005)
+    assert not executor.log.decisions[-1]["doubted"]
     assert executor.log.decisions[-1]["fits"] >= 2 and not executor.log.decisions[-1]["predicted"]
 
     # Fits that jump by 2 cm from frame to frame with the arm still are the tracker's error:
@@ -187,6 +188,58 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     executor.held = replace(executor.held, width=width - 0.01)
     assert executor._gripper_holds()
     assert executor.check_pose("insert").kind == "tracking_failure"
+
+
+def wrong_until_reset(tracker, offset):
+    """Makes `tracker` fit every frame `offset` (metres, world) off the truth, consistently, until
+    it is reset: a fit caught in a wrong minimum."""
+    real_track, real_reset = tracker.track, tracker.reset
+    wrong = [True]
+
+    def track(frame, T_world_tool, segment, robot_points=None):
+        result = real_track(frame, T_world_tool, segment, robot_points)
+        if not wrong[0]:
+            return result
+        T = np.array(result.T_world_object)
+        T[:3, 3] += offset
+        fake = SimpleNamespace(
+            T_world_object=T, fitness=result.fitness, lost=result.lost,
+            segment_points=result.segment_points,
+        )  # fmt: skip
+        tracker.results[-1] = fake
+        return fake
+
+    def reset(T_world_object, T_world_tool):
+        wrong[0] = False
+        real_reset(T_world_object, T_world_tool)
+
+    tracker.track, tracker.reset = track, reset
+
+
+@pytest.mark.parametrize("max_shift", [0.03, 1.0])
+def test_fits_that_move_the_gripped_point_off_the_sealed_cup_are_fitted_again(holding, max_shift):
+    """Fits that agree with one another but put the box 6 cm off the sealed cup (its gripped
+    point with it) are a wrong fit: the tracker starts over from the cup's word and fits fresh
+    frames, which find the box in the cup. Allowed a shift of a metre, the same fits are
+    believed and re-planned on."""
+    world, robot, kinematics = holding
+    model = model_in_the_cup(world)
+    executor = Executor(robot, kinematics, model, ExecutionConfig(max_grip_point_shift=max_shift))
+    executor.held = Held(
+        "left", None, np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    )
+    executor._start_tracking()
+    wrong_until_reset(executor.held.tracker, np.array([0.0, 0.06, 0.0]))
+    decision = executor.check_pose("insert")
+    entry = executor.log.decisions[-1]
+    if max_shift < 0.06:
+        assert entry["doubted"] and not entry["predicted"] and entry["fits"] >= 2
+        assert decision.kind == "keep"
+        assert decision.translation_error < 0.004
+    else:
+        assert not entry["doubted"]
+        assert decision.kind == "replan"
+        assert decision.translation_error == pytest.approx(0.06, abs=0.005)
 
 
 def test_an_object_hidden_at_the_check_is_where_the_sealed_cup_says(holding):

@@ -124,6 +124,9 @@ class ExecutionConfig:
     update_model_every_deg: float = 30.0
     checkpoint_frames: int = 3  # frames tried at a check before a handoff or an insertion
     track_window_frames: int = 40  # a good fit among this many last frames vouches for the pose
+    # A fit at a check that puts the object's gripped point farther than this from the tool of a
+    # firm grasp is taken for a wrong fit: the tracker starts over from the grasp (metres).
+    max_grip_point_shift: float = 0.03
     max_replans: int = 2  # re-plans after tracking saw the object move in the hand
     # A correction that re-makes the insertion this much shorter than planned is re-planned
     # instead while re-plans remain (the object would be released higher and fall), metres.
@@ -226,6 +229,11 @@ class ExecutionConfig:
         if not 0 < self.guarded_speed <= 0.5:
             raise ValueError(
                 f"execution.guarded_speed: expected (0, 0.5] m/s, got {self.guarded_speed}"
+            )
+        if not self.max_grip_point_shift > 0:
+            raise ValueError(
+                "execution.max_grip_point_shift: expected a positive distance in metres, got "
+                f"{self.max_grip_point_shift}"
             )
         if self.checkpoint_frames < 1 or self.track_window_frames < 1:
             raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")
