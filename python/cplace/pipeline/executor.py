@@ -410,10 +410,10 @@ class Executor:
         believed: then the gripper's word stands ("keep", logged as predicted) while the track
         was good during the motion here, or the object is hidden (no frame of the check shows
         it, and the last that did was tracked well), or the fits were doubted, else it is a
-        tracking failure. The gripper's word is that
-        of a firm grasp (`_firm`): the sealed cup, or the hand whose pads are as far apart as
-        when they closed (before the hand was coupled and squeezed with its full force, a 36 mm
-        slip in its pads, kept, put a sugar box on the rim: 2 safety violations)."""
+        tracking failure. The gripper's word is that of a firm grasp (`_firm`): the sealed cup,
+        or the hand whose pads are as far apart as when they closed (before the hand was coupled
+        and squeezed with its full force, a 36 mm slip in its pads, kept, put a sugar box on the
+        rim: 2 safety violations)."""
         held = self.held
         if held is None or held.tracker is None:
             return None
