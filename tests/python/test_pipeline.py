@@ -310,8 +310,8 @@ def test_the_first_view_is_planned_on_and_placed_without_a_sensing_action(monkey
 
 def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening(monkeypatch):
     # The earlier sensor, in front at 48 degrees: the bottle's far side and its shadow are unknown.
-    # Each reachable viewpoint is scored again with the robot's body in front: never more U than
-    # over S alone (the bound the viewpoint search stops by).
+    # With robot_occlusion, each reachable viewpoint is scored again with the robot's body in
+    # front: never more U than over S alone (the bound the viewpoint search stops by).
     scored = []
     seen_past_the_robot = Pipeline._seen_past_the_robot
 
@@ -324,6 +324,10 @@ def test_a_hidden_far_side_needs_a_sensing_action_for_the_narrow_opening(monkeyp
     monkeypatch.setattr(Pipeline, "_seen_past_the_robot", recorded)
     truth = Truth()
     config = trial_config("mustard_bottle", "narrow", 0, sensor="front-48")
+    sensing = dataclasses.replace(config.pipeline.sensing, robot_occlusion=True)
+    config = dataclasses.replace(
+        config, pipeline=dataclasses.replace(config.pipeline, sensing=sensing)
+    )
     record, result = run_trial(config, observer=truth)
     assert len(scored) >= record.sensing_actions
     assert all(0 <= seen <= alone for seen, alone in scored), scored

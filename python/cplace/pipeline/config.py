@@ -85,9 +85,14 @@ class SensingConfig:
         (0.0, -90.0, 0.0),
     )
     min_score: float = 1.0  # a viewpoint must expose at least this many U voxels
-    # Viewpoints planned for per sensing action from the first reachable one on, best scored over
-    # S first: each reachable one is scored again with the robot's body in front (see
-    # ProposedPipeline._next_view).
+    # Score each reachable viewpoint again with the robot's own body in front of the object at
+    # the viewpoint's configuration, and take the best (ProposedPipeline._next_view); off, the
+    # first reachable one in the order of the scores over S (the paper's). Measured on the full
+    # benchmark's 120 proposed trials (with the grip-point check of ExecutionConfig): 112 placed
+    # with it against 115 before either (2 sensing trials saved, 5 lost), so it stays off.
+    robot_occlusion: bool = False
+    # With robot_occlusion, viewpoints planned for per sensing action from the first reachable
+    # one on.
     max_planned_views: int = 4
     # A heavy load on the vacuum (ExecutionConfig.heavy_load) is shown only at viewpoints where
     # the cup's axis is within this angle of straight down, or no more tilted than now: a tilted

@@ -421,26 +421,11 @@ class Executor:
         recent = len(tracker.results)
         thresholds = self.config.adaptation
         T_tool = self.tool_pose(held.arm)
-        fits = []
-        frame = None
-        for attempt in range(self.config.checkpoint_frames):
-            if attempt > 0:
-                self.robot.wait(FRAME_PERIOD)  # the next frame of the stream, the arm still
-            frame = self.robot.capture()
-            self._track(frame)
-            if self.on_frame is not None:
-                self.on_frame(frame)
-            if not tracker.results[-1].lost:
-                fits.append(tracker.results[-1])
-            if len(fits) >= 2:
-                break
+        fits, frame = self._fits_at_rest(tracker, wait_first=False)
         # Agreement is judged as the decision is: by how far S | U moves between the fits (a
         # turn that maps the shape onto itself, which the tracker cannot see, does not count).
         shape = self._shape_points()
-        consistent = bool(fits) and all(
-            self._fits_agree(f.T_world_object, fits[-1].T_world_object, shape, thresholds)
-            for f in fits
-        )
+        consistent = self._fits_agree_all(fits, shape, thresholds)
         doubted = False
         if consistent and self._firm() and not self._holdable(fits[-1].T_world_object, T_tool):
             # A firm grasp holds the object's gripped point at the tool: fits that move it away
@@ -450,24 +435,9 @@ class Executor:
             doubted = True
             tracker.reset(T_tool @ held.T_tool_object, T_tool)
             recent = len(tracker.results)
-            fits = []
-            for _ in range(self.config.checkpoint_frames):
-                self.robot.wait(FRAME_PERIOD)
-                frame = self.robot.capture()
-                self._track(frame)
-                if self.on_frame is not None:
-                    self.on_frame(frame)
-                if not tracker.results[-1].lost:
-                    fits.append(tracker.results[-1])
-                if len(fits) >= 2:
-                    break
-            consistent = (
-                bool(fits)
-                and all(
-                    self._fits_agree(f.T_world_object, fits[-1].T_world_object, shape, thresholds)
-                    for f in fits
-                )
-                and self._holdable(fits[-1].T_world_object, T_tool)
+            fits, frame = self._fits_at_rest(tracker, wait_first=True)
+            consistent = self._fits_agree_all(fits, shape, thresholds) and self._holdable(
+                fits[-1].T_world_object, T_tool
             )
         predicted = False
         # Hidden: no frame of the check shows the object (the arm over it hides it from the
@@ -506,6 +476,31 @@ class Executor:
             }
         )
         return decision
+
+    def _fits_at_rest(self, tracker, wait_first: bool) -> tuple[list, object]:
+        """Frames of the stream with the arm still, each tracked, until two fits or
+        `checkpoint_frames` frames (`wait_first`: the first one a frame period later): (the fits
+        that were not lost, the last frame)."""
+        fits, frame = [], None
+        for attempt in range(self.config.checkpoint_frames):
+            if attempt > 0 or wait_first:
+                self.robot.wait(FRAME_PERIOD)  # the next frame of the stream, the arm still
+            frame = self.robot.capture()
+            self._track(frame)
+            if self.on_frame is not None:
+                self.on_frame(frame)
+            if not tracker.results[-1].lost:
+                fits.append(tracker.results[-1])
+            if len(fits) >= 2:
+                break
+        return fits, frame
+
+    def _fits_agree_all(self, fits: list, shape, thresholds) -> bool:
+        """There are fits, and each agrees with the last (`_fits_agree`)."""
+        return bool(fits) and all(
+            self._fits_agree(f.T_world_object, fits[-1].T_world_object, shape, thresholds)
+            for f in fits
+        )
 
     def _holdable(self, T_world_object, T_tool) -> bool:
         """Whether the held object at `T_world_object` keeps its gripped point (the point of the

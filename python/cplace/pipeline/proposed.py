@@ -693,10 +693,11 @@ class Pipeline:
         """The reachable viewpoint that exposes the most U (Sec. IV), with its motion.
 
         The candidates are scored over S alone (the paper's rendering), then planned for in that
-        order; each reachable one is scored again with the robot's own body at the viewpoint's
-        configuration drawn in front of the object (its pixels never carve U: a view whose U the
-        arm hides shows nothing). The first score bounds the second from above, so the search
-        stops at the first candidate that cannot beat the best reachable one found, or after
+        order; the first reachable one is taken. With `sensing.robot_occlusion`, each reachable
+        one is scored again with the robot's own body at the viewpoint's configuration drawn in
+        front of the object (its pixels never carve U: a view whose U the arm hides shows
+        nothing); the first score bounds the second from above, so the search stops at the first
+        candidate that cannot beat the best reachable one found, or after
         `sensing.max_planned_views` plans from the first reachable one on."""
         model, executor = run.model, run.executor
         T_now = model.T_world_object
@@ -731,6 +732,8 @@ class Pipeline:
                 reachable += best is not None or moved.solved
                 if not moved.solved:
                     continue
+                if not sensing.robot_occlusion:
+                    return candidates[i], moved.plan
                 with self._stage(result, "next_best_view"):
                     seen = self._seen_past_the_robot(run, robot, moved.plan, T_camera_object[i])
                 if best is None or seen > best[0]:
