@@ -444,12 +444,21 @@ TEST(NextBestView, OnlyANewViewpointExposesUnobservedSpaceAndItsUpdateUsesItUp) 
   EXPECT_THROW(next_best_view(model, {}, k), std::invalid_argument);
 }
 
+// A standing box seen once from the front (its +x face), and the model of that view.
+struct BoxSeenFromTheFront {
+  Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.0);
+  Scene scene = scene_with(box);
+  Eigen::Vector3d centre = box.T_world_shape.translation();
+  Eigen::Isometry3d camera = orbit_camera(centre, 0.7, 0.0, 0.4);
+  ObjectModel model = model_from(scene, camera);
+};
+
 TEST(NextBestView, TheBestViewOfABoxSeenFromTheFrontShowsItsBack) {
-  const Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.0);
-  const Scene scene = scene_with(box);
-  const Eigen::Vector3d centre = box.T_world_shape.translation();
-  const Eigen::Isometry3d camera = orbit_camera(centre, 0.7, 0.0, 0.4);  // sees the +x face
-  const ObjectModel model = model_from(scene, camera);
+  const BoxSeenFromTheFront seen;
+  const Scene& scene = seen.scene;
+  const Eigen::Vector3d& centre = seen.centre;
+  const Eigen::Isometry3d& camera = seen.camera;
+  const ObjectModel& model = seen.model;
   // Candidates: the object turned about the world vertical through its centre in steps of 45
   // degrees, seen by the same camera. Turns 3, 4 and 5 show the -x face, the back.
   std::vector<Eigen::Isometry3d> candidates;
@@ -488,11 +497,11 @@ TEST(NextBestView, TheBestViewOfABoxSeenFromTheFrontShowsItsBack) {
 // score with it as occluder counts only the U that the view carves when its pixels are occluder
 // pixels, which never carve.
 TEST(NextBestView, AnOccluderInFrontHidesTheUnobservedSpaceBehindIt) {
-  const Shape box = Shape::standing(Shape::box({0.06, 0.158, 0.21}), kTable, 0.0, 0.0, 0.0);
-  const Scene scene = scene_with(box);
-  const Eigen::Vector3d centre = box.T_world_shape.translation();
-  const Eigen::Isometry3d camera = orbit_camera(centre, 0.7, 0.0, 0.4);  // sees the +x face
-  const ObjectModel model = model_from(scene, camera);
+  const BoxSeenFromTheFront seen;
+  const Scene& scene = seen.scene;
+  const Eigen::Vector3d& centre = seen.centre;
+  const Eigen::Isometry3d& camera = seen.camera;
+  const ObjectModel& model = seen.model;
   const auto k = test_camera();
   // The turn by 180 degrees shows the back; seen from there by the same camera.
   const Eigen::Isometry3d turn = Eigen::Translation3d(centre) *

@@ -164,14 +164,7 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
 
     def jumping(frame, T_world_tool, segment, robot_points=None):
         result = real(frame, T_world_tool, segment, robot_points)
-        T = np.array(result.T_world_object)
-        T[0, 3] += 0.02 * (next(jumps) % 2)
-        fake = SimpleNamespace(
-            T_world_object=T, fitness=result.fitness, lost=result.lost,
-            segment_points=result.segment_points,
-        )  # fmt: skip
-        tracker.results[-1] = fake
-        return fake
+        return shifted(tracker, result, [0.02 * (next(jumps) % 2), 0.0, 0.0])
 
     tracker.track = jumping
     decision = executor.check_pose("insert")
@@ -190,6 +183,19 @@ def test_a_tracked_slip_is_replanned_and_fits_that_disagree_leave_the_grippers_w
     assert executor.check_pose("insert").kind == "tracking_failure"
 
 
+def shifted(tracker, result, offset):
+    """The tracking `result` with its pose moved by `offset` (metres, world), in its place in the
+    tracker's record."""
+    T = np.array(result.T_world_object)
+    T[:3, 3] += offset
+    fake = SimpleNamespace(
+        T_world_object=T, fitness=result.fitness, lost=result.lost,
+        segment_points=result.segment_points,
+    )  # fmt: skip
+    tracker.results[-1] = fake
+    return fake
+
+
 def wrong_until_reset(tracker, offset):
     """Makes `tracker` fit every frame `offset` (metres, world) off the truth, consistently, until
     it is reset: a fit caught in a wrong minimum."""
@@ -198,16 +204,7 @@ def wrong_until_reset(tracker, offset):
 
     def track(frame, T_world_tool, segment, robot_points=None):
         result = real_track(frame, T_world_tool, segment, robot_points)
-        if not wrong[0]:
-            return result
-        T = np.array(result.T_world_object)
-        T[:3, 3] += offset
-        fake = SimpleNamespace(
-            T_world_object=T, fitness=result.fitness, lost=result.lost,
-            segment_points=result.segment_points,
-        )  # fmt: skip
-        tracker.results[-1] = fake
-        return fake
+        return shifted(tracker, result, offset) if wrong[0] else result
 
     def reset(T_world_object, T_world_tool):
         wrong[0] = False
