@@ -248,12 +248,8 @@ void bind_object_model(py::module_& m) {
                 "occluder_depth: expected None or a sequence of HxW depth images (or None), one "
                 "per candidate");
           }
+          // (Their count and shapes are the core's to check.)
           const auto sequence = occluder_depth.cast<py::sequence>();
-          if (sequence.size() != poses.size()) {
-            throw py::value_error("occluder_depth: expected one image per candidate (" +
-                                  std::to_string(poses.size()) + "), got " +
-                                  std::to_string(sequence.size()));
-          }
           occluders.reserve(sequence.size());
           for (std::size_t n = 0; n < sequence.size(); ++n) {
             const py::object item = sequence[n];

@@ -455,10 +455,7 @@ struct BoxSeenFromTheFront {
 
 TEST(NextBestView, TheBestViewOfABoxSeenFromTheFrontShowsItsBack) {
   const BoxSeenFromTheFront seen;
-  const Scene& scene = seen.scene;
-  const Eigen::Vector3d& centre = seen.centre;
-  const Eigen::Isometry3d& camera = seen.camera;
-  const ObjectModel& model = seen.model;
+  const auto& [box, scene, centre, camera, model] = seen;
   // Candidates: the object turned about the world vertical through its centre in steps of 45
   // degrees, seen by the same camera. Turns 3, 4 and 5 show the -x face, the back.
   std::vector<Eigen::Isometry3d> candidates;
@@ -498,10 +495,7 @@ TEST(NextBestView, TheBestViewOfABoxSeenFromTheFrontShowsItsBack) {
 // pixels, which never carve.
 TEST(NextBestView, AnOccluderInFrontHidesTheUnobservedSpaceBehindIt) {
   const BoxSeenFromTheFront seen;
-  const Scene& scene = seen.scene;
-  const Eigen::Vector3d& centre = seen.centre;
-  const Eigen::Isometry3d& camera = seen.camera;
-  const ObjectModel& model = seen.model;
+  const auto& [box, scene, centre, camera, model] = seen;
   const auto k = test_camera();
   // The turn by 180 degrees shows the back; seen from there by the same camera.
   const Eigen::Isometry3d turn = Eigen::Translation3d(centre) *
