@@ -375,30 +375,12 @@ class Executor:
         visible = int(np.count_nonzero(segment.target_mask)) >= MIN_VIEW_PIXELS
         if visible and turned >= math.radians(self.config.update_model_every_deg):
             T = self.trusted_pose(result, T_tool)
-            if T is not None and self._contradicted(result, T):
-                # The grasp's prediction is written only where a good fit does not contradict
-                # it: the object may have moved in the cup (a slip, the bellows' sag), and S
-                # written at the stale prediction is smeared (a 12 mm slip: the tracker 7.4 mm
-                # off at the checks, against 4.5 mm without streamed updates).
-                T = None
             if T is not None:
                 start = time.perf_counter()
                 held.tracker.update_model(frame, T, segment)
                 self.log.model_seconds += time.perf_counter() - start
                 self.log.model_updates += 1
                 self._last_update_pose = T_predicted
-
-    def _contradicted(self, result, T_predicted) -> bool:
-        """While the gripper holds: a good fit (`result`) puts S | U farther than the
-        adaptation's `ignore_translation` from the grasp's prediction `T_predicted`."""
-        return (
-            self._gripper_holds()
-            and result is not None
-            and not result.lost
-            and not self._fits_agree(
-                result.T_world_object, T_predicted, self._shape_points(), self.config.adaptation
-            )
-        )
 
     def _stream(self, carrying: bool):
         if not (carrying and self.held is not None and self.held.tracker is not None):
