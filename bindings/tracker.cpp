@@ -115,6 +115,21 @@ void bind_tracker(py::module_& m) {
           "scene_points"_a, "T_world_tool"_a, "robot_points"_a = py::none(),
           "Processes one frame: world-frame scene points (e.g. the target mask's), the tool pose,\n"
           "and optionally robot geometry points to exclude. Returns a TrackingResult.")
+      .def(
+          "evaluate",
+          [](const Tracker& self, const py::object& scene_points, const py::object& T_world_tool,
+             const py::object& T_world_object, const py::object& robot_points) {
+            const PointsView scene = points_view(scene_points, "scene_points");
+            const Eigen::Isometry3d tool = pose_from_array(T_world_tool, "T_world_tool");
+            const Eigen::Isometry3d object = pose_from_array(T_world_object, "T_world_object");
+            const auto robot = optional_points(robot_points, "robot_points");
+            py::gil_scoped_release release;
+            return self.evaluate(scene.points(), tool, object, robot ? &*robot : nullptr);
+          },
+          "scene_points"_a, "T_world_tool"_a, "T_world_object"_a, "robot_points"_a = py::none(),
+          "The fit of the frame's segment to the model with the object at T_world_object (a\n"
+          "hypothesis such as the gripper's prediction), by track's measure and without\n"
+          "registration; the tracker's state is unchanged. Returns a TrackingResult.")
       .def_property_readonly("params", &Tracker::params)
       .def_property_readonly("T_world_object", [](const Tracker& self) {
         return pose_to_array(self.T_world_object());

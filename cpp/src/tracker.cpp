@@ -457,6 +457,26 @@ Points Tracker::segment(const Eigen::Ref<const Points>& scene_points,
   return out;
 }
 
+TrackingResult Tracker::evaluate(const Eigen::Ref<const Points>& scene_points,
+                                 const Eigen::Isometry3d& T_world_tool,
+                                 const Eigen::Isometry3d& T_world_object,
+                                 const Points* robot_points) const {
+  check_rigid_transform(T_world_object, "T_world_object");
+  const Impl& s = *impl_;
+  const TrackerParams& p = s.params;
+  const Cloud::Ptr current =
+      downsampled(to_cloud(segment(scene_points, T_world_tool, robot_points)), p.downsample_leaf);
+  TrackingResult result;
+  result.T_world_object = T_world_object;
+  result.segment_points = current->size();
+  if (static_cast<int>(current->size()) < p.min_segment_points) return result;
+  const auto [fitness, rmse] = s.fit(*current, T_world_object);
+  result.fitness = fitness;
+  result.inlier_rmse = rmse;
+  result.lost = fitness < p.min_fitness || rmse > p.max_inlier_rmse;
+  return result;
+}
+
 TrackingResult Tracker::track(const Eigen::Ref<const Points>& scene_points,
                               const Eigen::Isometry3d& T_world_tool, const Points* robot_points) {
   Impl& s = *impl_;

@@ -201,6 +201,48 @@ TEST_F(TrackerTest, APatchOfOneFaceIsFollowedAlongItsNormalAndHeldAlongTheFace) 
   }
 }
 
+TEST_F(TrackerTest, EvaluateScoresAPoseHypothesisByTracksMeasureAndLeavesTheTrack) {
+  std::mt19937 rng(13);
+  const Eigen::Isometry3d tool = tool_pose(0.4);
+  const Eigen::Isometry3d truth = tool * T_tool_object_;
+  Tracker tracker(TrackerParams{}, model_, truth, tool);
+  const Points frame = observe(truth, rng);
+  const TrackingResult tracked = tracker.track(frame, tool);
+  ASSERT_FALSE(tracked.lost);
+  const Eigen::Isometry3d after_track = tracker.T_world_object();
+
+  // At the tracked pose the hypothesis scores what the track scored.
+  const TrackingResult here = tracker.evaluate(frame, tool, tracked.T_world_object);
+  EXPECT_FALSE(here.lost);
+  EXPECT_NEAR(here.fitness, tracked.fitness, 1e-9);
+  EXPECT_NEAR(here.inlier_rmse, tracked.inlier_rmse, 1e-9);
+  EXPECT_EQ(here.segment_points, tracked.segment_points);
+  EXPECT_TRUE(here.T_world_object.isApprox(tracked.T_world_object, 1e-12));
+
+  // The object 8 mm off along each of its axes: every seen face moves off its points by more
+  // than the strict threshold (6 mm), a slip the frame shows.
+  const Eigen::Isometry3d slipped = truth * Eigen::Translation3d(0.008, 0.008, 0.008);
+  const TrackingResult off = tracker.evaluate(frame, tool, slipped);
+  EXPECT_LT(off.fitness, tracked.fitness - 0.2);
+
+  // A 1 mm error stays within the strict threshold: nearly the same fitness.
+  const TrackingResult near =
+      tracker.evaluate(frame, tool, truth * Eigen::Translation3d(0.001, 0.0, 0.0));
+  EXPECT_GT(near.fitness, tracked.fitness - 0.05);
+
+  // Nothing to evaluate: lost, with the hypothesis returned as it was.
+  const TrackingResult empty = tracker.evaluate(Points(0, 3), tool, slipped);
+  EXPECT_TRUE(empty.lost);
+  EXPECT_EQ(empty.fitness, 0.0);
+  EXPECT_TRUE(empty.T_world_object.isApprox(slipped, 1e-12));
+
+  // The track is where track left it.
+  EXPECT_TRUE(tracker.T_world_object().isApprox(after_track, 1e-12));
+  Eigen::Isometry3d sheared = truth;
+  sheared.matrix()(0, 1) += 0.5;
+  EXPECT_THROW(tracker.evaluate(frame, tool, sheared), std::invalid_argument);
+}
+
 TEST(TrackerParams, RejectsBadValues) {
   TrackerParams p;
   p.roi_min.x() = 1.0;

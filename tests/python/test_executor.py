@@ -13,7 +13,7 @@ from test_sim_grippers import DOWN, pose, rot_z, upright
 import cplace
 from cplace.config import from_dict
 from cplace.pipeline import ExecutionConfig, PipelineConfig, ProposedPipeline
-from cplace.pipeline.adaptation import AdaptationDecision
+from cplace.pipeline.adaptation import AdaptationDecision, pose_error
 from cplace.pipeline.executor import (
     NO_SEAL,
     ContactDetector,
@@ -237,6 +237,42 @@ def test_fits_that_move_the_gripped_point_off_the_sealed_cup_are_fitted_again(ho
         assert not entry["doubted"]
         assert decision.kind == "replan"
         assert decision.translation_error == pytest.approx(0.06, abs=0.005)
+
+
+@pytest.mark.parametrize("slip", [False, True], ids=["held", "slipped"])
+def test_a_streamed_update_is_not_written_at_a_stale_prediction(holding, slip):
+    """A frame of the carry that shows the object turned far enough grows the model at the
+    sealed cup's prediction, unless the prediction is stale: after a 12 mm, 6 degree slip in the
+    cup, the tracker's fit explains the frame's segment clearly better than the prediction does
+    (Tracker.evaluate), and the model is left as it was (written at the stale prediction, S
+    would be smeared by the slip)."""
+    world, robot, kinematics = holding
+    model = model_in_the_cup(world)
+    executor = Executor(robot, kinematics, model, ExecutionConfig())
+    executor.held = Held(
+        "left", None, np.linalg.inv(executor.tool_pose("left")) @ model.T_world_object
+    )
+    # The judge's knowledge, to check the fit only: the model's frame in the true object's.
+    T_true_model = np.linalg.inv(world.judge.object_pose()) @ model.T_world_object
+    executor._start_tracking()
+    if slip:
+        world.disturb_held_object(pose(rot_z(np.radians(6.0)), [0.012, 0.0, 0.0]))
+    for _ in range(5):
+        robot.wait(1.0 / 24.0)
+        executor._track(robot.capture(), update=False)
+    fit = executor.held.tracker.results[-1]
+    assert not fit.lost
+    predicted = executor.tool_pose("left") @ executor.held.T_tool_object
+    if slip:  # the fit, not the cup, is right
+        T_true = world.judge.object_pose() @ T_true_model
+        assert pose_error(fit.T_world_object, T_true)[0] < 0.5 * pose_error(predicted, T_true)[0]
+    executor._last_update_pose = predicted @ pose(rot_z(np.radians(90.0)), [0.0, 0.0, 0.0])
+    before = (model.num_observed, model.num_unobserved)
+    executor._track(robot.capture())
+    assert executor.log.model_updates == (0 if slip else 1)
+    assert executor.log.stale_predictions == (1 if slip else 0)
+    if slip:
+        assert (model.num_observed, model.num_unobserved) == before
 
 
 def test_an_object_hidden_at_the_check_is_where_the_sealed_cup_says(holding):

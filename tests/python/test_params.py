@@ -159,6 +159,8 @@ def test_bad_configuration_names_the_key_path():
         from_dict(PipelineConfig, {"sensing": {"max_planned_views": 0}})
     with pytest.raises(ValueError, match="max_grip_point_shift"):
         from_dict(PipelineConfig, {"execution": {"max_grip_point_shift": 0.0}})
+    with pytest.raises(ValueError, match="stale_prediction_fitness_gap"):
+        from_dict(PipelineConfig, {"execution": {"stale_prediction_fitness_gap": 1.5}})
 
 
 def test_a_partial_mapping_keeps_the_pipelines_own_defaults():

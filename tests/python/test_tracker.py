@@ -91,3 +91,32 @@ def test_tracker_rejects_bad_input():
         tracker.track(np.zeros((5, 2)), np.eye(4))
     with pytest.raises(ValueError, match="robot_points"):
         tracker.track(np.zeros((5, 3)), np.eye(4), robot_points=np.full((1, 3), np.nan))
+    with pytest.raises(ValueError, match="T_world_object"):
+        tracker.evaluate(np.zeros((5, 3)), np.eye(4), np.zeros((4, 4)))
+    with pytest.raises(ValueError, match="scene_points"):
+        tracker.evaluate(np.zeros((5, 2)), np.eye(4), np.eye(4))
+
+
+def test_evaluate_tells_a_slip_the_frame_shows_from_the_prediction():
+    """A rendered box slipped 10 mm and 6 degrees in the tool: the track finds it, and the
+    gripper's (stale) prediction fits the same frame measurably worse; the track is unchanged."""
+    raster = cplace.MeshRasterizer()
+    mesh = raster.add_mesh(*box_mesh(HALF))
+    T_tool_object = pose(0.0, [0, 0, -HALF[2]])
+    tool = pose(0.3, [0.05, 0.0, 0.45])
+    tracker = cplace.Tracker(
+        cplace.TrackerParams(), box_surface_points(HALF, 0.005), tool @ T_tool_object, tool
+    )
+    slip = np.eye(4)
+    for _ in range(20):  # 0.5 mm and 0.3 degrees a frame
+        slip = slip @ pose(np.radians(0.3), [0.0005, 0.0, 0.0])
+        scene = observe(raster, mesh, tool @ slip @ T_tool_object)
+        tracked = tracker.track(scene, tool)
+    assert not tracked.lost
+    T_track = tracker.T_world_object
+    predicted = tracker.evaluate(scene, tool, tool @ T_tool_object)
+    again = tracker.evaluate(scene, tool, tracked.T_world_object)
+    assert again.fitness == pytest.approx(tracked.fitness)
+    assert predicted.fitness < tracked.fitness - 0.2, (predicted, tracked)
+    assert predicted.segment_points == tracked.segment_points
+    np.testing.assert_array_equal(tracker.T_world_object, T_track)

@@ -98,6 +98,19 @@ class Tracker {
   TrackingResult track(const Eigen::Ref<const Points>& scene_points,
                        const Eigen::Isometry3d& T_world_tool, const Points* robot_points = nullptr);
 
+  /// How well the frame's segment fits the model with the object at `T_world_object` (a
+  /// hypothesis, e.g. the gripper's prediction), by the measure `track` judges its own fit with:
+  /// the fitness and inlier RMSE of the segment (region of interest, robot removal, downsampling
+  /// as in `track`) at the strict threshold `refine_icp_max_distance`, without registration.
+  /// `lost` by the same thresholds as `track`'s (there is no jump to judge). The tracker's state is
+  /// unchanged. Comparing it with `track`'s result on the same frame says whether the fit moved
+  /// the object to where the frame shows it (a slip) or only slid along what the segment cannot
+  /// constrain (the fitness hardly changes).
+  TrackingResult evaluate(const Eigen::Ref<const Points>& scene_points,
+                          const Eigen::Isometry3d& T_world_tool,
+                          const Eigen::Isometry3d& T_world_object,
+                          const Points* robot_points = nullptr) const;
+
   const TrackerParams& params() const;
   /// The current pose estimate.
   const Eigen::Isometry3d& T_world_object() const;

@@ -127,6 +127,12 @@ class ExecutionConfig:
     # While the object is carried, a frame that shows it turned by this much since the model last
     # grew updates the model (new viewpoints during manipulation; 0: only at sensing actions).
     update_model_every_deg: float = 30.0
+    # Such a frame grows the model at the grasp's prediction (Executor.trusted_pose) only where
+    # the prediction fits the frame's segment nearly as well as the tracker's fit does: a
+    # prediction whose fitness is lower by more than this share of the segment's points is stale
+    # (the object slipped in the hand and the frame shows it), and the frame is not fused.
+    # 1: no such test.
+    stale_prediction_fitness_gap: float = 0.2
     checkpoint_frames: int = 3  # frames tried at a check before a handoff or an insertion
     track_window_frames: int = 40  # a good fit among this many last frames vouches for the pose
     # A fit at a check that puts the object's gripped point farther than this from the tool of a
@@ -239,6 +245,11 @@ class ExecutionConfig:
             raise ValueError(
                 "execution.max_grip_point_shift: expected a positive distance in metres, got "
                 f"{self.max_grip_point_shift}"
+            )
+        if not 0 <= self.stale_prediction_fitness_gap <= 1:
+            raise ValueError(
+                "execution.stale_prediction_fitness_gap: expected a share in [0, 1], got "
+                f"{self.stale_prediction_fitness_gap}"
             )
         if self.checkpoint_frames < 1 or self.track_window_frames < 1:
             raise ValueError("execution: checkpoint_frames and track_window_frames must be >= 1")

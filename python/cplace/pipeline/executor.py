@@ -224,6 +224,8 @@ class ExecutionLog:
     tracking_seconds: float = 0.0
     segmentation_seconds: float = 0.0  # label-free segmentation of the tracked frames
     model_updates: int = 0  # during motion (from a new viewpoint); sensing actions not counted
+    # Frames that would have grown the model at a stale grasp prediction (_stale_prediction).
+    stale_predictions: int = 0
     model_seconds: float = 0.0
     decisions: list[dict] = field(default_factory=list)
     actions: list[dict] = field(default_factory=list)  # label, type, arm, robot clock span
@@ -375,12 +377,30 @@ class Executor:
         visible = int(np.count_nonzero(segment.target_mask)) >= MIN_VIEW_PIXELS
         if visible and turned >= math.radians(self.config.update_model_every_deg):
             T = self.trusted_pose(result, T_tool)
+            if T is not None and self._stale_prediction(frame, segment, result, T_tool, T):
+                self.log.stale_predictions += 1
+                T = None
             if T is not None:
                 start = time.perf_counter()
                 held.tracker.update_model(frame, T, segment)
                 self.log.model_seconds += time.perf_counter() - start
                 self.log.model_updates += 1
                 self._last_update_pose = T_predicted
+
+    def _stale_prediction(self, frame, segment, result, T_tool, T) -> bool:
+        """Whether the pose `T` that a streamed frame would grow the model at, the grasp's
+        prediction, is stale: the tracker's good fit of the frame (`result`) explains clearly
+        more of its segment than `T` does (`stale_prediction_fitness_gap`). Then the object has
+        moved in the hand where the frame can see it, and fusing the frame at `T` would grow S by
+        the slip. A fit that only slides along what the segment cannot constrain (the chips
+        can's turn about its axis, a box along its faces) fits no better than the prediction,
+        and the frame grows the model as before (a rule on the fit's displacement from the
+        prediction, a90d878, halved the benchmark's streamed updates by such slides)."""
+        gap = self.config.stale_prediction_fitness_gap
+        if gap >= 1.0 or result.lost or not self._gripper_holds():
+            return False
+        predicted = self.held.tracker.evaluate(frame, T_tool, segment, T)
+        return predicted.fitness < result.fitness - gap
 
     def _stream(self, carrying: bool):
         if not (carrying and self.held is not None and self.held.tracker is not None):

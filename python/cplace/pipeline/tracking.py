@@ -112,6 +112,15 @@ class InHandTracker:
                 self.update_model(frame, result.T_world_object, segment)
         return result
 
+    def evaluate(self, frame, T_world_tool, segment, T_world_object, robot_points=None):
+        """How well `segment` of `frame` fits the model with the object at `T_world_object` (a
+        pose hypothesis, such as the grasp's prediction), by the measure `track` judges its fits
+        with: a `TrackingResult` at that pose, without registration; the track is unchanged."""
+        points = segment_points(frame, segment)
+        return self._tracker.evaluate(
+            points, np.asarray(T_world_tool), np.asarray(T_world_object), robot_points
+        )
+
     def update_model(self, frame, T_world_object, segment) -> None:
         """Updates S and U from `frame` and its `segment` with the object at `T_world_object`;
         robot pixels never carve. The tracker then registers against the grown S."""
