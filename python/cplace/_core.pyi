@@ -531,6 +531,12 @@ class Tracker:
     """
     def __init__(self, params: TrackerParams, model_points: typing.Any, T_world_object: typing.Any, T_world_tool: typing.Any) -> None:
         ...
+    def evaluate(self, scene_points: typing.Any, T_world_tool: typing.Any, T_world_object: typing.Any, robot_points: typing.Any = None) -> TrackingResult:
+        """
+        The fit of the frame's segment to the model with the object at T_world_object (a
+        hypothesis such as the gripper's prediction), by track's measure and without
+        registration; the tracker's state is unchanged. Returns a TrackingResult.
+        """
     def reset(self, T_world_object: typing.Any, T_world_tool: typing.Any) -> None:
         ...
     def segment(self, scene_points: typing.Any, T_world_tool: typing.Any, robot_points: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
