@@ -394,8 +394,9 @@ class Executor:
         moved in the hand where the frame can see it, and fusing the frame at `T` would grow S by
         the slip. A fit that only slides along what the segment cannot constrain (the chips
         can's turn about its axis, a box along its faces) fits no better than the prediction,
-        and the frame grows the model as before (a rule on the fit's displacement from the
-        prediction, a90d878, halved the benchmark's streamed updates by such slides)."""
+        and the frame grows the model as before (measured: a rule on the fit's displacement from
+        the prediction halved the benchmark's streamed updates by such slides, and placed
+        fewer)."""
         gap = self.config.stale_prediction_fitness_gap
         if gap >= 1.0 or result.lost or not self._gripper_holds():
             return False
