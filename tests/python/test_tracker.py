@@ -28,14 +28,20 @@ def observe(raster, mesh, T_world_object):
     return cplace.back_project(CAMERA, depth, ids == 0, T_WORLD_CAMERA)
 
 
-def test_tracks_a_rendered_box_with_in_hand_rotation():
+def held_box(tool):
+    """A rasterizer with the box, the box's pose in the tool (hanging below it) and a tracker
+    started with the box held so by `tool`."""
     raster = cplace.MeshRasterizer()
     mesh = raster.add_mesh(*box_mesh(HALF))
     T_tool_object = pose(0.0, [0, 0, -HALF[2]])
-    tool = pose(0.0, [0, 0, 0.4])
     tracker = cplace.Tracker(
         cplace.TrackerParams(), box_surface_points(HALF, 0.005), tool @ T_tool_object, tool
     )
+    return raster, mesh, T_tool_object, tracker
+
+
+def test_tracks_a_rendered_box_with_in_hand_rotation():
+    raster, mesh, T_tool_object, tracker = held_box(pose(0.0, [0, 0, 0.4]))
     slip = np.eye(4)
     for i in range(1, 25):
         tool = pose(0.02 * i, [0.004 * i, 0.0, 0.4 + 0.002 * i])
@@ -100,13 +106,8 @@ def test_tracker_rejects_bad_input():
 def test_evaluate_tells_a_slip_the_frame_shows_from_the_prediction():
     """A rendered box slipped 10 mm and 6 degrees in the tool: the track finds it, and the
     gripper's (stale) prediction fits the same frame measurably worse; the track is unchanged."""
-    raster = cplace.MeshRasterizer()
-    mesh = raster.add_mesh(*box_mesh(HALF))
-    T_tool_object = pose(0.0, [0, 0, -HALF[2]])
     tool = pose(0.3, [0.05, 0.0, 0.45])
-    tracker = cplace.Tracker(
-        cplace.TrackerParams(), box_surface_points(HALF, 0.005), tool @ T_tool_object, tool
-    )
+    raster, mesh, T_tool_object, tracker = held_box(tool)
     slip = np.eye(4)
     for _ in range(20):  # 0.5 mm and 0.3 degrees a frame
         slip = slip @ pose(np.radians(0.3), [0.0005, 0.0, 0.0])
